@@ -1,0 +1,28 @@
+"""Exceptions raised by taskrec.
+
+Every error a user can cause (a bad file, an unknown frame, a motion for another robot) is one of
+these, with a one-line message that names the problem. The command line prints that line and exits
+with a non-zero code instead of showing a traceback.
+"""
+
+from __future__ import annotations
+
+
+class TaskrecError(ValueError):
+    """Base class of every error caused by the user's input."""
+
+
+class RobotError(TaskrecError):
+    """Unknown robot name, unreadable URDF/SRDF, unknown posture, frame or joint."""
+
+
+class TaskSpecError(TaskrecError):
+    """A task description that cannot be built (unknown kind, bad target shape, ...)."""
+
+
+class MotionError(TaskrecError):
+    """A motion (in memory or in a file) that is malformed or does not fit the robot."""
+
+
+class StackFileError(TaskrecError):
+    """A stack file (YAML/JSON) that is malformed or describes an impossible scenario."""

@@ -1,0 +1,359 @@
+"""Recorded motions: timestamped configurations of a robot, and their ``.npz`` / ``.csv`` files.
+
+A :class:`Motion` holds ``T`` samples: times ``t`` (seconds, shape ``(T,)``, strictly increasing)
+and configurations ``q`` (shape ``(T, nq)``, Pinocchio order, free-flyer quaternion ``x, y, z, w``).
+Files never run code (``.npz`` is read with ``allow_pickle=False``), and every problem with one is
+reported as a one-line :class:`~taskrec.errors.MotionError` naming the file.
+
+``.npz`` files hold the arrays ``t``, ``q``, ``robot`` (0-d string) and ``joint_names`` (1-D
+strings, the joint layout of ``q``'s columns). ``.csv`` files start with ``# robot: NAME`` and
+``# joints: a,b,...`` comment lines, then a header ``t,<configuration names>`` (see
+:meth:`taskrec.robots.Robot.configuration_names`) and one row per sample. On reading, the CSV
+columns are matched to the model by name, so their order does not matter.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import secrets
+import zipfile
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from taskrec.errors import MotionError
+from taskrec.robots import Robot, available_robots, load_robot
+
+_NPZ_KEYS = ("t", "q", "robot", "joint_names")
+
+
+@dataclass(eq=False)
+class Motion:
+    """A sampled motion of one robot.
+
+    Attributes:
+        t: Sample times in seconds, shape ``(T,)``, finite and strictly increasing, ``T >= 1``.
+        q: Configurations, shape ``(T, nq)``, finite; a free-flyer root is ``x, y, z, qx, qy,
+            qz, qw`` (metres, unit quaternion), other joints in rad or m.
+        robot: Robot name (registry name such as ``"talos"``, or a URDF's robot name).
+        joint_names: The joints (no ``universe``) in the order their entries appear in ``q``.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    robot: str
+    joint_names: list[str]
+
+    def __post_init__(self) -> None:
+        self.t = _numeric(self.t, "t")
+        self.q = _numeric(self.q, "q")
+        if self.t.ndim != 1 or len(self.t) == 0:
+            raise MotionError(f"t must be a non-empty 1-D array, got shape {self.t.shape}")
+        if self.q.ndim != 2 or self.q.shape[0] != len(self.t):
+            raise MotionError(f"q must have shape ({len(self.t)}, nq), got {self.q.shape}")
+        for name, a in (("t", self.t), ("q", self.q)):
+            bad = ~(np.isfinite(a) if a.ndim == 1 else np.isfinite(a).all(axis=1))
+            if bad.any():
+                raise MotionError(
+                    f"{name} has NaN or infinite values (first at sample {bad.argmax()})"
+                )
+        steps = np.diff(self.t)
+        if (steps <= 0).any():
+            k = int(np.argmax(steps <= 0)) + 1
+            raise MotionError(f"t is not strictly increasing at sample {k} (t = {self.t[k]:g} s)")
+        if not isinstance(self.robot, str) or not self.robot:
+            raise MotionError(f"robot must be a non-empty string, got {self.robot!r}")
+        names = self.joint_names
+        if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+            raise MotionError("joint_names must be a list of strings")
+        self.joint_names = [str(n) for n in names]
+        if len(set(self.joint_names)) != len(self.joint_names):
+            raise MotionError("joint_names has duplicates")
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def __repr__(self) -> str:
+        nq = self.q.shape[1]
+        return f"Motion(robot={self.robot!r}, T={len(self)}, nq={nq}, duration={self.duration:g} s)"
+
+    @property
+    def duration(self) -> float:
+        """Time from the first to the last sample, in seconds."""
+        return float(self.t[-1] - self.t[0])
+
+    @property
+    def dt(self) -> float:
+        """Median sample period in seconds (NaN for a single sample)."""
+        return float(np.median(np.diff(self.t))) if len(self.t) > 1 else float("nan")
+
+    def check_robot(self, robot: Robot) -> Motion:
+        """Check that the motion fits ``robot`` (name, joints, width, unit quaternions).
+
+        Returns ``self`` when ``q`` is already in the model's joint order, else a copy with the
+        columns of ``q`` reordered to the model's order. Raises :class:`MotionError` otherwise.
+        """
+        if self.robot != robot.name:
+            raise MotionError(f"motion is for robot '{self.robot}', not '{robot.name}'")
+        problem = _joint_set_problem(self.joint_names, robot)
+        if problem:
+            raise MotionError(f"motion's joints do not match robot '{robot.name}': {problem}")
+        if self.q.shape[1] != robot.nq:
+            raise MotionError(
+                f"motion has {self.q.shape[1]} configuration columns, "
+                f"robot '{robot.name}' needs {robot.nq}"
+            )
+        motion = self
+        if self.joint_names != robot.joint_names:
+            model = robot.model
+            start, offset = {}, 0
+            for name in self.joint_names:
+                start[name] = offset
+                offset += model.joints[model.getJointId(name)].nq
+            perm = np.concatenate(
+                [
+                    start[n] + np.arange(model.joints[model.getJointId(n)].nq)
+                    for n in robot.joint_names
+                ]
+            )
+            motion = Motion(self.t, self.q[:, perm], self.robot, robot.joint_names)
+        for k, row in enumerate(motion.q):
+            if not pin.isNormalized(robot.model, row, 1e-6):
+                raise MotionError(
+                    f"quaternion not of unit norm at sample {k} (t = {motion.t[k]:g} s)"
+                )
+        return motion
+
+
+def save_motion(
+    motion: Motion, path: str | Path, *, robot: Robot | None = None, overwrite: bool = False
+) -> Path:
+    """Write ``motion`` to ``path`` (``.npz`` or ``.csv``), atomically; return the path.
+
+    A CSV needs the robot to name its columns: ``robot``, or the registry robot named by the
+    motion. An existing file is kept (and :class:`MotionError` raised) unless ``overwrite``.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        buf = io.BytesIO()
+        np.savez(
+            buf,
+            t=motion.t,
+            q=motion.q,
+            robot=np.array(motion.robot, dtype=str),
+            joint_names=np.array(motion.joint_names, dtype=str),
+        )
+        content = buf.getvalue()
+    elif suffix == ".csv":
+        content = _csv_text(motion, robot).encode("utf-8")
+    else:
+        raise MotionError(f"unknown motion file type '{path.suffix}' for {path} (use .npz or .csv)")
+    if path.exists() and not overwrite:
+        raise MotionError(f"{path} exists; pass overwrite=True")
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(content)
+        if overwrite:
+            os.replace(tmp, path)
+        else:  # a hard link never replaces a file that appeared meanwhile
+            try:
+                os.link(tmp, path)
+            except FileExistsError:
+                raise MotionError(f"{path} exists; pass overwrite=True") from None
+            except OSError:  # file system without hard links
+                os.replace(tmp, path)
+    except OSError as exc:
+        raise MotionError(f"cannot write {path}: {exc.strerror or exc}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def load_motion(path: str | Path, robot: Robot | None = None) -> Motion:
+    """Read a motion file and return it checked against the robot, in the model's joint order.
+
+    ``robot`` defaults to the registry robot the file names; pass it for a URDF robot or a CSV
+    without a ``# robot:`` line.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise MotionError(f"motion file not found: {path}")
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        t, q, name, joints = _read_npz(path)
+        robot = _resolve_robot(path, name, robot)
+    elif suffix == ".csv":
+        name, joints, header, data = _read_csv(path)
+        robot = _resolve_robot(path, name, robot)
+        t, q = _csv_columns(path, robot, joints, header, data)
+        name, joints = robot.name, robot.joint_names
+    else:
+        raise MotionError(f"unknown motion file type '{path.suffix}' for {path} (use .npz or .csv)")
+    try:
+        return Motion(t, q, name or robot.name, joints).check_robot(robot)
+    except MotionError as exc:
+        raise MotionError(f"{path}: {exc}") from None
+
+
+def _numeric(a: object, what: str) -> np.ndarray:
+    arr = np.asarray(a)
+    if arr.dtype.kind not in "fiu":
+        raise MotionError(f"{what} must hold numbers, got dtype {arr.dtype}")
+    return arr.astype(float, copy=False)
+
+
+def _joint_set_problem(names: list[str], robot: Robot) -> str:
+    """'' when ``names`` are the robot's joints, else what is missing/unexpected."""
+    have, want = set(names), set(robot.joint_names)
+    missing = [n for n in robot.joint_names if n not in have]
+    extra = [n for n in names if n not in want]
+    parts = []
+    if missing:
+        parts.append("missing " + _few(missing))
+    if extra:
+        parts.append("unexpected " + _few(extra))
+    return "; ".join(parts)
+
+
+def _few(names: list[str], n: int = 5) -> str:
+    more = f" (and {len(names) - n} more)" if len(names) > n else ""
+    return ", ".join(names[:n]) + more
+
+
+def _resolve_robot(path: Path, name: str | None, robot: Robot | None) -> Robot:
+    if robot is not None:
+        if name is not None and name != robot.name:
+            raise MotionError(f"{path}: motion is for robot '{name}', not '{robot.name}'")
+        return robot
+    if name is None:
+        raise MotionError(f"{path} has no '# robot:' line; pass the robot")
+    if name not in available_robots():
+        known = ", ".join(available_robots())
+        raise MotionError(f"{path}: unknown robot '{name}' (known: {known}; else pass the robot)")
+    return load_robot(name)
+
+
+def _read_npz(path: Path) -> tuple[np.ndarray, np.ndarray, str, list[str]]:
+    try:
+        z = np.load(path, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise MotionError(f"{path} holds a single array, not a motion .npz archive")
+        with z:
+            missing = [k for k in _NPZ_KEYS if k not in z.files]
+            if missing:
+                raise MotionError(f"{path} lacks the array(s) {', '.join(missing)}")
+            arrays = {k: z[k] for k in _NPZ_KEYS}
+    except MotionError:
+        raise
+    except (zipfile.BadZipFile, zlib.error, OSError, ValueError, EOFError) as exc:
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise MotionError(
+            f"cannot read {path} (corrupt, truncated or not a motion): {first}"
+        ) from None
+    robot, joints = arrays["robot"], arrays["joint_names"]
+    if robot.dtype.kind != "U" or robot.ndim != 0:
+        raise MotionError(f"{path}: 'robot' must be a single string")
+    if joints.dtype.kind != "U" or joints.ndim != 1:
+        raise MotionError(f"{path}: 'joint_names' must be a 1-D array of strings")
+    for k in ("t", "q"):
+        if arrays[k].dtype.kind not in "fiu":
+            raise MotionError(f"{path}: '{k}' must hold numbers, got dtype {arrays[k].dtype}")
+    return arrays["t"], arrays["q"], str(robot[()]), [str(n) for n in joints]
+
+
+def _read_csv(path: Path) -> tuple[str | None, list[str] | None, list[str], np.ndarray]:
+    """Robot name and joints from the comment lines, the header's column names, the numbers."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MotionError(f"cannot read {path}: {exc}") from None
+    meta: dict[str, str] = {}
+    k = 0
+    while k < len(lines) and (lines[k].startswith("#") or not lines[k].strip()):
+        key, _, value = lines[k].lstrip("#").partition(":")
+        if value:
+            meta[key.strip().lower()] = value.strip()
+        k += 1
+    if k == len(lines):
+        raise MotionError(f"{path} is empty (no header line)")
+    header = [c.strip() for c in lines[k].split(",")]
+    rows = [ln for ln in lines[k + 1 :] if ln.strip() and not ln.startswith("#")]
+    if not rows:
+        raise MotionError(f"{path} has no data rows")
+    try:
+        data = np.loadtxt(rows, delimiter=",", ndmin=2, dtype=float)
+    except ValueError:
+        data = None
+    if data is None or data.shape[1] != len(header):
+        raise MotionError(f"{path}: {_bad_row(rows, len(header))}")
+    joints = meta.get("joints")
+    return (
+        meta.get("robot") or None,
+        [j.strip() for j in joints.split(",")] if joints else None,
+        header,
+        data,
+    )
+
+
+def _bad_row(rows: list[str], width: int) -> str:
+    """Describe the first data row that is not ``width`` numbers."""
+    for i, row in enumerate(rows, start=1):
+        cells = row.split(",")
+        if len(cells) != width:
+            return f"data row {i} has {len(cells)} values, the header {width} (truncated file?)"
+        for cell in cells:
+            try:
+                float(cell)
+            except ValueError:
+                return f"data row {i} has a non-numeric value {cell.strip()!r}"
+    return "unreadable data rows"
+
+
+def _csv_columns(
+    path: Path, robot: Robot, joints: list[str] | None, header: list[str], data: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Times and configurations (model order) from CSV columns matched by name."""
+    if header[0] != "t":
+        raise MotionError(f"{path}: the first column must be 't', not {header[0]!r}")
+    if joints is not None and _joint_set_problem(joints, robot):
+        problem = _joint_set_problem(joints, robot)
+        raise MotionError(f"{path}: '# joints:' does not match robot '{robot.name}': {problem}")
+    cols = header[1:]
+    if len(set(cols)) != len(cols):
+        raise MotionError(f"{path}: duplicate column names in the header")
+    names = robot.configuration_names()
+    index = {c: i + 1 for i, c in enumerate(cols)}
+    missing = [n for n in names if n not in index]
+    if missing:
+        raise MotionError(f"{path}: missing column(s) {_few(missing)}")
+    extra = [c for c in cols if c not in set(names)]
+    if extra:
+        raise MotionError(f"{path}: unexpected column(s) {_few(extra)}")
+    return data[:, 0], data[:, [index[n] for n in names]]
+
+
+def _csv_text(motion: Motion, robot: Robot | None) -> str:
+    if robot is None:
+        if motion.robot not in available_robots():
+            raise MotionError(f"cannot name the CSV columns of robot '{motion.robot}'; pass robot=")
+        robot = load_robot(motion.robot)
+    motion.check_robot(robot)
+    names, model = robot.configuration_names(), robot.model
+    cols: list[str] = []
+    for jname in motion.joint_names:  # the motion's own layout, joint by joint
+        joint = model.joints[model.getJointId(jname)]
+        cols += names[joint.idx_q : joint.idx_q + joint.nq]
+    if any(c in s for s in [motion.robot, *cols] for c in ",\n\r"):
+        raise MotionError("a robot or joint name contains a comma or newline; use .npz")
+    buf = io.StringIO()
+    buf.write(f"# robot: {motion.robot}\n# joints: {','.join(motion.joint_names)}\n")
+    buf.write("t," + ",".join(cols) + "\n")
+    np.savetxt(buf, np.column_stack([motion.t, motion.q]), fmt="%.17g", delimiter=",")
+    return buf.getvalue()

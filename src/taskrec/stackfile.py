@@ -1,0 +1,151 @@
+"""Stack files: a YAML or JSON description of a scenario to simulate.
+
+A stack file names the robot, its initial posture, the control period and duration, optional
+encoder noise, the contacts (frames kept fixed, as top-priority pose tasks), and the ordered tasks
+(first = highest priority below the contacts). Example::
+
+    robot: talos
+    posture: half_sitting
+    dt: 0.005            # s
+    duration: 4.0        # s
+    noise: {joints: 1.0e-4, free_flyer: 0.0, seed: 1}   # rad, m/rad
+    contacts: [left_foot, right_foot]
+    tasks:
+      - {kind: position, frames: [right_hand], gain: 2.0, offset: [0.45, -0.05, 0.25]}
+      - {kind: com, dims: [0, 1], gain: 1.0}             # holds its initial value
+
+Task entries are described in :mod:`taskrec.tasks.spec`.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from taskrec.controller import StackOfTasks
+from taskrec.errors import StackFileError, TaskrecError
+from taskrec.robots import Robot, load_robot
+from taskrec.simulate import EncoderNoise
+from taskrec.tasks import PoseTask, build_task
+
+_TOP_KEYS = {"robot", "posture", "dt", "duration", "noise", "contacts", "contact_gain", "tasks"}
+_NOISE_KEYS = {"joints", "free_flyer", "seed"}
+#: Gain [1/s] of the pose tasks that hold the contacts fixed. Their error stays ~0: each step
+#: adds an O(dt²) drift (curved kinematics) that this feedback removes, leaving O(dt·|v|²/gain).
+DEFAULT_CONTACT_GAIN = 50.0
+
+
+@dataclass
+class Scenario:
+    """Everything needed to simulate a stack file.
+
+    Attributes:
+        robot: The robot.
+        q0: Initial configuration, shape ``(nq,)``.
+        dt: Control period [s].
+        duration: Length of the motion [s].
+        stack: The stack, contacts first.
+        contacts: Names (as written in the file) of the frames kept fixed.
+        noise: Encoder noise added to the recorded motion, or None.
+    """
+
+    robot: Robot
+    q0: np.ndarray
+    dt: float
+    duration: float
+    stack: StackOfTasks
+    contacts: list[str]
+    noise: EncoderNoise | None
+
+
+def load_stack_file(path: str | Path) -> Scenario:
+    """Read and check a stack file (``.yaml``, ``.yml`` or ``.json``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise StackFileError(f"stack file not found: {path}")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise StackFileError(f"{path}: cannot read the file ({exc})") from None
+    if path.suffix.lower() == ".json":
+        try:
+            content = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise StackFileError(f"{path}: invalid JSON at line {exc.lineno}: {exc.msg}") from None
+    else:
+        try:
+            content = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f" at line {mark.line + 1}" if mark is not None else ""
+            problem = getattr(exc, "problem", None) or "syntax error"
+            raise StackFileError(f"{path}: invalid YAML{where}: {problem}") from None
+    try:
+        return scenario_from_dict(content)
+    except TaskrecError as exc:
+        raise StackFileError(f"{path}: {exc}") from None
+
+
+def scenario_from_dict(content: Any) -> Scenario:
+    """Build a scenario from the parsed content of a stack file."""
+    if not isinstance(content, dict):
+        raise StackFileError("a stack file must be a mapping with at least 'duration' and 'tasks'")
+    unknown = set(content) - _TOP_KEYS
+    if unknown:
+        raise StackFileError(f"unknown key(s): {', '.join(sorted(map(str, unknown)))}")
+    robot = load_robot(str(content.get("robot", "talos")))
+    q0 = robot.posture(content.get("posture"))
+    dt = _positive(content.get("dt", 0.005), "dt")
+    if "duration" not in content:
+        raise StackFileError("missing 'duration' (s)")
+    duration = _positive(content["duration"], "duration")
+    if duration < dt:
+        raise StackFileError(f"duration {duration} s is shorter than one step dt = {dt} s")
+    noise = _noise(content.get("noise"))
+
+    data0 = robot.compute_kinematics(q0, robot.model.createData())
+    stack = StackOfTasks(robot)
+    contacts = content.get("contacts", []) or []
+    if not isinstance(contacts, list) or not all(isinstance(c, str) for c in contacts):
+        raise StackFileError("'contacts' must be a list of frame names")
+    contact_gain = _positive(content.get("contact_gain", DEFAULT_CONTACT_GAIN), "contact_gain")
+    for frame in contacts:
+        fid = robot.frame_id(frame)
+        stack.push(PoseTask(robot, frame, data0.oMf[fid], contact_gain, name=f"contact:{frame}"))
+
+    tasks = content.get("tasks")
+    if not isinstance(tasks, list) or not tasks:
+        raise StackFileError("'tasks' must be a non-empty list of task entries")
+    for entry in tasks:
+        stack.push(build_task(robot, entry, data0))
+    return Scenario(robot, q0, dt, duration, stack, list(contacts), noise)
+
+
+def _positive(value: Any, name: str) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise StackFileError(f"'{name}' must be a number, got {value!r}") from None
+    if not np.isfinite(number) or number <= 0:
+        raise StackFileError(f"'{name}' must be a positive number, got {value!r}")
+    return number
+
+
+def _noise(value: Any) -> EncoderNoise | None:
+    if value is None:
+        return None
+    if not isinstance(value, dict) or not set(value) <= _NOISE_KEYS:
+        raise StackFileError("'noise' must be a mapping with keys joints, free_flyer, seed")
+    try:
+        return EncoderNoise(
+            joints=float(value.get("joints", 0.0)),
+            free_flyer=float(value.get("free_flyer", 0.0)),
+            seed=None if value.get("seed") is None else int(value["seed"]),
+        )
+    except (TypeError, ValueError):
+        raise StackFileError(f"'noise' values must be numbers, got {value!r}") from None

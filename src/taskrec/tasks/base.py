@@ -1,0 +1,117 @@
+"""The task abstraction shared by every task kind.
+
+A task drives a feature ``s(q)`` of the robot towards a target ``s*``. It exposes
+
+* ``value(robot, data)``: the feature ``s(q)`` in its natural type (vector, rotation matrix, SE3),
+* ``error(robot, data)``: the error ``e(q) = s(q) ⊖ s*``, a vector of size ``dim``,
+* ``jacobian(robot, data)``: ``J = ∂e/∂q``, shape ``(dim, nv)``, in the model's tangent space,
+
+all read from a ``data`` on which :meth:`taskrec.robots.Robot.compute_kinematics` has been called,
+so that the kinematics of a configuration are computed once for all tasks. The controller makes
+``ė = -gain · e``: an unhindered task's error decays exponentially at rate ``gain`` [1/s].
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+import pinocchio as pin
+
+from taskrec.errors import TaskSpecError
+from taskrec.robots import Robot
+
+
+class Task(ABC):
+    """A task of the stack: a feature, its target, and the gain of its exponential decay.
+
+    Attributes:
+        name: Identifier of the task in a stack (unique within a stack).
+        gain: Decay rate ``λ`` of the reference behaviour ``ė* = -λ e`` [1/s], non-negative.
+    """
+
+    kind: ClassVar[str]
+
+    def __init__(self, name: str, gain: float) -> None:
+        self.name = name
+        self.gain = check_gain(gain, name)
+
+    @property
+    @abstractmethod
+    def dim(self) -> int:
+        """Size of the error vector."""
+
+    @abstractmethod
+    def value(self, robot: Robot, data: pin.Data) -> Any:
+        """The feature ``s(q)``."""
+
+    @abstractmethod
+    def error(self, robot: Robot, data: pin.Data) -> np.ndarray:
+        """The error ``e(q)``, shape ``(dim,)``."""
+
+    @abstractmethod
+    def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
+        """The Jacobian ``∂e/∂q``, shape ``(dim, nv)``."""
+
+    @abstractmethod
+    def set_target_from_value(self, value: Any) -> None:
+        """Make the target equal to a value of the feature (as returned by :meth:`value`)."""
+
+    @abstractmethod
+    def spec(self) -> dict[str, Any]:
+        """The task as a stack-file entry (kind, frames/joints, dims, gain, absolute target)."""
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, gain={self.gain:g})"
+
+
+def check_gain(gain: float, name: str) -> float:
+    """Validate a gain [1/s]: finite and non-negative."""
+    try:
+        value = float(gain)
+    except (TypeError, ValueError):
+        raise TaskSpecError(f"task '{name}': gain must be a number, got {gain!r}") from None
+    if not np.isfinite(value) or value < 0:
+        raise TaskSpecError(f"task '{name}': gain must be finite and >= 0, got {gain!r}")
+    return value
+
+
+def as_vector(value: Any, size: int, what: str) -> np.ndarray:
+    """``value`` as a finite float vector of shape ``(size,)``, or a :class:`TaskSpecError`."""
+    try:
+        vec = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise TaskSpecError(f"{what} must be a list of {size} numbers, got {value!r}") from None
+    if vec.shape != (size,):
+        raise TaskSpecError(f"{what} must have {size} values, got {vec.size}")
+    if not np.all(np.isfinite(vec)):
+        raise TaskSpecError(f"{what} contains NaN or infinite values")
+    return vec
+
+
+def as_rotation(value: Any, what: str) -> np.ndarray:
+    """``value`` as a 3×3 rotation matrix (orthonormal, det +1) or a clear error."""
+    try:
+        rot = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TaskSpecError(f"{what} must be a 3x3 rotation matrix") from None
+    if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
+        raise TaskSpecError(f"{what} must be a 3x3 rotation matrix of finite numbers")
+    if not np.allclose(rot.T @ rot, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+        raise TaskSpecError(f"{what} is not a rotation matrix (orthonormal with det +1)")
+    return rot
+
+
+def check_dims(dims: Sequence[int] | None, name: str) -> tuple[int, ...]:
+    """Axis indices (subset of 0, 1, 2 = x, y, z), sorted and unique; all three when None."""
+    if dims is None:
+        return (0, 1, 2)
+    try:
+        out = tuple(sorted({int(d) for d in dims}))
+    except (TypeError, ValueError):
+        raise TaskSpecError(f"task '{name}': dims must be axis indices 0, 1, 2") from None
+    if not out or any(d not in (0, 1, 2) for d in out):
+        raise TaskSpecError(f"task '{name}': dims must be a non-empty subset of 0, 1, 2")
+    return out

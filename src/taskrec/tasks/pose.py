@@ -1,0 +1,67 @@
+"""Pose task: a frame's placement in SE(3) (contacts are pose tasks at top priority)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from taskrec.robots import Robot
+from taskrec.tasks.base import Task
+
+
+class PoseTask(Task):
+    """Drive the placement of a frame to a target placement.
+
+    ``s(q) = M(q)`` in SE(3); ``e = log6(M*⁻¹ M)`` (linear part [m] then angular part [rad], in the
+    frame's local axes); ``J = Jlog6(M*⁻¹ M) · J_LOCAL``. A foot kept fixed on the ground is a pose
+    task whose target is its initial placement.
+    """
+
+    kind = "pose"
+
+    def __init__(
+        self,
+        robot: Robot,
+        frame: str,
+        target: pin.SE3,
+        gain: float,
+        name: str | None = None,
+    ) -> None:
+        super().__init__(name or f"pose:{frame}", gain)
+        self.frame = frame
+        self.frame_id = robot.frame_id(frame)
+        self.target = pin.SE3(target)
+
+    @property
+    def dim(self) -> int:
+        return 6
+
+    def value(self, robot: Robot, data: pin.Data) -> pin.SE3:
+        return pin.SE3(data.oMf[self.frame_id])
+
+    def _relative(self, data: pin.Data) -> pin.SE3:
+        return self.target.actInv(data.oMf[self.frame_id])
+
+    def error(self, robot: Robot, data: pin.Data) -> np.ndarray:
+        return pin.log6(self._relative(data)).vector
+
+    def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
+        jac = pin.getFrameJacobian(robot.model, data, self.frame_id, pin.LOCAL)
+        return pin.Jlog6(self._relative(data)) @ jac
+
+    def set_target_from_value(self, value: Any) -> None:
+        self.target = pin.SE3(value)
+
+    def spec(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "frames": [self.frame],
+            "gain": self.gain,
+            "target": {
+                "translation": self.target.translation.tolist(),
+                "rotation": self.target.rotation.tolist(),
+            },
+        }

@@ -1,0 +1,101 @@
+"""Every task kind's Jacobian equals the finite-difference derivative of its error.
+
+Differences are taken on the manifold: ``(e(q ⊕ εv) - e(q ⊕ -εv)) / 2ε`` with ``pin.integrate``,
+for every tangent direction, on several robots and random configurations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import random_configuration
+
+from taskrec.robots import Robot, load_robot
+from taskrec.tasks import (
+    ComTask,
+    GazeTask,
+    OrientationTask,
+    PoseTask,
+    PositionTask,
+    PostureTask,
+    RelativePositionTask,
+    Task,
+)
+
+ROBOTS = ["talos", "romeo", "g1", "icub", "human"]
+
+
+def make_tasks(robot: Robot, q: np.ndarray, rng: np.random.Generator) -> list[Task]:
+    """One task of each kind, with targets near the current value (away from log singularities)."""
+    data = robot.compute_kinematics(q, robot.model.createData())
+    hand = robot.frame_id("right_hand")
+    o_m_hand = data.oMf[hand]
+    near = pin.SE3(pin.exp3(rng.normal(scale=0.4, size=3)), rng.normal(scale=0.2, size=3))
+    head = data.oMf[robot.frame_id("head")]
+    point = head.act(np.array([1.5, rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4)]))
+    joints = [robot.joint_names[k] for k in (8, 14)]
+    return [
+        PositionTask(robot, "right_hand", rng.normal(size=3), 1.0),
+        PositionTask(robot, "left_hand", rng.normal(size=2), 1.0, dims=[0, 2]),
+        OrientationTask(robot, "right_hand", o_m_hand.rotation @ near.rotation, 1.0),
+        PoseTask(robot, "left_foot", data.oMf[robot.frame_id("left_foot")] * near, 1.0),
+        ComTask(robot, rng.normal(size=3), 1.0),
+        ComTask(robot, rng.normal(size=2), 1.0, dims=[0, 1]),
+        RelativePositionTask(robot, "left_hand", "right_hand", rng.normal(size=3), 1.0),
+        GazeTask(robot, "head", point, 1.0),
+        PostureTask(robot, joints, rng.normal(size=2), 1.0),
+    ]
+
+
+def numerical_jacobian(robot: Robot, task: Task, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
+    data = robot.model.createData()
+    columns = []
+    for k in range(robot.nv):
+        dv = np.zeros(robot.nv)
+        dv[k] = eps
+        plus = task.error(robot, robot.compute_kinematics(pin.integrate(robot.model, q, dv), data))
+        minus = task.error(
+            robot, robot.compute_kinematics(pin.integrate(robot.model, q, -dv), data)
+        )
+        columns.append((plus - minus) / (2 * eps))
+    return np.array(columns).T
+
+
+@pytest.mark.parametrize("robot_name", ROBOTS)
+def test_every_task_jacobian_matches_finite_differences(robot_name: str) -> None:
+    robot = load_robot(robot_name)
+    rng = np.random.default_rng(abs(hash(robot_name)) % 2**32)
+    for _ in range(3):
+        q = random_configuration(robot, rng, spread=0.5)
+        for task in make_tasks(robot, q, rng):
+            data = robot.compute_kinematics(q, robot.model.createData())
+            analytic = task.jacobian(robot, data)
+            assert analytic.shape == (task.dim, robot.nv), task.name
+            assert task.error(robot, data).shape == (task.dim,), task.name
+            numeric = numerical_jacobian(robot, task, q)
+            scale = max(1.0, np.abs(numeric).max())
+            np.testing.assert_allclose(
+                analytic, numeric, atol=1e-6 * scale, err_msg=f"{robot_name} {task.name}"
+            )
+
+
+def test_errors_vanish_at_their_own_value(talos: Robot) -> None:
+    q = talos.posture()
+    data = talos.compute_kinematics(q, talos.model.createData())
+    rng = np.random.default_rng(0)
+    for task in make_tasks(talos, q, rng):
+        if isinstance(task, GazeTask):
+            continue  # its target is fixed to 0: tested below
+        task.set_target_from_value(task.value(talos, data))
+        np.testing.assert_allclose(task.error(talos, data), 0.0, atol=1e-12, err_msg=task.name)
+
+
+def test_gaze_error_is_image_coordinates_of_the_point(talos: Robot) -> None:
+    q = talos.posture()
+    data = talos.compute_kinematics(q, talos.model.createData())
+    head = data.oMf[talos.frame_id("head")]
+    on_axis = GazeTask(talos, "head", head.act(np.array([2.0, 0.0, 0.0])), 1.0)
+    np.testing.assert_allclose(on_axis.error(talos, data), 0.0, atol=1e-12)
+    off_axis = GazeTask(talos, "head", head.act(np.array([2.0, 0.5, -0.2])), 1.0)
+    np.testing.assert_allclose(off_axis.error(talos, data), [0.25, -0.1], atol=1e-12)
