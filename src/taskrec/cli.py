@@ -34,9 +34,15 @@ def example_stack(name: str) -> Path:
 
 
 def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: bool) -> None:
+    if out.suffix.lower() not in (".npz", ".csv"):
+        raise TaskrecError(f"motion file {out} must end in .npz or .csv")
     for target in (out, plot):
-        if target is not None and target.exists() and not overwrite:
+        if target is None:
+            continue
+        if target.exists() and not overwrite:
             raise TaskrecError(f"{target} exists; choose another path or pass --overwrite")
+        if not target.parent.is_dir():
+            raise TaskrecError(f"cannot write {target}: folder {target.parent} does not exist")
     started = time.perf_counter()
     clean = simulate(scenario.robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
     elapsed = time.perf_counter() - started

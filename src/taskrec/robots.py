@@ -7,7 +7,7 @@ files and candidate libraries can be written once for several robots.
 
 Conventions (Pinocchio's): configurations ``q`` have ``nq`` entries, with the free-flyer root first
 as ``x, y, z, qx, qy, qz, qw`` (metres, unit quaternion); velocities and Jacobian columns live in
-the model's tangent space (``nv`` entries, the free-flyer twist expressed in the root's local frame).
+the model's tangent space (``nv`` entries, the free-flyer twist in the root's local frame).
 The world frame is z-up; for the named humanoids the reference postures put the lower sole at z = 0.
 """
 

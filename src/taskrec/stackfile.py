@@ -142,10 +142,9 @@ def _noise(value: Any) -> EncoderNoise | None:
     if not isinstance(value, dict) or not set(value) <= _NOISE_KEYS:
         raise StackFileError("'noise' must be a mapping with keys joints, free_flyer, seed")
     try:
-        return EncoderNoise(
-            joints=float(value.get("joints", 0.0)),
-            free_flyer=float(value.get("free_flyer", 0.0)),
-            seed=None if value.get("seed") is None else int(value["seed"]),
-        )
+        joints = float(value.get("joints", 0.0))
+        free_flyer = float(value.get("free_flyer", 0.0))
+        seed = None if value.get("seed") is None else int(value["seed"])
     except (TypeError, ValueError):
         raise StackFileError(f"'noise' values must be numbers, got {value!r}") from None
+    return EncoderNoise(joints=joints, free_flyer=free_flyer, seed=seed)

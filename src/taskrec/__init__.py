@@ -1,0 +1,49 @@
+"""taskrec: recognize which tasks (controllers) produced a humanoid motion.
+
+The forward side builds motions from stacks of tasks::
+
+    import taskrec
+    robot = taskrec.load_robot("talos")
+    scenario = taskrec.load_stack_file("reach.yaml")
+    motion = taskrec.simulate(robot, scenario.q0, scenario.stack, dt=0.005, duration=4.0)
+    taskrec.save_motion(motion, "reach.npz")
+"""
+
+from taskrec.controller import SolverSettings, StackOfTasks, solve_hierarchy
+from taskrec.errors import (
+    MotionError,
+    RobotError,
+    StackFileError,
+    TaskrecError,
+    TaskSpecError,
+)
+from taskrec.motion import Motion, load_motion, save_motion
+from taskrec.robots import Robot, available_robots, load_robot
+from taskrec.simulate import EncoderNoise, add_encoder_noise, simulate, task_errors
+from taskrec.stackfile import Scenario, load_stack_file, scenario_from_dict
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "EncoderNoise",
+    "Motion",
+    "MotionError",
+    "Robot",
+    "RobotError",
+    "Scenario",
+    "SolverSettings",
+    "StackFileError",
+    "StackOfTasks",
+    "TaskSpecError",
+    "TaskrecError",
+    "add_encoder_noise",
+    "available_robots",
+    "load_motion",
+    "load_robot",
+    "load_stack_file",
+    "save_motion",
+    "scenario_from_dict",
+    "simulate",
+    "solve_hierarchy",
+    "task_errors",
+]

@@ -1,0 +1,7 @@
+"""``python -m taskrec``: the same as the ``taskrec`` command."""
+
+import sys
+
+from taskrec.cli import main
+
+sys.exit(main())

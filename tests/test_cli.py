@@ -1,0 +1,92 @@
+"""The command line, run as a user would: exit codes, one-line errors, nothing overwritten."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from taskrec.cli import example_stack, main
+from taskrec.motion import load_motion
+from taskrec.robots import load_robot
+
+
+def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "taskrec", *args], cwd=cwd, capture_output=True, text=True
+    )
+
+
+def test_demo_writes_a_motion_and_a_plot_and_never_overwrites(tmp_path: Path) -> None:
+    assert main(["demo", "--out", str(tmp_path / "demo")]) == 0
+    assert main(["demo", "--out", str(tmp_path / "demo")]) == 0
+    first, second = tmp_path / "demo", tmp_path / "demo_2"
+    for folder in (first, second):
+        assert (folder / "reach_errors.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        motion = load_motion(folder / "reach.npz")
+        assert motion.robot == "talos" and len(motion) == 801
+    np.testing.assert_array_equal(
+        load_motion(first / "reach.npz").q, load_motion(second / "reach.npz").q
+    )
+
+
+def test_simulate_writes_csv_with_noise_from_the_stack_file(tmp_path: Path) -> None:
+    stack = tmp_path / "s.yaml"
+    stack.write_text(
+        "robot: talos\ndt: 0.01\nduration: 0.5\ncontacts: [left_foot, right_foot]\n"
+        "noise: {joints: 0.001, seed: 4}\n"
+        "tasks: [{kind: position, frames: [right_hand], gain: 2, offset: [0.1, 0, 0]}]\n"
+    )
+    out = tmp_path / "m.csv"
+    result = run("simulate", str(stack), "--out", str(out), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "ms/step" in result.stdout
+    motion = load_motion(out)
+    talos = load_robot("talos")
+    joints = motion.q[:, 7:] - talos.posture()[7:]
+    assert 0.0005 < np.std(joints[0]) < 0.002  # the first sample carries the encoder noise
+
+
+def test_existing_output_is_kept_unless_overwrite(tmp_path: Path) -> None:
+    out = tmp_path / "m.npz"
+    out.write_bytes(b"precious")
+    stack = str(example_stack("paper_reach_no_task.yaml"))
+    result = run("simulate", stack, "--out", str(out), cwd=tmp_path)
+    assert result.returncode == 2
+    assert "exists" in result.stderr and "Traceback" not in result.stderr
+    assert out.read_bytes() == b"precious"
+    assert run("simulate", stack, "--out", str(out), "--overwrite", cwd=tmp_path).returncode == 0
+    assert load_motion(out).robot == "talos"
+
+
+@pytest.mark.parametrize(
+    ("content", "fragment"),
+    [
+        ("robot: talos\nduration: 1\ntasks: [{kind: jump, gain: 1}]\n", "unknown kind"),
+        ("robot: talos\ntasks: [\n", "invalid YAML"),
+        (None, "not found"),
+    ],
+)
+def test_bad_stack_file_gives_one_line_and_exit_code_2(
+    tmp_path: Path, content: str | None, fragment: str
+) -> None:
+    stack = tmp_path / "bad.yaml"
+    if content is not None:
+        stack.write_text(content)
+    result = run("simulate", str(stack), "--out", str(tmp_path / "m.npz"), cwd=tmp_path)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("taskrec: error:")
+    assert fragment in lines[0]
+    assert not (tmp_path / "m.npz").exists()
+
+
+def test_unwritable_output_gives_one_line(tmp_path: Path) -> None:
+    stack = str(example_stack("paper_reach_no_task.yaml"))
+    result = run("simulate", stack, "--out", str(tmp_path / "no" / "dir" / "m.npz"), cwd=tmp_path)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in result.stderr
