@@ -90,3 +90,38 @@ def test_unwritable_output_gives_one_line(tmp_path: Path) -> None:
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1
     assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("plot", "fragment"), [("errors.txt", "must end in .png"), ("m.npz", "must end in .png")]
+)
+def test_bad_plot_paths_are_refused_before_anything_is_written(
+    tmp_path: Path, plot: str, fragment: str
+) -> None:
+    stack = str(example_stack("paper_reach_no_task.yaml"))
+    out = tmp_path / "m.npz"
+    result = run("simulate", stack, "--out", str(out), "--plot", str(tmp_path / plot), cwd=tmp_path)
+    assert result.returncode == 2 and fragment in result.stderr
+    assert not out.exists()
+
+
+def test_absurd_duration_is_refused_in_one_line(tmp_path: Path) -> None:
+    stack = tmp_path / "s.yaml"
+    stack.write_text("duration: 1.0e12\ntasks: [{kind: com, gain: 1}]\n")
+    result = run("simulate", str(stack), "--out", str(tmp_path / "m.npz"), cwd=tmp_path)
+    assert result.returncode == 2 and "more than" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_info_summarizes_a_motion_and_refuses_a_bad_one(tmp_path: Path) -> None:
+    assert main(["demo", "--out", str(tmp_path / "d")]) == 0
+    good = run("info", str(tmp_path / "d" / "reach.npz"), cwd=tmp_path)
+    assert good.returncode == 0 and "robot talos, 801 samples" in good.stdout
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes((tmp_path / "d" / "reach.npz").read_bytes()[:500])
+    result = run("info", str(bad), cwd=tmp_path)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0]
+    other = run("info", str(tmp_path / "d" / "reach.npz"), "--robot", "romeo", cwd=tmp_path)
+    assert other.returncode == 2 and "romeo" in other.stderr

@@ -93,8 +93,9 @@ def test_unhindered_task_decays_as_one_minus_gain_dt_per_step(talos: Robot, dt: 
 
 
 def _higher_task_velocity(robot, q, high, low, settings):
+    """Velocities of all the higher tasks (contacts and hand), with and without the lower ones."""
     data = robot.compute_kinematics(q, robot.model.createData())
-    j_high = high[-1].jacobian(robot, data)
+    j_high = np.vstack([task.jacobian(robot, data) for task in high])
     alone = StackOfTasks(robot, high, settings).velocity(q, 0.005, robot.model.createData())
     full = StackOfTasks(robot, [*high, *low], settings).velocity(q, 0.005, robot.model.createData())
     return j_high @ alone, j_high @ full, full
@@ -206,3 +207,29 @@ def test_posture_target_beyond_a_limit_stops_on_the_limit(talos: Robot) -> None:
     )
     free = simulate(talos, q0, unconstrained, 0.005, 3.0)
     assert free.q[:, idx].max() > hi[idx] + 0.3  # without enforcement the limit is crossed
+
+
+def test_free_flyer_noise_is_separate_from_joint_noise(talos: Robot) -> None:
+    from taskrec.motion import Motion
+    from taskrec.simulate import EncoderNoise, add_encoder_noise
+
+    q = np.tile(talos.posture(), (2000, 1))
+    motion = Motion(np.arange(2000) * 0.005, q, talos.name, talos.joint_names)
+    noisy = add_encoder_noise(talos, motion, EncoderNoise(joints=0.0, free_flyer=1e-3, seed=3))
+    np.testing.assert_array_equal(noisy.q[:, 7:], q[:, 7:])  # joints untouched
+    assert np.std(noisy.q[:, 0] - q[:, 0]) == pytest.approx(1e-3, rel=0.1)
+    np.testing.assert_allclose(np.linalg.norm(noisy.q[:, 3:7], axis=1), 1.0, atol=1e-12)
+    joints = add_encoder_noise(talos, motion, EncoderNoise(joints=2e-3, seed=3))
+    np.testing.assert_array_equal(joints.q[:, :7], q[:, :7])
+    assert np.std(joints.q[:, 7:] - q[:, 7:]) == pytest.approx(2e-3, rel=0.05)
+
+
+def test_initial_configuration_outside_the_limits_is_refused() -> None:
+    from taskrec.errors import TaskrecError
+    from taskrec.robots import load_robot
+
+    icub = load_robot("icub")
+    q0 = icub.posture("neutral")  # the neutral posture has the elbows below their range
+    stack = StackOfTasks(icub, [PositionTask(icub, "right_hand", [0.2, -0.2, 0.5], 1.0)])
+    with pytest.raises(TaskrecError, match="outside the joint limits"):
+        simulate(icub, q0, stack, 0.01, 1.0)

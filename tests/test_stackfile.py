@@ -108,6 +108,21 @@ BAD = [
     ),
     ("duration: 1\nnoise: {joints: -1}\ntasks: [{kind: com, gain: 1}]\n", "noise 'joints'"),
     ("duration: 1\ntasks: [{kind: com, gain: 1, target: [.nan, 0, 0]}]\n", "NaN"),
+    ("duration: 1\ntasks: [{kind: com, gain: 1, dims: [2, 0], target: [1, 0.2]}]\n", "increasing"),
+    ("duration: 1\ntasks: [{kind: [position], gain: 1}]\n", "unknown kind"),
+    ("duration: 1\ntasks: [{kind: com, gain: 1, 1: 2, foo: 3}]\n", "unknown key(s) 1, foo"),
+    ("duration: 1\nposture: [a]\ntasks: [{kind: com, gain: 1}]\n", "given by name"),
+    ("duration: 1\ntasks: [{kind: posture, joints: [1], gain: 1}]\n", "must be a string"),
+    ("duration: 1\ntasks: [{kind: posture, joints: [universe], gain: 1}]\n", "unknown joint"),
+    ("duration: 1\nnoise: {seed: -1}\ntasks: [{kind: com, gain: 1}]\n", "'seed' must be"),
+    ("duration: 1\nnoise: {seed: 1.5}\ntasks: [{kind: com, gain: 1}]\n", "'seed' must be"),
+    ("duration: 1\ndt: 0.01\ntasks: [{kind: com, gain: 150}]\n", "gain x dt"),
+    (
+        "duration: 1\ntasks: [{kind: gaze, frames: [head], gain: 1, point: [-3, 0, 1.6]}]\n",
+        "behind",
+    ),
+    ("duration: 1\nrobot: {a: 1}\ntasks: [{kind: com, gain: 1}]\n", "'robot' must be"),
+    ("[" * 3000 + "]" * 3000, "nested too deeply"),
 ]
 
 
@@ -123,6 +138,48 @@ def test_bad_stack_files_give_one_line_naming_the_problem(
     assert fragment in message
     assert message.startswith(str(path))
     assert "\n" not in message
+
+
+def test_dims_keep_their_order_with_the_target(tmp_path: Path) -> None:
+    sc = scenario({"name": "c", "kind": "com", "dims": [0, 2], "gain": 1, "target": [0.2, 1.0]})
+    data = sc.robot.compute_kinematics(sc.q0)
+    com = data.com[0]
+    np.testing.assert_allclose(sc.stack["c"].error(sc.robot, data), [com[0] - 0.2, com[2] - 1.0])
+
+
+def test_coarse_dt_gets_a_contact_gain_the_loop_can_follow() -> None:
+    sc = scenario({"kind": "com", "gain": 1}, dt=0.05, duration=2.0)
+    assert sc.stack.tasks[0].gain * sc.dt <= 0.5
+
+
+def test_a_relative_urdf_path_is_taken_from_the_stack_files_folder(tmp_path: Path) -> None:
+    import shutil
+
+    from taskrec.robots import robots_directory
+
+    (tmp_path / "sub").mkdir()
+    shutil.copy(robots_directory() / "ur_description/urdf/ur5_robot.urdf", tmp_path / "sub")
+    stack = tmp_path / "sub" / "arm.yaml"
+    stack.write_text(
+        "robot: ur5_robot.urdf\nduration: 1\n"
+        "tasks: [{kind: position, frames: [tool0], gain: 1, offset: [0, 0, 0.05]}]\n"
+    )
+    assert load_stack_file(stack).robot.nv == 12
+
+
+def test_a_rotation_given_to_four_decimals_is_accepted_and_made_exact() -> None:
+    c = 0.7071
+    sc = scenario(
+        {
+            "name": "o",
+            "kind": "orientation",
+            "frames": ["head"],
+            "gain": 1,
+            "target": [[c, -c, 0], [c, c, 0], [0, 0, 1]],
+        }
+    )
+    rot = sc.stack["o"].target
+    np.testing.assert_allclose(rot.T @ rot, np.eye(3), atol=1e-12)
 
 
 def test_missing_and_empty_stack_files(tmp_path: Path) -> None:

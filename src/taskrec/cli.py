@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from taskrec.errors import TaskrecError
-from taskrec.motion import save_motion
+from taskrec.motion import load_motion, save_motion
 from taskrec.plots import plot_task_errors
+from taskrec.robots import load_robot
 from taskrec.simulate import add_encoder_noise, simulate, task_errors
 from taskrec.stackfile import Scenario, load_stack_file
 
@@ -36,6 +37,8 @@ def example_stack(name: str) -> Path:
 def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: bool) -> None:
     if out.suffix.lower() not in (".npz", ".csv"):
         raise TaskrecError(f"motion file {out} must end in .npz or .csv")
+    if plot is not None and plot.suffix.lower() != ".png":
+        raise TaskrecError(f"plot file {plot} must end in .png")
     for target in (out, plot):
         if target is None:
             continue
@@ -75,6 +78,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_info(args: argparse.Namespace) -> int:
+    robot = load_robot(args.robot) if args.robot else None
+    motion = load_motion(args.motion, robot)
+    print(
+        f"{args.motion}: robot {motion.robot}, {len(motion)} samples, "
+        f"{motion.duration:g} s, dt {motion.dt * 1e3:g} ms, nq {motion.q.shape[1]}"
+    )
+    return 0
+
+
 def _fresh_directory(base: Path) -> Path:
     """``base``, or ``base_2``, ``base_3``... : the first that does not exist yet."""
     candidate, k = base, 1
@@ -110,6 +123,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.set_defaults(func=_cmd_demo)
 
+    info = sub.add_parser("info", help="check a motion file and summarize it")
+    info.add_argument("motion", help="motion file (.npz or .csv)")
+    info.add_argument("--robot", help="robot to check it against (default: the one it names)")
+    info.set_defaults(func=_cmd_info)
+
     sim = sub.add_parser("simulate", help="simulate a stack file into a motion file")
     sim.add_argument("stack", help="stack file (.yaml, .yml or .json)")
     sim.add_argument("--out", required=True, help="motion file to write (.npz or .csv)")
@@ -130,6 +148,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(
             f"taskrec: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "),
+            file=sys.stderr,
+        )
+        return 2
+    except (RecursionError, MemoryError) as exc:
+        print(
+            f"taskrec: error: input too large or too deeply nested ({type(exc).__name__})",
             file=sys.stderr,
         )
         return 2

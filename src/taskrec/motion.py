@@ -271,7 +271,7 @@ def _read_npz(path: Path) -> tuple[np.ndarray, np.ndarray, str, list[str]]:
 def _read_csv(path: Path) -> tuple[str | None, list[str] | None, list[str], np.ndarray]:
     """Robot name and joints from the comment lines, the header's column names, the numbers."""
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8-sig").splitlines()  # -sig: drop a BOM
     except (OSError, UnicodeDecodeError) as exc:
         raise MotionError(f"cannot read {path}: {exc}") from None
     meta: dict[str, str] = {}

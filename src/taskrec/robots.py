@@ -225,6 +225,8 @@ class Robot:
 
     def frame_name(self, name: str) -> str:
         """Resolve an alias (``left_hand``) or a frame name to the model's frame name."""
+        if not isinstance(name, str):
+            raise RobotError(f"a frame name must be a string, got {name!r}")
         frame = self.aliases.get(name, name)
         if not self.model.existFrame(frame):
             known = ", ".join(sorted(self.aliases)) or "none"
@@ -239,14 +241,18 @@ class Robot:
         return self.model.getFrameId(self.frame_name(name))
 
     def joint_id(self, name: str) -> int:
-        """Index of a joint given by name."""
-        if not self.model.existJointName(name):
+        """Index of a joint given by name (``universe`` is not a joint one can move)."""
+        if not isinstance(name, str):
+            raise RobotError(f"a joint name must be a string, got {name!r}")
+        if name == self.model.names[0] or not self.model.existJointName(name):
             raise RobotError(f"unknown joint '{name}' on robot '{self.name}'")
         return self.model.getJointId(name)
 
     def posture(self, name: str | None = None) -> np.ndarray:
         """A copy of the named posture (the default one when ``name`` is None), shape ``(nq,)``."""
         key = self.default_posture if name is None else name
+        if not isinstance(key, str):
+            raise RobotError(f"a posture must be given by name, got {key!r}")
         if key not in self.postures:
             known = ", ".join(sorted(self.postures))
             raise RobotError(f"unknown posture '{key}' for robot '{self.name}' (known: {known})")

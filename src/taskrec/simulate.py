@@ -10,7 +10,10 @@ import pinocchio as pin
 from taskrec.controller import StackOfTasks
 from taskrec.errors import TaskrecError
 from taskrec.motion import Motion
-from taskrec.robots import Robot
+from taskrec.robots import Robot, position_limits
+
+#: Longest simulation accepted (10 hours at 200 Hz), to refuse absurd durations up front.
+MAX_STEPS = 7_200_000
 
 
 @dataclass(frozen=True)
@@ -29,6 +32,10 @@ class EncoderNoise:
     seed: int | None = 0
 
     def __post_init__(self) -> None:
+        if self.seed is not None and (
+            isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0
+        ):
+            raise TaskrecError(f"noise 'seed' must be a non-negative integer, got {self.seed!r}")
         for name in ("joints", "free_flyer"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0:
@@ -68,6 +75,20 @@ def simulate(
     steps = round(duration / dt)
     if steps < 1:
         raise TaskrecError(f"duration {duration} s is shorter than one step of {dt} s")
+    if steps > MAX_STEPS:
+        raise TaskrecError(
+            f"{steps} steps (duration {duration:g} s / dt {dt:g} s) is more than {MAX_STEPS}"
+        )
+    check_gains(stack, dt)
+    lo, hi = position_limits(robot.model)
+    outside = np.flatnonzero((q < lo) | (q > hi))
+    if outside.size:
+        names = robot.configuration_names()
+        raise TaskrecError(
+            "initial configuration is outside the joint limits at "
+            + ", ".join(names[i] for i in outside[:4])
+            + (" ..." if outside.size > 4 else "")
+        )
     data = robot.model.createData()
     samples = np.empty((steps + 1, robot.nq))
     samples[0] = q
@@ -79,6 +100,17 @@ def simulate(
     if noise is not None:
         motion = add_encoder_noise(robot, motion, noise)
     return motion
+
+
+def check_gains(stack: StackOfTasks, dt: float) -> None:
+    """Refuse a task whose ``gain · dt >= 1``: the discrete loop multiplies its error by
+    ``(1 - gain · dt)`` per step, which must stay in ``[0, 1)`` not to overshoot or diverge."""
+    for task in stack.tasks:
+        if task.gain * dt >= 1.0:
+            raise TaskrecError(
+                f"task '{task.name}': gain x dt = {task.gain:g} x {dt:g} s >= 1, the discrete "
+                f"loop would overshoot or diverge; use a gain below {1 / dt:g} 1/s or a smaller dt"
+            )
 
 
 def add_encoder_noise(robot: Robot, motion: Motion, noise: EncoderNoise) -> Motion:

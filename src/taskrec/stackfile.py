@@ -30,13 +30,14 @@ import yaml
 from taskrec.controller import StackOfTasks
 from taskrec.errors import StackFileError, TaskrecError
 from taskrec.robots import Robot, load_robot
-from taskrec.simulate import EncoderNoise
+from taskrec.simulate import EncoderNoise, check_gains
 from taskrec.tasks import PoseTask, build_task
 
 _TOP_KEYS = {"robot", "posture", "dt", "duration", "noise", "contacts", "contact_gain", "tasks"}
 _NOISE_KEYS = {"joints", "free_flyer", "seed"}
-#: Gain [1/s] of the pose tasks that hold the contacts fixed. Their error stays ~0: each step
-#: adds an O(dt²) drift (curved kinematics) that this feedback removes, leaving O(dt·|v|²/gain).
+#: Gain [1/s] of the pose tasks that hold the contacts fixed (at most 0.5/dt). Their error
+#: stays ~0: each step adds an O(dt²) drift (curved kinematics) that this feedback removes,
+#: leaving O(dt·|v|²/gain).
 DEFAULT_CONTACT_GAIN = 50.0
 
 
@@ -72,33 +73,45 @@ def load_stack_file(path: str | Path) -> Scenario:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise StackFileError(f"{path}: cannot read the file ({exc})") from None
-    if path.suffix.lower() == ".json":
-        try:
-            content = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise StackFileError(f"{path}: invalid JSON at line {exc.lineno}: {exc.msg}") from None
-    else:
-        try:
-            content = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" at line {mark.line + 1}" if mark is not None else ""
-            problem = getattr(exc, "problem", None) or "syntax error"
-            raise StackFileError(f"{path}: invalid YAML{where}: {problem}") from None
     try:
-        return scenario_from_dict(content)
+        content = _parse(path, text)
+    except RecursionError:
+        raise StackFileError(f"{path}: nested too deeply to be a stack file") from None
+    try:
+        return scenario_from_dict(content, base_dir=path.parent)
     except TaskrecError as exc:
         raise StackFileError(f"{path}: {exc}") from None
 
 
-def scenario_from_dict(content: Any) -> Scenario:
-    """Build a scenario from the parsed content of a stack file."""
+def _parse(path: Path, text: str) -> Any:
+    if path.suffix.lower() == ".json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise StackFileError(f"{path}: invalid JSON at line {exc.lineno}: {exc.msg}") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or "syntax error"
+        raise StackFileError(f"{path}: invalid YAML{where}: {problem}") from None
+
+
+def scenario_from_dict(content: Any, base_dir: Path | None = None) -> Scenario:
+    """Build a scenario from the parsed content of a stack file; a relative URDF path given as
+    ``robot`` is taken relative to ``base_dir`` (the stack file's folder)."""
     if not isinstance(content, dict):
         raise StackFileError("a stack file must be a mapping with at least 'duration' and 'tasks'")
     unknown = set(content) - _TOP_KEYS
     if unknown:
         raise StackFileError(f"unknown key(s): {', '.join(sorted(map(str, unknown)))}")
-    robot = load_robot(str(content.get("robot", "talos")))
+    robot_name = content.get("robot", "talos")
+    if not isinstance(robot_name, str):
+        raise StackFileError(f"'robot' must be a robot name or a .urdf path, got {robot_name!r}")
+    if robot_name.lower().endswith(".urdf") and base_dir is not None:
+        robot_name = str(base_dir / robot_name)
+    robot = load_robot(robot_name)
     q0 = robot.posture(content.get("posture"))
     dt = _positive(content.get("dt", 0.005), "dt")
     if "duration" not in content:
@@ -113,7 +126,8 @@ def scenario_from_dict(content: Any) -> Scenario:
     contacts = content.get("contacts", []) or []
     if not isinstance(contacts, list) or not all(isinstance(c, str) for c in contacts):
         raise StackFileError("'contacts' must be a list of frame names")
-    contact_gain = _positive(content.get("contact_gain", DEFAULT_CONTACT_GAIN), "contact_gain")
+    default_gain = min(DEFAULT_CONTACT_GAIN, 0.5 / dt)  # keeps gain x dt <= 0.5 at coarse dt
+    contact_gain = _positive(content.get("contact_gain", default_gain), "contact_gain")
     for frame in contacts:
         fid = robot.frame_id(frame)
         stack.push(PoseTask(robot, frame, data0.oMf[fid], contact_gain, name=f"contact:{frame}"))
@@ -123,6 +137,7 @@ def scenario_from_dict(content: Any) -> Scenario:
         raise StackFileError("'tasks' must be a non-empty list of task entries")
     for entry in tasks:
         stack.push(build_task(robot, entry, data0))
+    check_gains(stack, dt)
     return Scenario(robot, q0, dt, duration, stack, list(contacts), noise)
 
 
@@ -144,7 +159,7 @@ def _noise(value: Any) -> EncoderNoise | None:
     try:
         joints = float(value.get("joints", 0.0))
         free_flyer = float(value.get("free_flyer", 0.0))
-        seed = None if value.get("seed") is None else int(value["seed"])
+        seed = value.get("seed")
     except (TypeError, ValueError):
         raise StackFileError(f"'noise' values must be numbers, got {value!r}") from None
     return EncoderNoise(joints=joints, free_flyer=free_flyer, seed=seed)

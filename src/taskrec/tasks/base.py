@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from itertools import pairwise
 from typing import Any, ClassVar
 
 import numpy as np
@@ -99,19 +100,26 @@ def as_rotation(value: Any, what: str) -> np.ndarray:
         raise TaskSpecError(f"{what} must be a 3x3 rotation matrix") from None
     if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
         raise TaskSpecError(f"{what} must be a 3x3 rotation matrix of finite numbers")
-    if not np.allclose(rot.T @ rot, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+    if not np.allclose(rot.T @ rot, np.eye(3), atol=1e-3) or np.linalg.det(rot) < 0:
         raise TaskSpecError(f"{what} is not a rotation matrix (orthonormal with det +1)")
-    return rot
+    u, _, vt = np.linalg.svd(rot)  # nearest rotation: values rounded to a few decimals are fine
+    return u @ vt
 
 
 def check_dims(dims: Sequence[int] | None, name: str) -> tuple[int, ...]:
-    """Axis indices (subset of 0, 1, 2 = x, y, z), sorted and unique; all three when None."""
+    """Axis indices (subset of 0, 1, 2 = x, y, z) in increasing order; all three when None.
+
+    Unsorted or repeated axes are refused rather than reordered, since the target values are
+    given in the order of ``dims``."""
     if dims is None:
         return (0, 1, 2)
-    try:
-        out = tuple(sorted({int(d) for d in dims}))
-    except (TypeError, ValueError):
-        raise TaskSpecError(f"task '{name}': dims must be axis indices 0, 1, 2") from None
+    if isinstance(dims, str | bytes) or not isinstance(dims, Sequence):
+        raise TaskSpecError(f"task '{name}': dims must be a list of axis indices 0, 1, 2")
+    if not all(isinstance(d, int | np.integer) and not isinstance(d, bool) for d in dims):
+        raise TaskSpecError(f"task '{name}': dims must be axis indices 0, 1, 2")
+    out = tuple(int(d) for d in dims)
     if not out or any(d not in (0, 1, 2) for d in out):
         raise TaskSpecError(f"task '{name}': dims must be a non-empty subset of 0, 1, 2")
+    if any(b <= a for a, b in pairwise(out)):
+        raise TaskSpecError(f"task '{name}': dims must be increasing without repeats, got {out}")
     return out

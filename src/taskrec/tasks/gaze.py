@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from taskrec.errors import TaskSpecError
 from taskrec.robots import Robot
 from taskrec.tasks.base import Task, as_vector
 
@@ -43,8 +44,17 @@ class GazeTask(Task):
         return 2
 
     def local_point(self, data: pin.Data) -> np.ndarray:
-        """The gazed point in the frame's local coordinates [m], shape (3,)."""
-        return data.oMf[self.frame_id].actInv(self.point)
+        """The gazed point in the frame's local coordinates [m], shape (3,).
+
+        Raises :class:`TaskSpecError` when the point is not in front of the frame (``x <= 1 cm``),
+        where the image-plane error is undefined (and would vanish looking straight away)."""
+        point = data.oMf[self.frame_id].actInv(self.point)
+        if point[0] <= 0.01:
+            raise TaskSpecError(
+                f"task '{self.name}': the gazed point is behind the frame '{self.frame}' "
+                f"(local x = {point[0]:.3f} m); a gaze task needs it in front"
+            )
+        return point
 
     def value(self, robot: Robot, data: pin.Data) -> np.ndarray:
         x, y, z = self.local_point(data)

@@ -81,15 +81,14 @@ def build_task(robot: Robot, entry: dict[str, Any], data0: pin.Data) -> Task:
     if not isinstance(entry, dict):
         raise TaskSpecError(f"a task entry must be a mapping, got {entry!r}")
     kind = entry.get("kind")
-    if kind not in TASK_KINDS:
+    if not isinstance(kind, str) or kind not in TASK_KINDS:
         known = ", ".join(TASK_KINDS)
         raise TaskSpecError(f"task '{task_name(entry)}': unknown kind {kind!r} (known: {known})")
     name = task_name(entry)
     unknown = set(entry) - _KEYS[kind]
     if unknown:
-        raise TaskSpecError(
-            f"task '{name}': unknown key(s) {', '.join(sorted(unknown))} for kind '{kind}'"
-        )
+        keys = ", ".join(sorted(map(str, unknown)))
+        raise TaskSpecError(f"task '{name}': unknown key(s) {keys} for kind '{kind}'")
     if "gain" not in entry:
         raise TaskSpecError(f"task '{name}': missing 'gain' (decay rate in 1/s)")
     if "target" in entry and "offset" in entry:
@@ -115,7 +114,9 @@ def build_task(robot: Robot, entry: dict[str, Any], data0: pin.Data) -> Task:
     elif kind == "gaze":
         if "point" not in entry:
             raise TaskSpecError(f"task '{name}': a gaze task needs 'point: [x, y, z]' (world, m)")
-        return GazeTask(robot, frames[0], entry["point"], gain, name)
+        task = GazeTask(robot, frames[0], entry["point"], gain, name)
+        task.local_point(data0)  # refuses a point behind the frame at the start
+        return task
     else:
         joints = entry.get("joints")
         if not isinstance(joints, list) or not joints:
