@@ -22,7 +22,7 @@ from taskrec.cli import example_stack
 from taskrec.controller import SolverSettings, StackOfTasks
 from taskrec.robots import Robot, position_limits
 from taskrec.simulate import simulate, task_errors
-from taskrec.stackfile import load_stack_file
+from taskrec.stackfile import contact_tasks, load_stack_file
 from taskrec.tasks import PoseTask, PositionTask
 
 
@@ -51,10 +51,7 @@ def step_time(runs: int = 5) -> None:
 
 def _contacts(robot: Robot, q0: np.ndarray) -> list[PoseTask]:
     data = robot.compute_kinematics(q0, robot.model.createData())
-    return [
-        PoseTask(robot, f, data.oMf[robot.frame_id(f)], 50.0, name=f)
-        for f in ("left_foot", "right_foot")
-    ]
+    return contact_tasks(robot, data, ["left_foot", "right_foot"], 50.0)
 
 
 def _hand(robot: Robot, q0: np.ndarray, frame: str, offset, gain: float) -> PositionTask:
@@ -73,7 +70,10 @@ def _measure(robot: Robot, stack: StackOfTasks, q0: np.ndarray, label: str) -> N
         ]
     )
     errors = task_errors(robot, motion, stack)
-    drift = max(np.linalg.norm(errors[f][:, :3], axis=1).max() for f in ("left_foot", "right_foot"))
+    drift = max(
+        np.linalg.norm(errors[f][:, :3], axis=1).max()
+        for f in ("contact:left_foot", "contact:right_foot")
+    )
     lo, hi = position_limits(robot.model)
     violation = max(0.0, float(np.max(lo - motion.q)), float(np.max(motion.q - hi)))
     tail = np.abs(qdot[-100:]).max()

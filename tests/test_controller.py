@@ -15,17 +15,15 @@ from taskrec.controller import (
 )
 from taskrec.robots import Robot, position_limits
 from taskrec.simulate import simulate, task_errors
-from taskrec.tasks import ComTask, PoseTask, PositionTask, PostureTask, Task
+from taskrec.stackfile import contact_tasks
+from taskrec.tasks import ComTask, PositionTask, PostureTask, Task
 
 CONTACT_GAIN = 50.0
 
 
 def feet_fixed(robot: Robot, q0: np.ndarray) -> list[Task]:
     data = robot.compute_kinematics(q0, robot.model.createData())
-    return [
-        PoseTask(robot, f, data.oMf[robot.frame_id(f)], CONTACT_GAIN, name=f"contact:{f}")
-        for f in ("left_foot", "right_foot")
-    ]
+    return list(contact_tasks(robot, data, ["left_foot", "right_foot"], CONTACT_GAIN))
 
 
 def hand_task(robot: Robot, q0: np.ndarray, frame: str, offset, gain: float) -> PositionTask:

@@ -19,7 +19,9 @@ def test_task_motion_drives_the_left_hand_to_where_the_no_task_motion_dragged_it
     no_task = load_stack_file(example_stack("paper_reach_no_task.yaml"))
     with_task = load_stack_file(example_stack("paper_reach_task.yaml"))
     m_no = simulate(no_task.robot, no_task.q0, no_task.stack, no_task.dt, no_task.duration)
-    m_task = simulate(with_task.robot, with_task.q0, with_task.stack, with_task.dt, 4.0)
+    m_task = simulate(
+        with_task.robot, with_task.q0, with_task.stack, with_task.dt, with_task.duration
+    )
     end_no = _final_frame_position(no_task, m_no, "left_hand")
     np.testing.assert_allclose(with_task.stack["left_hand"].target, end_no, atol=2e-4)
     # The left hand is dragged several centimetres by the chest in the "no task" motion ...

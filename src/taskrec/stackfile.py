@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import yaml
 
 from taskrec.controller import StackOfTasks
@@ -128,9 +129,8 @@ def scenario_from_dict(content: Any, base_dir: Path | None = None) -> Scenario:
         raise StackFileError("'contacts' must be a list of frame names")
     default_gain = min(DEFAULT_CONTACT_GAIN, 0.5 / dt)  # keeps gain x dt <= 0.5 at coarse dt
     contact_gain = _positive(content.get("contact_gain", default_gain), "contact_gain")
-    for frame in contacts:
-        fid = robot.frame_id(frame)
-        stack.push(PoseTask(robot, frame, data0.oMf[fid], contact_gain, name=f"contact:{frame}"))
+    for task in contact_tasks(robot, data0, contacts, contact_gain):
+        stack.push(task)
 
     tasks = content.get("tasks")
     if not isinstance(tasks, list) or not tasks:
@@ -139,6 +139,16 @@ def scenario_from_dict(content: Any, base_dir: Path | None = None) -> Scenario:
         stack.push(build_task(robot, entry, data0))
     check_gains(stack, dt)
     return Scenario(robot, q0, dt, duration, stack, list(contacts), noise)
+
+
+def contact_tasks(
+    robot: Robot, data0: pin.Data, frames: list[str], gain: float = DEFAULT_CONTACT_GAIN
+) -> list[PoseTask]:
+    """Pose tasks named ``contact:<frame>`` holding each frame at its placement in ``data0``
+    (kinematics of the initial configuration): a foot kept fixed on the ground."""
+    return [
+        PoseTask(robot, f, data0.oMf[robot.frame_id(f)], gain, name=f"contact:{f}") for f in frames
+    ]
 
 
 def _positive(value: Any, name: str) -> float:
