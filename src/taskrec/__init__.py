@@ -7,8 +7,15 @@ The forward side builds motions from stacks of tasks::
     scenario = taskrec.load_stack_file("reach.yaml")
     motion = taskrec.simulate(robot, scenario.q0, scenario.stack, dt=0.005, duration=4.0)
     taskrec.save_motion(motion, "reach.npz")
+
+and the inverse side says which tasks produced a motion, then re-executes them::
+
+    result = taskrec.recognize(robot, motion)        # contacts detected, default candidates
+    print(result.to_json())
+    report = taskrec.replay(robot, result, motion)    # report.joint_rms [rad]
 """
 
+from taskrec.candidates import default_candidates, load_candidates
 from taskrec.controller import SolverSettings, StackOfTasks, solve_hierarchy
 from taskrec.errors import (
     MotionError,
@@ -18,6 +25,9 @@ from taskrec.errors import (
     TaskSpecError,
 )
 from taskrec.motion import Motion, load_motion, save_motion
+from taskrec.recognition import RecognitionSettings, recognize
+from taskrec.replay import ReplayReport, replay
+from taskrec.result import RecognitionResult, RecognizedTask, load_result, save_result
 from taskrec.robots import Robot, available_robots, load_robot
 from taskrec.simulate import EncoderNoise, add_encoder_noise, simulate, task_errors
 from taskrec.stackfile import Scenario, load_stack_file, scenario_from_dict
@@ -28,6 +38,10 @@ __all__ = [
     "EncoderNoise",
     "Motion",
     "MotionError",
+    "RecognitionResult",
+    "RecognitionSettings",
+    "RecognizedTask",
+    "ReplayReport",
     "Robot",
     "RobotError",
     "Scenario",
@@ -38,10 +52,16 @@ __all__ = [
     "TaskrecError",
     "add_encoder_noise",
     "available_robots",
+    "default_candidates",
+    "load_candidates",
     "load_motion",
+    "load_result",
     "load_robot",
     "load_stack_file",
+    "recognize",
+    "replay",
     "save_motion",
+    "save_result",
     "scenario_from_dict",
     "simulate",
     "solve_hierarchy",

@@ -1,0 +1,165 @@
+"""Feature trajectories of candidate tasks along a motion, with their Jacobians.
+
+For every candidate, recognition needs the trajectory of its feature and its Jacobian at every
+sample. Both come from one pass over the motion: the kinematics of each sample are computed once
+(:meth:`taskrec.robots.Robot.compute_kinematics`) and every candidate reads them.
+
+The feature of a candidate is its task error with the target put at the initial value, so it
+starts at 0 and lives in a vector space even for Lie-group features:
+
+* vector features (position, com, relative_position, posture): ``s(q) - s(q_0)`` [m, rad];
+* orientation: ``log3(R_0ᵀ R(q))`` [rad], pose: ``log6(M_0⁻¹ M(q))`` [m, rad], both in the
+  frame's local axes at the start. Under the controller ``R(t) = R* exp(e_0 a(t))`` with ``a``
+  decaying from 1 to 0, so ``log3(R_0ᵀ R(t)) = e_0 (a(t) - 1)`` decays exponentially too, and the
+  fitted final value ``x3`` gives the target ``R* = R_0 exp3(x3)`` (``M* = M_0 exp6(x3)``);
+* gaze: the image-plane position ``(y/x, z/x)`` of a point that is itself fitted
+  (:mod:`taskrec.gaze_fit`), so its series is built after that fit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from taskrec.errors import TaskSpecError
+from taskrec.motion import Motion
+from taskrec.robots import Robot
+from taskrec.tasks import build_task
+from taskrec.tasks.base import Task
+
+
+@dataclass
+class FramePath:
+    """Placements and local Jacobians of one frame along a motion.
+
+    Attributes:
+        rotations: ``R_k`` (world ← frame), shape ``(T, 3, 3)``.
+        translations: Origins in the world [m], shape ``(T, 3)``.
+        jacobians: ``J_LOCAL`` (linear rows then angular), shape ``(T, 6, nv)``.
+    """
+
+    rotations: np.ndarray
+    translations: np.ndarray
+    jacobians: np.ndarray
+
+
+@dataclass
+class FeatureSeries:
+    """One candidate's feature along a motion.
+
+    Attributes:
+        entry: The candidate entry (kind, frames or joints, dims, name).
+        values: The feature (see the module doc), shape ``(T, m)``, ``values[0] = 0``.
+        jacobians: ``∂values/∂q`` in the tangent space, shape ``(T, m, nv)``.
+        initial: The task's value at ``q_0`` (vector, 3×3 rotation or ``pin.SE3``).
+        sigma: Predicted standard deviation of each feature component due to encoder noise,
+            shape ``(m,)``, in the feature's units.
+        extra: Kind-specific data (the gaze point).
+    """
+
+    entry: dict[str, Any]
+    values: np.ndarray
+    jacobians: np.ndarray
+    initial: Any
+    sigma: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return str(self.entry["name"])
+
+    @property
+    def kind(self) -> str:
+        return str(self.entry["kind"])
+
+    @property
+    def dim(self) -> int:
+        return int(self.values.shape[1])
+
+
+def _task_entry(entry: dict[str, Any]) -> dict[str, Any]:
+    """A stack-file entry for a candidate: gain 1, target held at the initial value."""
+    keys = ("kind", "frames", "joints", "dims")
+    out = {k: entry[k] for k in keys if k in entry}
+    out["gain"] = 1.0
+    return out
+
+
+def collect(
+    robot: Robot,
+    motion: Motion,
+    candidates: list[dict[str, Any]],
+    frames: list[str],
+) -> tuple[list[FeatureSeries], dict[str, FramePath]]:
+    """Feature series of the non-gaze ``candidates`` and the paths of ``frames`` (gaze and
+    contact candidates), in one pass over the motion's samples."""
+    model = robot.model
+    data = model.createData()
+    q = motion.q
+    robot.compute_kinematics(q[0], data)
+    tasks: list[tuple[dict[str, Any], Task]] = []
+    for entry in candidates:
+        if entry["kind"] == "gaze":
+            continue
+        try:
+            tasks.append((entry, build_task(robot, _task_entry(entry), data)))
+        except TaskSpecError as exc:
+            raise TaskSpecError(f"candidate '{entry['name']}': {exc}") from None
+    initial = [task.value(robot, data) for _, task in tasks]
+    n, nv = len(q), robot.nv
+    values = [np.empty((n, task.dim)) for _, task in tasks]
+    jacobians = [np.empty((n, task.dim, nv)) for _, task in tasks]
+    frame_ids = {name: robot.frame_id(name) for name in frames}
+    paths = {
+        name: FramePath(np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 6, nv)))
+        for name in frames
+    }
+    for k in range(n):
+        robot.compute_kinematics(q[k], data)
+        for i, (_, task) in enumerate(tasks):
+            values[i][k] = task.error(robot, data)
+            jacobians[i][k] = task.jacobian(robot, data)
+        for name, fid in frame_ids.items():
+            placement = data.oMf[fid]
+            path = paths[name]
+            path.rotations[k] = placement.rotation
+            path.translations[k] = placement.translation
+            path.jacobians[k] = pin.getFrameJacobian(model, data, fid, pin.LOCAL)
+    series = [
+        FeatureSeries(entry, values[i], jacobians[i], initial[i])
+        for i, (entry, _) in enumerate(tasks)
+    ]
+    return series, paths
+
+
+def feature_noise(jacobians: np.ndarray, sigma_q: np.ndarray) -> np.ndarray:
+    """Predicted noise σ of each feature component, shape ``(m,)``, from the Jacobians
+    ``(T, m, nv)`` and the encoder noise per velocity coordinate ``(nv,)`` (time average)."""
+    variance = np.einsum("tmv,v->tm", jacobians**2, sigma_q**2)
+    return np.sqrt(variance.mean(axis=0))
+
+
+def target_from_final(series: FeatureSeries, final: np.ndarray) -> Any:
+    """The task target whose error would vanish at the feature value ``final`` (see module doc):
+    a vector, a 3×3 rotation or a ``pin.SE3``."""
+    kind = series.kind
+    if kind == "orientation":
+        return series.initial @ pin.exp3(final)
+    if kind == "pose":
+        return series.initial * pin.exp6(final)
+    return np.asarray(series.initial) + final
+
+
+def target_json(kind: str, target: Any) -> Any:
+    """A target in the stack-file format of its kind."""
+    if target is None:
+        return None
+    if kind == "pose":
+        return {
+            "translation": np.asarray(target.translation).tolist(),
+            "rotation": np.asarray(target.rotation).tolist(),
+        }
+    return np.asarray(target).tolist()

@@ -1,0 +1,95 @@
+"""Fitting the unknown point of a gaze task.
+
+A gaze task drives the image-plane position ``s = (y/x, z/x)`` of a world point ``p`` (seen from a
+frame, :class:`taskrec.tasks.GazeTask`) to 0 exponentially: ``s_k(p) = a exp(-λ t_k)``. Given the
+frame's path, ``p`` and ``λ`` are found by least squares, the amplitude ``a`` being linear
+(variable projection), from starting points on the frame's final optical axis (where the point
+must be once the task has converged) at several depths.
+
+The depth of ``p`` along that axis is observable only through the frame's translation (parallax);
+for a head that mostly turns, points along the final axis explain the motion almost equally well.
+The point's direction from the frame is what recognition is sure of, and what replay needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.optimize import least_squares
+
+from taskrec.features import FeatureSeries, FramePath
+
+#: Depths [m] along the final optical axis the fit starts from.
+START_DEPTHS = (0.5, 1.0, 2.0, 4.0)
+#: A point closer than this [m] in front of the frame is not a gaze point.
+MIN_DEPTH = 0.05
+
+
+@dataclass
+class GazePoint:
+    """The fitted gazed point and the fit's exponential.
+
+    Attributes:
+        point: World point [m], shape ``(3,)``.
+        rate: Decay rate [1/s].
+        cost: Normalized residual ``Σ‖s - a e^{-λt}‖² / Σ‖s - s̄‖²`` at the optimum.
+    """
+
+    point: np.ndarray
+    rate: float
+    cost: float
+
+
+def image_positions(path: FramePath, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(s, local)``: image-plane positions ``(T, 2)`` and local coordinates ``(T, 3)`` of a
+    world point seen from the frame along ``path``."""
+    local = np.einsum("tij,ti->tj", path.rotations, point[None, :] - path.translations)
+    depth = np.maximum(local[:, 0], MIN_DEPTH)
+    return local[:, 1:] / depth[:, None], local
+
+
+def _residual(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
+    s, local = image_positions(path, x[:3])
+    decay = np.exp(-np.exp(x[3]) * t)
+    amplitude = decay @ s / max(float(decay @ decay), 1e-300)
+    residual = s - decay[:, None] * amplitude[None, :]
+    spread = np.sqrt(np.sum((s - s.mean(axis=0)) ** 2)) + 1e-12
+    behind = np.maximum(MIN_DEPTH - local[:, 0], 0.0)  # keeps the point in front
+    return np.concatenate([residual.ravel() / spread, 10.0 * behind])
+
+
+def fit_gaze_point(t: np.ndarray, path: FramePath) -> GazePoint:
+    """Fit the gazed point and rate to the frame's path (times ``t`` [s] from 0)."""
+    t = t - t[0]
+    axis, origin = path.rotations[-1][:, 0], path.translations[-1]
+    rate0 = 3.0 / max(float(t[-1]), 1e-6)
+    best: GazePoint | None = None
+    for depth in START_DEPTHS:
+        x0 = np.concatenate([origin + depth * axis, [np.log(rate0)]])
+        result = least_squares(lambda x: _residual(t, path, x), x0, method="lm", max_nfev=400)
+        cost = float(np.sum(result.fun**2))
+        if best is None or cost < best.cost - 1e-12:
+            best = GazePoint(result.x[:3].copy(), float(np.exp(result.x[3])), cost)
+    assert best is not None
+    return best
+
+
+def gaze_series(entry: dict, path: FramePath, point: np.ndarray) -> FeatureSeries:
+    """The gaze candidate's feature series for a known point: ``s_k - s_0`` and its Jacobian
+    (see :class:`taskrec.tasks.GazeTask`)."""
+    s, local = image_positions(path, point)
+    x, y, z = local[:, 0], local[:, 1], local[:, 2]
+    d_image = np.zeros((len(s), 2, 3))
+    d_image[:, 0, 0], d_image[:, 0, 1] = -y / x**2, 1.0 / x
+    d_image[:, 1, 0], d_image[:, 1, 2] = -z / x**2, 1.0 / x
+    skew = np.array([pin.skew(p) for p in local])
+    d_point = -path.jacobians[:, :3] + np.einsum("tij,tjv->tiv", skew, path.jacobians[:, 3:])
+    jac = np.einsum("tij,tjv->tiv", d_image, d_point)
+    return FeatureSeries(entry, s - s[0], jac, s[0].copy(), extra={"point": point.copy()})
+
+
+def default_point(path: FramePath, depth: float = 1.0) -> np.ndarray:
+    """A point on the frame's initial optical axis (for a gaze that does not move)."""
+    return path.translations[0] + depth * path.rotations[0][:, 0]

@@ -1,0 +1,562 @@
+"""Task recognition: which tasks of a candidate library produced a motion (section III).
+
+The algorithm, with ``q̇`` the motion's joint velocity (:mod:`taskrec.velocity`) and ``P`` the
+projector onto the null space of what has been explained so far (:mod:`taskrec.projection`):
+
+1. **Prior constraints.** Contacts (given, or detected as frames that do not move,
+   :mod:`taskrec.contacts`) and joints sitting at a position limit are removed first: ``P`` starts
+   as the projector onto their null space.
+2. **Fits.** Each candidate's feature trajectory (:mod:`taskrec.features`) is fitted once by the
+   temporal model (eq. 5–9, :class:`taskrec.models.ExponentialModel` by default); a gaze
+   candidate's point is fitted with it (:mod:`taskrec.gaze_fit`). A candidate whose feature
+   varies by less than ``moving_snr`` times its noise σ (plus ``resolution``) does not move: it
+   can only be a *hold*.
+3. **Selection** (the loop of section III.A). While the remaining motion ``E = ∫‖P q̇‖² dt`` is
+   significant, every candidate is scored by the remaining motion it would explain,
+   ``E_c = E - ∫‖P' q̇‖² dt`` with ``P'`` the projector once it is added. Candidates that explain
+   a significant part are eligible; among them the moving candidate best explained by its model
+   (smallest ``1 - R²``) is pushed, or, when no moving candidate is eligible, the hold that
+   explains the most. Then ``P`` is updated (recursive projector, eq. 4).
+4. **Simplification.** The selection is greedy, so a task selected early can become redundant
+   (an elbow whose motion the hand's task explains too): each task whose removal leaves the
+   remaining motion insignificant is dropped, and a task is replaced by a smaller candidate of
+   the same feature (``com`` by ``com[xy]``, a pose by a position) when that explains as well.
+5. **Priorities.** A task at level ``i`` realizes ``ė* = -λ e`` exactly in the directions that the
+   levels above leave it (the range of ``J_i P_{i-1}``). The tasks that realize it in all their
+   directions directly below the contacts are feasible together and share priority 1, in any
+   order; the others are ordered greedily, each at the level where that consistency residual
+   is smallest, and their gain and target are estimated from it by linear least squares
+   (``Π(J q̇ + λ f - c) = 0`` with ``c = λ x3``), since their trajectory departs from a pure
+   exponential where the higher tasks block it.
+
+Significance, derived from the data: with ``N`` the energy that the estimated velocity noise
+alone would give to the same quantity, a remaining motion is insignificant when
+``E ≤ κ N + ε E_0`` and a candidate's share is significant when ``E_c > κ N_c + ε E_0``
+(``E_0 = ∫‖q̇‖² dt``; ``κ`` = ``significance`` = 3; ``ε`` = ``floor`` = 1e-3 covers what
+kinematics does not model exactly: curvature over a sampling period, contact drift).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from taskrec import projection as proj
+from taskrec.candidates import check_candidates, default_candidates
+from taskrec.contacts import FrameMotion, frame_motion
+from taskrec.errors import MotionError, TaskrecError
+from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
+from taskrec.gaze_fit import default_point, fit_gaze_point, gaze_series
+from taskrec.models.base import Fit, TemporalModel
+from taskrec.models.exponential import ExponentialModel
+from taskrec.motion import Motion
+from taskrec.result import RecognitionResult, RecognizedTask
+from taskrec.robots import Robot, position_limits
+from taskrec.velocity import JointVelocity, joint_velocities
+
+#: Fewest samples a motion needs for recognition.
+MIN_SAMPLES = 10
+#: Frame aliases checked as contacts when the user names none.
+CONTACT_CANDIDATES = ("left_foot", "right_foot")
+
+
+@dataclass(frozen=True)
+class RecognitionSettings:
+    """Thresholds of recognition (see the module doc for how each one is used).
+
+    Attributes:
+        significance: ``κ``, multiple of the noise-only energy a share must exceed.
+        floor: ``ε``, share of the motion's energy below which remaining motion is insignificant.
+        moving_snr: A feature moves when its RMS variation exceeds this many noise σ
+            (plus ``resolution``).
+        resolution: Smallest feature variation that counts as motion [m, rad].
+        feasibility: Share of a task's own velocity its consistency residual may reach for the
+            task to count as realized exactly (nonlinearity of Lie-group errors).
+        window: Savitzky–Golay window for the velocities (None: chosen from the noise).
+    """
+
+    significance: float = 3.0
+    floor: float = 1e-3
+    moving_snr: float = 5.0
+    resolution: float = 1e-4
+    feasibility: float = 1e-2
+    window: int | None = None
+
+
+@dataclass
+class _Candidate:
+    """A candidate during recognition: its series, fit and selection bookkeeping."""
+
+    series: FeatureSeries
+    fit: Fit | None
+    moving: bool
+    explained: float = 0.0
+    noise_score: float = 0.0
+
+    @property
+    def name(self) -> str:
+        return self.series.name
+
+    @property
+    def score(self) -> float:
+        return self.fit.score if self.fit is not None else np.inf
+
+
+@dataclass
+class _Problem:
+    """What the selection works on: velocities, weights, noise and the prior null space."""
+
+    v: np.ndarray
+    weights: np.ndarray
+    sigma_v: np.ndarray
+    basis0: np.ndarray
+    total: float
+    settings: RecognitionSettings
+    noise_total: float = 0.0
+
+    def threshold(self, noise: float) -> float:
+        return self.settings.significance * noise + self.settings.floor * self.total
+
+    def remaining(self, tasks: Sequence[_Candidate]) -> tuple[float, float, np.ndarray]:
+        """``(E, threshold, Z)`` once ``tasks`` are added to the prior constraints."""
+        basis = self.basis0
+        for task in tasks:
+            basis = proj.reduce(basis, proj.row_space(task.series.jacobians, basis))
+        u = proj.coordinates(basis, self.v)
+        energy = proj.energy(self.weights, u)
+        return energy, self.threshold(proj.noise_energy(self.weights, basis, self.sigma_v)), basis
+
+
+@dataclass
+class _Selection:
+    tasks: list[_Candidate] = field(default_factory=list)
+    stop: dict[str, Any] = field(default_factory=dict)
+    complete: bool = True
+
+
+def recognize(
+    robot: Robot,
+    motion: Motion,
+    contacts: Sequence[str] | None = None,
+    candidates: Sequence[dict[str, Any]] | None = None,
+    model: TemporalModel | None = None,
+    settings: RecognitionSettings | None = None,
+) -> RecognitionResult:
+    """Recognize the stack of tasks that produced ``motion``.
+
+    Args:
+        robot: The robot the motion is of (its joint names must match the motion's).
+        motion: The observed motion (configurations sampled in time).
+        contacts: Frames held fixed (aliases or frame names); detected among the feet when None;
+            ``[]`` for none.
+        candidates: Candidate entries ``{kind, frames|joints, dims}``; the robot's default library
+            (:func:`taskrec.candidates.default_candidates`) when None.
+        model: Temporal model of a task's trajectory (exponential decay by default).
+        settings: Thresholds (:class:`RecognitionSettings`).
+
+    Returns:
+        The recognized stack; ``complete`` is False when motion remains that no candidate explains.
+    """
+    started = time.perf_counter()
+    settings = settings or RecognitionSettings()
+    model = model or ExponentialModel()
+    motion = motion.check_robot(robot)
+    if len(motion) < MIN_SAMPLES:
+        raise MotionError(f"too few samples to recognize tasks: {len(motion)} (at least 10)")
+    entries = (
+        default_candidates(robot) if candidates is None else check_candidates(robot, candidates)
+    )
+    velocity = joint_velocities(robot, motion, settings.window)
+    frame_names = _contact_frames(robot, contacts)
+    gaze_frames = [e["frames"][0] for e in entries if e["kind"] == "gaze"]
+    path_frames = list(dict.fromkeys([*frame_names, *gaze_frames]))
+    series, paths = collect(robot, motion, entries, path_frames)
+    found = _contacts(robot, contacts, frame_names, paths, velocity)
+    contact_set = {robot.frame_name(f) for f in found}
+    t = motion.t - motion.t[0]
+    pool: list[_Candidate] = []
+    for entry in entries:
+        if _on_contacts(robot, entry, contact_set):
+            continue
+        if entry["kind"] == "gaze":
+            s = _gaze_candidate(entry, t, paths[entry["frames"][0]], velocity, settings)
+        else:
+            s = next(x for x in series if x.name == entry["name"])
+        pool.append(_fit(s, t, velocity, model, settings))
+    constraints, saturated = _prior_rows(robot, motion, velocity, found, paths)
+    problem = _problem(robot, velocity, constraints, settings)
+    selection = _select(problem, pool)
+    tasks = _simplify(problem, pool, selection.tasks)
+    ordered, estimates = _order(problem, tasks)
+    result_tasks = [_recognized(c, estimates[c.name], motion.dt) for c in ordered]
+    shares = _remaining_history(problem, ordered)
+    final = shares[-1]
+    stop = dict(selection.stop)
+    stop.update(value=final, threshold=problem.remaining(ordered)[1] / problem.total)
+    complete = final <= stop["threshold"]
+    info = {
+        "samples": len(motion),
+        "dt": motion.dt,
+        "noise_sigma_median": float(np.median(velocity.sigma_q)),
+        "smoothing_window": velocity.window,
+        "contacts_given": contacts is not None,
+        "saturated_joints": saturated,
+        "candidates": len(pool),
+        "model": model.name,
+        "seconds": time.perf_counter() - started,
+    }
+    return RecognitionResult(
+        robot.name, list(found), result_tasks, shares, stop, complete and selection.complete, info
+    )
+
+
+def _contact_frames(robot: Robot, contacts: Sequence[str] | None) -> list[str]:
+    if contacts is None:
+        if not robot.has_free_flyer:
+            return []
+        return [c for c in CONTACT_CANDIDATES if c in robot.aliases]
+    if isinstance(contacts, str):
+        raise TaskrecError("contacts must be a list of frame names, not a string")
+    names = [str(c) for c in contacts]
+    for name in names:
+        robot.frame_name(name)
+    if len(set(names)) != len(names):
+        raise TaskrecError(f"a contact is listed twice: {names}")
+    return names
+
+
+def _contacts(
+    robot: Robot,
+    contacts: Sequence[str] | None,
+    frames: list[str],
+    paths: dict[str, Any],
+    velocity: JointVelocity,
+) -> list[str]:
+    """The contacts: the given ones, checked to be fixed, or the fixed ones among ``frames``."""
+    found: list[str] = []
+    for name in frames:
+        measured: FrameMotion = frame_motion(paths[name], velocity.sigma_q)
+        if measured.fixed:
+            found.append(name)
+        elif contacts is not None:
+            raise MotionError(
+                f"contact '{name}' moves ({measured.displacement * 1e3:.1f} mm, "
+                f"{measured.rotation:.3f} rad) during the motion; a contact must stay fixed"
+            )
+    return found
+
+
+def _on_contacts(robot: Robot, entry: dict[str, Any], contact_set: set[str]) -> bool:
+    """True for a candidate whose frames are all contacts (it cannot move)."""
+    frames = entry.get("frames") or []
+    return bool(frames) and all(robot.frame_name(f) in contact_set for f in frames)
+
+
+def _gaze_candidate(
+    entry: dict[str, Any],
+    t: np.ndarray,
+    path: Any,
+    velocity: JointVelocity,
+    settings: RecognitionSettings,
+) -> FeatureSeries:
+    """The gaze candidate's series, its point fitted when the frame turns."""
+    rotation = feature_noise(path.jacobians[:, 3:], velocity.sigma_q)
+    angles = np.array([np.linalg.norm(r[:, 0] - path.rotations[0][:, 0]) for r in path.rotations])
+    if float(angles.max()) <= settings.moving_snr * float(np.linalg.norm(rotation)) + (
+        settings.resolution
+    ):
+        return gaze_series(entry, path, default_point(path))
+    return gaze_series(entry, path, fit_gaze_point(t, path).point)
+
+
+def _fit(
+    series: FeatureSeries,
+    t: np.ndarray,
+    velocity: JointVelocity,
+    model: TemporalModel,
+    settings: RecognitionSettings,
+) -> _Candidate:
+    """Fit a candidate's series, or mark it as not moving."""
+    series.sigma = feature_noise(series.jacobians, velocity.sigma_q)
+    values = series.values
+    variation = float(np.sqrt(np.mean((values - values.mean(axis=0)) ** 2)))
+    noise = float(np.sqrt(np.mean(series.sigma**2)))
+    if variation <= settings.moving_snr * noise + settings.resolution:
+        return _Candidate(series, None, False)
+    # 1 - R² that noise alone leaves to a perfect model: Σσ² T / Σ‖y - ȳ‖².
+    noise_score = float(np.sum(series.sigma**2) / (variation**2 * values.shape[1]))
+    return _Candidate(series, model.fit(t, values), True, noise_score=noise_score)
+
+
+def _prior_rows(
+    robot: Robot,
+    motion: Motion,
+    velocity: JointVelocity,
+    contacts: list[str],
+    paths: dict[str, Any],
+) -> tuple[np.ndarray, list[str]]:
+    """Rows of the prior constraints at every sample, shape ``(T, c, nv)``: the contacts' local
+    Jacobians, and a unit row for each joint at a position limit at that sample."""
+    n, nv = len(motion), robot.nv
+    blocks = [paths[name].jacobians for name in contacts]
+    lower, upper = position_limits(robot.model)
+    saturated: list[str] = []
+    rows = []
+    for jid in range(1, robot.model.njoints):
+        joint = robot.model.joints[jid]
+        if joint.nq != 1:
+            continue
+        iq, iv = joint.idx_q, joint.idx_v
+        tol = max(1e-9, 3.0 * float(velocity.sigma_q[iv]))
+        q = motion.q[:, iq]
+        at_limit = (q <= lower[iq] + tol) | (q >= upper[iq] - tol)
+        if np.any(at_limit):
+            row = np.zeros((n, 1, nv))
+            row[at_limit, 0, iv] = 1.0
+            rows.append(row)
+            saturated.append(robot.model.names[jid])
+    if rows:
+        blocks.append(np.concatenate(rows, axis=1))
+    if not blocks:
+        return np.zeros((n, 0, nv)), saturated
+    return np.concatenate(blocks, axis=1), saturated
+
+
+def _problem(
+    robot: Robot, velocity: JointVelocity, constraints: np.ndarray, settings: RecognitionSettings
+) -> _Problem:
+    v, weights = velocity.v, velocity.weights
+    basis0 = proj.initial_basis(constraints, robot.nv, len(v))
+    total = proj.energy(weights, v)
+    eye = np.broadcast_to(np.eye(robot.nv), basis0.shape)
+    noise_total = proj.noise_energy(weights, eye, velocity.sigma_v)
+    if total <= settings.significance * noise_total or total < 1e-20:
+        raise MotionError(
+            "the motion does not move: its joint-velocity energy is within the encoder noise"
+        )
+    return _Problem(v, weights, velocity.sigma_v, basis0, total, settings, noise_total)
+
+
+#: Candidates that combine two features rank after single features fitted as well.
+_COMPLEXITY = {"pose": 2, "relative_position": 2}
+#: A fit within twice its noise-only score (plus this) explains its trajectory fully.
+_SCORE_FLOOR = 1e-5
+
+
+def _rank(cand: _Candidate) -> tuple[int, int, float]:
+    """Sort key of eligible moving candidates: fully explained ones first, simpler first among
+    those (Occam: a relative position is not preferred to a hand position that fits as well),
+    then the best fit."""
+    full = cand.score <= 2.0 * cand.noise_score + _SCORE_FLOOR
+    complexity = _COMPLEXITY.get(cand.series.kind, 1) if full else 0
+    return (0 if full else 1, complexity, cand.score)
+
+
+def _select(problem: _Problem, pool: list[_Candidate]) -> _Selection:
+    """The selection loop of section III.A (see the module doc, step 3)."""
+    selection = _Selection()
+    basis = problem.basis0
+    chosen: set[str] = set()
+    while True:
+        u = proj.coordinates(basis, problem.v)
+        remaining = proj.energy(problem.weights, u)
+        noise = proj.noise_energy(problem.weights, basis, problem.sigma_v)
+        if remaining - noise <= problem.settings.floor * problem.total:
+            selection.stop = {"criterion": "remaining motion at the noise level"}
+            return selection
+        eligible = []
+        for cand in pool:
+            if cand.name in chosen:
+                continue
+            space = proj.row_space(cand.series.jacobians, basis)
+            gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
+            if gain > problem.threshold(gain_noise):
+                eligible.append((cand, gain, space))
+        if not eligible:
+            selection.stop = {"criterion": "no candidate explains a significant part of the rest"}
+            selection.complete = remaining <= problem.threshold(noise)
+            return selection
+        moving = [item for item in eligible if item[0].moving]
+        if moving:
+            best = min(moving, key=lambda item: (*_rank(item[0]), -item[1]))
+        else:
+            best = max(eligible, key=lambda item: item[1])
+        cand, gain, space = best
+        cand.explained = gain / problem.total
+        selection.tasks.append(cand)
+        chosen.add(cand.name)
+        basis = proj.reduce(basis, space)
+
+
+def _simplify(
+    problem: _Problem, pool: list[_Candidate], tasks: list[_Candidate]
+) -> list[_Candidate]:
+    """Drop redundant tasks and prefer smaller equivalent candidates (module doc, step 4)."""
+    tasks = list(tasks)
+
+    def redundant(cand: _Candidate, rest: list[_Candidate]) -> bool:
+        """True when ``cand`` explains nothing significant once ``rest`` is in place."""
+        _, _, basis = problem.remaining(rest)
+        u = proj.coordinates(basis, problem.v)
+        space = proj.row_space(cand.series.jacobians, basis)
+        gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
+        return gain <= problem.threshold(gain_noise)
+
+    for cand in sorted(tasks, key=lambda c: (c.moving, -c.score, c.explained)):
+        rest = [c for c in tasks if c is not cand]
+        if rest and redundant(cand, rest):
+            tasks = rest
+    for i, cand in enumerate(list(tasks)):
+        for smaller in pool:
+            if smaller in tasks or not _is_reduction(smaller.series.entry, cand.series.entry):
+                continue
+            if smaller.moving and smaller.score > cand.score + 1e-3:
+                continue  # a worse fit of the same feature is no simplification
+            trial = [*tasks[:i], smaller, *tasks[i + 1 :]]
+            if redundant(cand, trial):
+                smaller.explained = cand.explained
+                tasks = trial
+                cand = smaller
+    return tasks
+
+
+def _is_reduction(small: dict[str, Any], big: dict[str, Any]) -> bool:
+    """True when ``small`` controls a subset of what ``big`` controls (same frames)."""
+    if small.get("frames", []) != big.get("frames", []):
+        return False
+    kinds = (small["kind"], big["kind"])
+    if kinds in (("position", "pose"), ("orientation", "pose")):
+        return True
+    if small["kind"] != big["kind"]:
+        return False
+    if small["kind"] == "posture":
+        return set(small["joints"]) < set(big["joints"])
+    if small["kind"] in ("position", "com", "relative_position"):
+        return set(small.get("dims", [0, 1, 2])) < set(big.get("dims", [0, 1, 2]))
+    return False
+
+
+@dataclass
+class _Estimate:
+    priority: int
+    gain: float | None
+    final: np.ndarray | None
+    source: str
+
+
+def _consistency(
+    problem: _Problem, cand: _Candidate, basis: np.ndarray
+) -> tuple[float, float, float, np.ndarray]:
+    """``(residual, allowance, λ, x3)``: how far the task is from ``Π(J q̇ + λ (f - x3)) = 0`` in
+    the directions ``Π`` that ``basis`` leaves it, with ``λ``, ``x3`` fitted by least squares."""
+    series, w = cand.series, problem.weights
+    space = proj.row_space(series.jacobians, basis)
+    left = space.left  # (T, m, k)
+    fdot = np.einsum("tmv,tv->tm", series.jacobians, problem.v)
+    f = series.values
+    m = f.shape[1]
+    # Rows U_tᵀ [f_t, -I] θ = -U_tᵀ ḟ_t, θ = (λ, c = λ x3), weighted by √w.
+    design = np.concatenate(
+        [
+            np.einsum("tmk,tm->tk", left, f)[:, :, None],
+            -left.transpose(0, 2, 1),
+        ],
+        axis=2,
+    )
+    rhs = -np.einsum("tmk,tm->tk", left, fdot)
+    sw = np.sqrt(w)[:, None]
+    a = (design * sw[:, :, None]).reshape(-1, m + 1)
+    b = (rhs * sw).reshape(-1)
+    theta, *_ = np.linalg.lstsq(a, b, rcond=None)
+    residual = float(np.sum((a @ theta - b) ** 2))
+    own = float(np.sum(b**2))
+    through = np.einsum("tmk,tmv->tkv", left, series.jacobians)
+    noise = float(np.sum(w * np.einsum("tkv,v->t", through**2, problem.sigma_v**2)))
+    allowance = problem.settings.significance * noise + problem.settings.feasibility * own
+    lam = float(theta[0])
+    final = theta[1:] / lam if abs(lam) > 1e-9 else np.zeros(m)
+    return residual, allowance, lam, final
+
+
+def _order(
+    problem: _Problem, tasks: list[_Candidate]
+) -> tuple[list[_Candidate], dict[str, _Estimate]]:
+    """Priority order and gain/target estimates (module doc, step 5)."""
+    estimates: dict[str, _Estimate] = {}
+    feasible, others = [], []
+    for cand in tasks:
+        if not cand.moving:  # a hold is realized exactly: it sits in the top group
+            feasible.append(cand)
+            continue
+        residual, allowance, _, _ = _consistency(problem, cand, problem.basis0)
+        (feasible if residual <= allowance else others).append(cand)
+    for cand in feasible:
+        estimates[cand.name] = _fit_estimate(cand)
+    ordered = list(feasible)
+    _, _, basis = problem.remaining(ordered)
+    level = 2
+    while others:
+        trials = [(c, *_consistency(problem, c, basis)) for c in others]
+        cand, residual, allowance, lam, final = min(trials, key=lambda x: x[1] / max(x[2], 1e-300))
+        others.remove(cand)
+        if cand.moving and lam > 0:
+            estimates[cand.name] = _Estimate(level, lam, final, "hierarchy")
+        else:
+            estimates[cand.name] = _fit_estimate(cand, level)
+        ordered.append(cand)
+        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+        level += 1
+    return ordered, estimates
+
+
+def _fit_estimate(cand: _Candidate, priority: int = 1) -> _Estimate:
+    if not cand.moving or cand.fit is None:
+        return _Estimate(priority, None, None, "hold")
+    return _Estimate(priority, float(cand.fit.params["gain"]), cand.fit.params["target"], "fit")
+
+
+def _recognized(cand: _Candidate, estimate: _Estimate, dt: float) -> RecognizedTask:
+    series, entry = cand.series, cand.series.entry
+    kind = series.kind
+    if estimate.final is None:
+        target = series.initial
+    else:
+        target = target_from_final(series, np.asarray(estimate.final))
+    point = series.extra.get("point")
+    dims = (
+        list(entry.get("dims", [0, 1, 2]))
+        if kind in ("position", "com", "relative_position")
+        else []
+    )
+    rate = float(cand.fit.params["rate"]) if cand.fit is not None else None
+    return RecognizedTask(
+        name=series.name,
+        kind=kind,
+        frames=list(entry.get("frames", [])),
+        joints=list(entry.get("joints", [])),
+        dims=dims,
+        gain=estimate.gain,
+        target=None if kind == "gaze" else target_json(kind, target),
+        point=None if point is None else np.asarray(point).tolist(),
+        score=None if cand.fit is None else float(cand.fit.score),
+        moving=cand.moving,
+        priority=estimate.priority,
+        rate=rate,
+        explained=float(cand.explained),
+        estimate=estimate.source,
+    )
+
+
+def _remaining_history(problem: _Problem, ordered: list[_Candidate]) -> list[float]:
+    shares = []
+    basis = problem.basis0
+    shares.append(proj.energy(problem.weights, proj.coordinates(basis, problem.v)) / problem.total)
+    for cand in ordered:
+        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+        u = proj.coordinates(basis, problem.v)
+        shares.append(proj.energy(problem.weights, u) / problem.total)
+    return shares

@@ -1,0 +1,129 @@
+"""Joint velocities of a recorded motion, and the encoder noise they carry.
+
+Recognition needs ``q̇(t)`` in the model's tangent space (``nv`` entries: a free flyer's body
+twist, then one entry per joint). It is read from the configuration samples:
+
+* ``v_k = pin.difference(q_k, q_{k+1}) / (t_{k+1} - t_k)``, the forward difference on the
+  configuration manifold. It is exact for a motion integrated by our simulator
+  (``q_{k+1} = q_k ⊕ v_k Δt``) and is associated with the sample ``q_k``, where the controller
+  computed it.
+* Encoder noise of standard deviation ``σ`` becomes velocity noise ``√2 σ / Δt`` (0.28 rad/s for
+  σ = 1e-3 rad at 200 Hz, more than most of the motion), so the velocities are smoothed with a
+  Savitzky–Golay filter (order 2) whose window is the shortest that brings the predicted noise
+  energy below :data:`NOISE_ENERGY_SHARE` of the motion's own energy. Noise-free motions keep
+  the exact differences (window 1).
+* The noise is estimated per velocity coordinate from the data themselves: the median absolute
+  fourth difference of the tangent-space trajectory ``pin.difference(q_0, q_k)``. A fourth
+  difference multiplies white noise by ``√70`` and a smooth motion by ``(Δt)^4`` times its fourth
+  derivative, so the estimate sees the encoder noise and hardly the motion.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.signal import savgol_coeffs, savgol_filter
+
+from taskrec.errors import MotionError
+from taskrec.motion import Motion
+from taskrec.robots import Robot
+
+#: Largest predicted share of the motion's velocity energy that noise may keep after smoothing.
+NOISE_ENERGY_SHARE = 0.01
+#: Order of the Savitzky–Golay smoothing polynomial.
+SMOOTHING_ORDER = 2
+#: 1.4826 · MAD estimates a Gaussian's σ; a fourth difference has variance 70 σ².
+_MAD_TO_SIGMA = 1.4826 / np.sqrt(70.0)
+
+
+@dataclass
+class JointVelocity:
+    """Joint velocities of a motion and what is known of their noise.
+
+    Attributes:
+        v: Velocities, shape ``(T, nv)`` [rad/s, m/s], row ``k`` at configuration ``q_k``.
+        sigma_q: Estimated encoder noise per velocity coordinate, shape ``(nv,)`` [rad, m].
+        sigma_v: Noise left on each velocity coordinate after smoothing, shape ``(nv,)``.
+        window: Savitzky–Golay window in samples (1: no smoothing).
+        weights: Integration weights ``Δt_k`` [s], shape ``(T,)``, so ``∫ f dt ≈ Σ w_k f_k``.
+    """
+
+    v: np.ndarray
+    sigma_q: np.ndarray
+    sigma_v: np.ndarray
+    window: int
+    weights: np.ndarray
+
+
+def tangent_trajectory(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """``pin.difference(q_0, q_k)`` for every sample, shape ``(T, nv)``."""
+    return np.array([pin.difference(robot.model, q[0], qk) for qk in q])
+
+
+def forward_differences(robot: Robot, t: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Forward-difference velocities on the manifold, shape ``(T, nv)`` (last row repeated)."""
+    model = robot.model
+    v = np.empty((len(q), robot.nv))
+    for k in range(len(q) - 1):
+        v[k] = pin.difference(model, q[k], q[k + 1]) / (t[k + 1] - t[k])
+    v[-1] = v[-2]
+    return v
+
+
+def estimate_noise(x: np.ndarray) -> np.ndarray:
+    """Encoder noise σ per coordinate of a tangent-space trajectory ``x`` (``(T, n)``)."""
+    if len(x) < 5:
+        return np.zeros(x.shape[1])
+    fourth = np.diff(x, n=4, axis=0)
+    return _MAD_TO_SIGMA * np.median(np.abs(fourth - np.median(fourth, axis=0)), axis=0)
+
+
+def velocity_noise_gain(window: int, dt: float) -> float:
+    """Standard deviation of the smoothed forward-difference velocity per unit encoder noise
+    [1/s]: the norm of the combined filter ``savgol ∗ [1, -1] / Δt``."""
+    if window <= 1:
+        return float(np.sqrt(2.0) / dt)
+    coeffs = savgol_coeffs(window, SMOOTHING_ORDER)
+    combined = np.convolve(coeffs, [1.0, -1.0])
+    return float(np.linalg.norm(combined) / dt)
+
+
+def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) -> JointVelocity:
+    """Joint velocities of ``motion`` (see the module doc), smoothed as its noise requires.
+
+    Args:
+        robot: The robot the motion is for (its configurations match ``robot.nq``).
+        motion: The motion, at least 8 samples.
+        window: Force a Savitzky–Golay window (odd, samples); chosen from the noise when None.
+    """
+    t, q = motion.t, motion.q
+    if len(t) < 8:
+        raise MotionError(f"too few samples to estimate velocities: {len(t)} (at least 8)")
+    dt = float(np.median(np.diff(t)))
+    v = forward_differences(robot, t, q)
+    sigma_q = estimate_noise(tangent_trajectory(robot, q))
+    energy = float(np.mean(np.sum(v**2, axis=1)))
+    if window is None:
+        window = _choose_window(sigma_q, energy, dt, len(t))
+    if window > 1:
+        v = savgol_filter(v, window, SMOOTHING_ORDER, axis=0, mode="interp")
+    sigma_v = sigma_q * velocity_noise_gain(window, dt)
+    weights = np.diff(t, append=t[-1] + (t[-1] - t[-2]))
+    return JointVelocity(v, sigma_q, sigma_v, int(window), weights)
+
+
+def _choose_window(sigma_q: np.ndarray, energy: float, dt: float, samples: int) -> int:
+    """Shortest odd window whose predicted noise energy is under the allowed share."""
+    noise_power = float(np.sum(sigma_q**2))
+    # The raw differences carry noise_power · 2/Δt²; what is left is the motion's own energy.
+    own = max(energy - noise_power * velocity_noise_gain(1, dt) ** 2, 0.0)
+    largest = max(3, min(samples // 4, 201))
+    window = 1
+    while window <= largest:
+        noise = noise_power * velocity_noise_gain(window, dt) ** 2
+        if noise <= NOISE_ENERGY_SHARE * own:
+            return window
+        window = window + 2 if window > 1 else SMOOTHING_ORDER + 3
+    return largest if largest % 2 else largest - 1
