@@ -15,9 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
+from taskrec.candidates import load_candidates
 from taskrec.errors import TaskrecError
 from taskrec.motion import load_motion, save_motion
 from taskrec.plots import plot_task_errors
+from taskrec.recognition import recognize
+from taskrec.replay import replay
+from taskrec.result import RecognitionResult, RecognizedTask, load_result, save_result
 from taskrec.robots import load_robot
 from taskrec.simulate import add_encoder_noise, simulate, task_errors
 from taskrec.stackfile import Scenario, load_stack_file
@@ -88,6 +92,105 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_output(path: Path, suffixes: tuple[str, ...], overwrite: bool) -> None:
+    """Refuse an output path with the wrong suffix, in a missing folder, or already there."""
+    if path.suffix.lower() not in suffixes:
+        raise TaskrecError(f"{path} must end in {' or '.join(suffixes)}")
+    if path.exists() and not overwrite:
+        raise TaskrecError(f"{path} exists; choose another path or pass --overwrite")
+    if not path.parent.is_dir():
+        raise TaskrecError(f"cannot write {path}: folder {path.parent} does not exist")
+
+
+def _contacts_argument(text: str | None) -> list[str] | None:
+    """``--contacts``: None (detect), ``none`` (no contacts) or a comma-separated frame list."""
+    if text is None:
+        return None
+    if text.strip().lower() == "none":
+        return []
+    names = [name.strip() for name in text.split(",")]
+    if not all(names):
+        raise TaskrecError(f"--contacts: empty frame name in '{text}'")
+    return names
+
+
+def _format_target(task: RecognizedTask) -> str:
+    if task.kind == "gaze":
+        return "point " + _numbers(task.point)
+    if task.kind == "orientation":
+        return "R " + _numbers(np.asarray(task.target).ravel())
+    if task.kind == "pose":
+        return "p " + _numbers(task.target["translation"])
+    return _numbers(task.target)
+
+
+def _numbers(values: object) -> str:
+    return "[" + ", ".join(f"{v:.3f}" for v in np.asarray(values, dtype=float).ravel()) + "]"
+
+
+def print_result(result: RecognitionResult) -> None:
+    """The recognized stack as a table on stdout."""
+    contacts = ", ".join(result.contacts) or "none"
+    print(f"robot {result.robot}; contacts: {contacts}")
+    print(f"{'prio':>4} {'task':<40} {'kind':<18} {'gain':>7} {'score':>9} {'state':<7} target")
+    for task in result.tasks:
+        gain = f"{task.gain:.3f}" if task.gain is not None else "-"
+        score = f"{task.score:.2e}" if task.score is not None else "-"
+        state = "moving" if task.moving else "hold"
+        print(
+            f"{task.priority:>4} {task.name:<40} {task.kind:<18} {gain:>7} {score:>9} "
+            f"{state:<7} {_format_target(task)}"
+        )
+    shares = " -> ".join(f"{share:.2e}" for share in result.remaining_motion)
+    print(f"remaining motion (share of the motion's energy): {shares}")
+    stop = result.stop
+    print(
+        f"stopped: {stop.get('criterion')} (remaining {stop.get('value', 0):.2e}, "
+        f"significance threshold {stop.get('threshold', 0):.2e})"
+    )
+    if not result.complete:
+        print(
+            "warning: part of the motion is explained by no candidate; the stack above is "
+            "incomplete (give more candidates with --candidates)"
+        )
+
+
+def _cmd_recognize(args: argparse.Namespace) -> int:
+    json_out = Path(args.json) if args.json else None
+    if json_out is not None:
+        _check_output(json_out, (".json",), args.overwrite)
+    robot = load_robot(args.robot) if args.robot else None
+    motion = load_motion(args.motion, robot)
+    robot = robot or load_robot(motion.robot)
+    candidates = load_candidates(args.candidates, robot) if args.candidates else None
+    result = recognize(robot, motion, _contacts_argument(args.contacts), candidates)
+    print_result(result)
+    if json_out is not None:
+        save_result(result, json_out, overwrite=args.overwrite)
+        print(f"wrote {json_out}")
+    return 0
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    _check_output(out, (".npz", ".csv"), args.overwrite)
+    result = load_result(args.result)
+    robot = load_robot(args.robot or result.robot)
+    motion = load_motion(args.motion, robot)
+    report = replay(robot, result, motion)
+    save_motion(report.motion, out, robot=robot, overwrite=args.overwrite)
+    print(
+        f"replayed {len(result.tasks)} task(s) over {motion.duration:g} s: joint RMS "
+        f"{report.joint_rms:.2e} rad (max {report.joint_max:.2e} rad), base RMS "
+        f"{report.base_rms * 1e3:.2f} mm"
+    )
+    print(f"{'task':<40} {'RMS error vs observed':>22}")
+    for name, rms in report.task_rms.items():
+        print(f"{name:<40} {rms:>22.3e}")
+    print(f"wrote {out}")
+    return 0
+
+
 def _fresh_directory(base: Path) -> Path:
     """``base``, or ``base_2``, ``base_3``... : the first that does not exist yet."""
     candidate, k = base, 1
@@ -134,6 +237,26 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plot", help="also write a PNG of the task errors")
     sim.add_argument("--overwrite", action="store_true", help="replace existing output files")
     sim.set_defaults(func=_cmd_simulate)
+
+    rec = sub.add_parser("recognize", help="recognize the stack of tasks behind a motion")
+    rec.add_argument("motion", help="motion file (.npz or .csv)")
+    rec.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
+    rec.add_argument(
+        "--contacts",
+        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
+    )
+    rec.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+    rec.add_argument("--json", help="write the result as JSON to this file")
+    rec.add_argument("--overwrite", action="store_true", help="replace an existing JSON file")
+    rec.set_defaults(func=_cmd_recognize)
+
+    rep = sub.add_parser("replay", help="re-execute a recognized stack and compare")
+    rep.add_argument("result", help="recognition result (.json from taskrec recognize)")
+    rep.add_argument("--motion", required=True, help="the motion it was recognized from")
+    rep.add_argument("--out", required=True, help="replayed motion file to write (.npz, .csv)")
+    rep.add_argument("--robot", help="robot name or URDF (default: the result's)")
+    rep.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    rep.set_defaults(func=_cmd_replay)
     return parser
 
 
@@ -157,6 +280,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    except BrokenPipeError:  # output piped into a reader that stopped (e.g. head)
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print("taskrec: interrupted", file=sys.stderr)
         return 130

@@ -14,9 +14,11 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
 3. **Selection** (the loop of section III.A). While the remaining motion ``E = ∫‖P q̇‖² dt`` is
    significant, every candidate is scored by the remaining motion it would explain,
    ``E_c = E - ∫‖P' q̇‖² dt`` with ``P'`` the projector once it is added. Candidates that explain
-   a significant part are eligible; among them the moving candidate best explained by its model
-   (smallest ``1 - R²``) is pushed, or, when no moving candidate is eligible, the hold that
-   explains the most. Then ``P`` is updated (recursive projector, eq. 4).
+   a significant part are eligible. Among them, the acceptable ones are holds and moving
+   candidates that their model explains down to the noise; the simplest acceptable candidate
+   that explains the most remaining motion is pushed (:func:`_best`), or, when none is
+   acceptable, the moving candidate best explained by its model (smallest ``1 - R²``, the
+   paper's rule). Then ``P`` is updated (recursive projector, eq. 4).
 4. **Simplification.** The selection is greedy, so a task selected early can become redundant
    (an elbow whose motion the hand's task explains too): each task whose removal leaves the
    remaining motion insignificant is dropped, and a task is replaced by a smaller candidate of
@@ -27,7 +29,8 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
    order; the others are ordered greedily, each at the level where that consistency residual
    is smallest, and their gain and target are estimated from it by linear least squares
    (``Π(J q̇ + λ f - c) = 0`` with ``c = λ x3``), since their trajectory departs from a pure
-   exponential where the higher tasks block it.
+   exponential where the higher tasks block it. Holds are realized exactly while they constrain
+   the moving tasks, so they come first in the top group.
 
 Significance, derived from the data: with ``N`` the energy that the estimated velocity noise
 alone would give to the same quantity, a remaining motion is insignificant when
@@ -347,13 +350,26 @@ _COMPLEXITY = {"pose": 2, "relative_position": 2}
 _SCORE_FLOOR = 1e-5
 
 
-def _rank(cand: _Candidate) -> tuple[int, int, float]:
-    """Sort key of eligible moving candidates: fully explained ones first, simpler first among
-    those (Occam: a relative position is not preferred to a hand position that fits as well),
-    then the best fit."""
-    full = cand.score <= 2.0 * cand.noise_score + _SCORE_FLOOR
-    complexity = _COMPLEXITY.get(cand.series.kind, 1) if full else 0
-    return (0 if full else 1, complexity, cand.score)
+def _fully_explained(cand: _Candidate) -> bool:
+    """A moving candidate whose model leaves no more than noise (twice its noise-only score)."""
+    return cand.moving and cand.score <= 2.0 * cand.noise_score + _SCORE_FLOOR
+
+
+def _best(eligible: list[tuple[_Candidate, float, Any]]) -> tuple[_Candidate, float, Any]:
+    """The candidate to push among the eligible ``(candidate, explained, row space)``.
+
+    Acceptable candidates are holds and moving candidates fully explained by their model; among
+    them the simplest (a single feature before a pose or a relative position: Occam), then the
+    one explaining the most remaining motion. A candidate dragged along by another task's
+    motion may fit an exponential nearly as well, but it explains less of the motion. Without
+    an acceptable candidate, the best-fitted moving one (the paper's rule)."""
+    acceptable = [item for item in eligible if not item[0].moving or _fully_explained(item[0])]
+    if acceptable:
+        return min(acceptable, key=lambda item: (_COMPLEXITY.get(item[0].series.kind, 1), -item[1]))
+    moving = [item for item in eligible if item[0].moving]
+    if moving:
+        return min(moving, key=lambda item: (item[0].score, -item[1]))
+    return max(eligible, key=lambda item: item[1])
 
 
 def _select(problem: _Problem, pool: list[_Candidate]) -> _Selection:
@@ -380,11 +396,7 @@ def _select(problem: _Problem, pool: list[_Candidate]) -> _Selection:
             selection.stop = {"criterion": "no candidate explains a significant part of the rest"}
             selection.complete = remaining <= problem.threshold(noise)
             return selection
-        moving = [item for item in eligible if item[0].moving]
-        if moving:
-            best = min(moving, key=lambda item: (*_rank(item[0]), -item[1]))
-        else:
-            best = max(eligible, key=lambda item: item[1])
+        best = _best(eligible)
         cand, gain, space = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
@@ -488,8 +500,9 @@ def _order(
     """Priority order and gain/target estimates (module doc, step 5)."""
     estimates: dict[str, _Estimate] = {}
     feasible, others = [], []
-    for cand in tasks:
-        if not cand.moving:  # a hold is realized exactly: it sits in the top group
+    # A hold is realized exactly while the others move, which it constrains: it goes first.
+    for cand in sorted(tasks, key=lambda c: c.moving):
+        if not cand.moving:
             feasible.append(cand)
             continue
         residual, allowance, _, _ = _consistency(problem, cand, problem.basis0)
