@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -125,3 +126,94 @@ def test_info_summarizes_a_motion_and_refuses_a_bad_one(tmp_path: Path) -> None:
     assert len(lines) == 1 and str(bad) in lines[0]
     other = run("info", str(tmp_path / "d" / "reach.npz"), "--robot", "romeo", cwd=tmp_path)
     assert other.returncode == 2 and "romeo" in other.stderr
+
+
+@pytest.fixture(scope="module")
+def scale_motion(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("scale")
+    out = folder / "scale.npz"
+    assert main(["simulate", str(example_stack("paper_scale_test.yaml")), "--out", str(out)]) == 0
+    return out
+
+
+def test_recognize_prints_the_stack_and_writes_json_then_replay_re_executes_it(
+    scale_motion: Path, tmp_path: Path
+) -> None:
+    result_path = tmp_path / "r.json"
+    rec = run("recognize", str(scale_motion), "--json", str(result_path), cwd=tmp_path)
+    assert rec.returncode == 0, rec.stderr
+    lines = rec.stdout.splitlines()
+    assert lines[0] == "robot talos; contacts: left_foot"
+    rows = {line.split()[1]: line.split() for line in lines[2:7]}
+    assert set(rows) == {
+        "gaze:head",
+        "position:left_hand",
+        "position:right_hand",
+        "com[xy]",
+        "position:right_foot",
+    }
+    assert rows["position:right_hand"][3] == "2.002" and rows["com[xy]"][5] == "hold"
+    content = json.loads(result_path.read_text())
+    assert content["robot"] == "talos" and len(content["tasks"]) == 5
+    replay_path = tmp_path / "replay.npz"
+    rep = run(
+        "replay",
+        str(result_path),
+        "--motion",
+        str(scale_motion),
+        "--out",
+        str(replay_path),
+        cwd=tmp_path,
+    )
+    assert rep.returncode == 0, rep.stderr
+    assert "joint RMS" in rep.stdout
+    rms = float(rep.stdout.split("joint RMS ")[1].split()[0])
+    assert rms < 1e-3
+    assert len(load_motion(replay_path)) == len(load_motion(scale_motion))
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--contacts", "nose"], "unknown frame 'nose'"),
+        (["--contacts", "left_hand"], "contact 'left_hand' moves"),
+        (["--robot", "romeo"], "motion is for robot 'talos', not 'romeo'"),
+        (["--json", "out.txt"], "must end in .json"),
+    ],
+)
+def test_recognize_refuses_bad_input_in_one_line(
+    scale_motion: Path, tmp_path: Path, extra: list[str], message: str
+) -> None:
+    result = run("recognize", str(scale_motion), *extra, cwd=tmp_path)
+    assert result.returncode == 2
+    assert message in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_recognize_keeps_an_existing_json_and_replay_refuses_an_empty_result(
+    scale_motion: Path, tmp_path: Path
+) -> None:
+    existing = tmp_path / "r.json"
+    existing.write_text("mine")
+    result = run("recognize", str(scale_motion), "--json", str(existing), cwd=tmp_path)
+    assert result.returncode == 2 and "exists" in result.stderr
+    assert existing.read_text() == "mine"
+    empty = tmp_path / "empty.json"
+    empty.write_text("")
+    rep = run("replay", str(empty), "--motion", str(scale_motion), "--out", "x.npz", cwd=tmp_path)
+    assert rep.returncode == 2 and "empty" in rep.stderr
+    assert not (tmp_path / "x.npz").exists()
+
+
+def test_recognize_with_a_candidate_file(scale_motion: Path, tmp_path: Path) -> None:
+    candidates = tmp_path / "c.yaml"
+    candidates.write_text(
+        "- {kind: position, frames: [left_hand]}\n- {kind: gaze, frames: [head]}\n"
+    )
+    result = run("recognize", str(scale_motion), "--candidates", str(candidates), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "incomplete" in result.stdout  # the right hand and the holds are not candidates
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("- {kind: position, frames: [left_hand], target: [1, 2, 3]}\n")
+    result = run("recognize", str(scale_motion), "--candidates", str(bad), cwd=tmp_path)
+    assert result.returncode == 2 and "unexpected key(s) target" in result.stderr

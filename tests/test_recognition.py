@@ -1,0 +1,273 @@
+"""Recognition on simulated motions: the right tasks, gains, targets, holds and priorities."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import taskrec
+from taskrec.cli import example_stack
+from taskrec.errors import MotionError, RobotError, TaskrecError, TaskSpecError
+from taskrec.motion import Motion
+from taskrec.result import RecognitionResult
+from taskrec.stackfile import scenario_from_dict
+
+FEET = ["left_foot", "right_foot"]
+
+
+def simulate_tasks(
+    robot: taskrec.Robot, tasks: list[dict[str, Any]], noise: float = 0.0, duration: float = 3.0
+) -> Motion:
+    scenario = scenario_from_dict(
+        {"robot": "talos", "dt": 0.005, "duration": duration, "contacts": FEET, "tasks": tasks}
+    )
+    motion = taskrec.simulate(robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
+    if noise:
+        motion = taskrec.add_encoder_noise(robot, motion, taskrec.EncoderNoise(noise, seed=3))
+    return motion
+
+
+def simulate_example(robot: taskrec.Robot, name: str, noise: float = 0.0) -> Motion:
+    scenario = taskrec.load_stack_file(example_stack(name))
+    motion = taskrec.simulate(robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
+    if noise:
+        motion = taskrec.add_encoder_noise(robot, motion, taskrec.EncoderNoise(noise, seed=1))
+    return motion
+
+
+def moving_names(result: RecognitionResult) -> set[str]:
+    return {task.name for task in result.moving}
+
+
+@pytest.fixture(scope="module")
+def look_alike(talos: taskrec.Robot) -> dict[str, Motion]:
+    return {
+        name: simulate_example(talos, f"paper_reach_{name}.yaml") for name in ("no_task", "task")
+    }
+
+
+@pytest.mark.parametrize("noise", [0.0, 1e-3])
+def test_the_look_alike_pair_is_told_apart(
+    talos: taskrec.Robot, look_alike: dict[str, Motion], noise: float
+) -> None:
+    results = {}
+    for name, motion in look_alike.items():
+        if noise:
+            motion = taskrec.add_encoder_noise(talos, motion, taskrec.EncoderNoise(noise, seed=5))
+        results[name] = taskrec.recognize(talos, motion)
+    assert moving_names(results["no_task"]) == {"position:right_hand"}
+    assert moving_names(results["task"]) == {"position:right_hand", "position:left_hand"}
+    for result in results.values():
+        assert result.contacts == FEET and result.complete
+    # After the right hand, the "task" motion keeps the left hand's share; the other almost nothing.
+    rest = {
+        name: r.remaining_motion[1 + [t.name for t in r.tasks].index("position:right_hand")]
+        for name, r in results.items()
+    }
+    assert rest["task"] > 2 * rest["no_task"]
+
+
+def test_gain_and_target_of_the_reaching_hand(
+    talos: taskrec.Robot, look_alike: dict[str, Motion]
+) -> None:
+    result = taskrec.recognize(talos, look_alike["task"])
+    right, left = result.task("position:right_hand"), result.task("position:left_hand")
+    assert right.gain == pytest.approx(2.0, rel=0.01) and left.gain == pytest.approx(2.0, rel=0.01)
+    np.testing.assert_allclose(left.target, [0.1638, 0.4143, 0.7909], atol=1e-3)
+    assert right.score < 1e-4 and right.moving and right.priority == 1
+
+
+def test_scale_test_finds_the_moving_tasks_the_holds_and_the_gazed_point(
+    talos: taskrec.Robot,
+) -> None:
+    result = taskrec.recognize(talos, simulate_example(talos, "paper_scale_test.yaml"))
+    assert result.contacts == ["left_foot"]
+    assert moving_names(result) == {"gaze:head", "position:left_hand", "position:right_hand"}
+    holds = {task.name for task in result.tasks if not task.moving}
+    # The feet-distance task holds the free foot's position; the balance task holds the CoM.
+    assert holds == {"com[xy]", "position:right_foot"}
+    gaze = result.task("gaze:head")
+    assert gaze.target is None and np.linalg.norm(np.subtract(gaze.point, [1.5, -0.4, 1.0])) < 0.02
+    assert gaze.gain == pytest.approx(1.0, rel=0.01)
+    assert result.remaining_motion[-1] < 1e-3
+    assert [t.moving for t in result.tasks][:2] == [False, False]  # holds first
+
+
+@pytest.mark.parametrize(
+    ("entry", "name"),
+    [
+        ({"kind": "orientation", "frames": ["right_hand"], "offset": [0.2, 0.3, 0.0]}, None),
+        (
+            {
+                "kind": "pose",
+                "frames": ["left_hand"],
+                "offset": {"translation": [0.1, 0.1, 0.1], "rotation": [0.0, 0.3, 0.1]},
+            },
+            None,
+        ),
+        (
+            {"kind": "relative_position", "frames": ["left_hand", "right_hand"]}
+            | {"offset": [0.0, 0.1, 0.1]},
+            "relative_position:left_hand,right_hand",
+        ),
+        (
+            {"kind": "posture", "joints": ["head_1_joint", "head_2_joint"], "offset": [0.2, -0.2]},
+            "posture:neck",
+        ),
+    ],
+)
+def test_each_kind_is_recognized_with_its_gain_and_target(
+    talos: taskrec.Robot, entry: dict[str, Any], name: str | None
+) -> None:
+    gain = 3.5
+    motion = simulate_tasks(talos, [entry | {"gain": gain}])
+    result = taskrec.recognize(talos, motion)
+    expected = name or f"{entry['kind']}:{entry['frames'][0]}"
+    assert moving_names(result) == {expected}
+    task = result.task(expected)
+    assert task.gain == pytest.approx(gain, rel=0.01)
+    true_final = _final_value(talos, motion, task)
+    if task.kind == "orientation":
+        angle = np.linalg.norm(pin.log3(np.asarray(task.target).T @ true_final))
+        assert angle < 0.02
+    elif task.kind == "pose":
+        assert np.linalg.norm(np.asarray(task.target["translation"]) - true_final) < 5e-3
+    else:
+        np.testing.assert_allclose(task.target, true_final, atol=5e-3)
+
+
+def _final_value(robot: taskrec.Robot, motion: Motion, task: Any) -> Any:
+    """The recognized feature's value at the end of a (converged) motion."""
+    data = robot.compute_kinematics(motion.q[-1], robot.model.createData())
+    if task.kind == "orientation":
+        return data.oMf[robot.frame_id(task.frames[0])].rotation
+    if task.kind == "pose":
+        return data.oMf[robot.frame_id(task.frames[0])].translation
+    if task.kind == "relative_position":
+        a, b = (data.oMf[robot.frame_id(f)].translation for f in task.frames)
+        return b - a
+    return np.array(
+        [motion.q[-1][robot.model.joints[robot.joint_id(j)].idx_q] for j in task.joints]
+    )
+
+
+def test_a_conflicting_lower_task_gets_the_lower_priority(talos: taskrec.Robot) -> None:
+    hand = {"kind": "position", "frames": ["right_hand"], "gain": 3.0, "offset": [0.3, -0.1, 0.3]}
+    elbow = {"kind": "position", "frames": ["right_elbow"], "gain": 1.0, "offset": [0, -0.25, 0]}
+    for stack, first in (
+        ([hand, elbow], "position:right_hand"),
+        ([elbow, hand], "position:right_elbow"),
+    ):
+        result = taskrec.recognize(talos, simulate_tasks(talos, stack))
+        assert moving_names(result) == {"position:right_hand", "position:right_elbow"}
+        priorities = {task.name: task.priority for task in result.tasks}
+        second = ({"position:right_hand", "position:right_elbow"} - {first}).pop()
+        assert priorities[first] < priorities[second]
+        assert result.task(second).estimate == "hierarchy"
+
+
+def test_com_hold_below_a_torso_task_is_a_hold(talos: taskrec.Robot) -> None:
+    stack = [
+        {"kind": "com", "dims": [0, 1], "gain": 1.0},
+        {"kind": "orientation", "frames": ["torso"], "gain": 2.0, "offset": [0.0, 0.2, 0.0]},
+    ]
+    result = taskrec.recognize(talos, simulate_tasks(talos, stack))
+    assert [(t.name, t.moving) for t in result.tasks] == [
+        ("com[xy]", False),
+        ("orientation:torso", True),
+    ]
+    assert result.task("com[xy]").gain is None
+
+
+def test_result_json_has_the_documented_fields_and_round_trips(
+    talos: taskrec.Robot, look_alike: dict[str, Motion]
+) -> None:
+    result = taskrec.recognize(talos, look_alike["no_task"])
+    content = json.loads(result.to_json())
+    assert {"robot", "contacts", "tasks", "remaining_motion", "stop"} <= set(content)
+    task = content["tasks"][0]
+    fields = {"name", "kind", "frames", "joints", "dims", "gain", "target", "point", "score"}
+    assert fields | {"moving", "priority"} <= set(task)
+    assert task["dims"] == [0, 1, 2] and task["frames"] == ["right_hand"]
+    assert {"criterion", "value", "threshold"} <= set(content["stop"])
+    assert RecognitionResult.from_dict(content).to_json() == result.to_json()
+
+
+def test_given_candidates_restrict_the_answer_and_say_when_they_fall_short(
+    talos: taskrec.Robot, look_alike: dict[str, Motion]
+) -> None:
+    only_left = [{"kind": "position", "frames": ["left_hand"]}]
+    result = taskrec.recognize(talos, look_alike["task"], candidates=only_left)
+    assert [t.name for t in result.tasks] == ["position:left_hand"]
+    assert not result.complete  # the right hand's motion is explained by no candidate
+
+
+def test_replay_re_executes_the_recognized_stack(
+    talos: taskrec.Robot, look_alike: dict[str, Motion]
+) -> None:
+    motion = look_alike["task"]
+    report = taskrec.replay(talos, taskrec.recognize(talos, motion), motion)
+    assert report.joint_rms < 1e-3 and report.base_rms < 1e-3
+    assert set(report.task_rms) == {"position:right_hand", "position:left_hand"}
+    assert max(report.task_rms.values()) < 1e-3
+    assert np.array_equal(report.motion.t, motion.t)
+
+
+def test_replay_of_a_wrong_stack_does_not_reproduce_the_motion(
+    talos: taskrec.Robot, look_alike: dict[str, Motion]
+) -> None:
+    motion = look_alike["task"]
+    right = taskrec.replay(talos, taskrec.recognize(talos, motion), motion)
+    wrong = taskrec.recognize(talos, look_alike["no_task"])  # the right hand only
+    report = taskrec.replay(talos, wrong, motion)
+    assert report.joint_rms > 20 * right.joint_rms
+
+
+# ---- inputs that make no sense are refused ---------------------------------------------------
+
+
+def test_a_motion_that_does_not_move_is_refused(talos: taskrec.Robot) -> None:
+    q = np.tile(talos.posture(), (50, 1))
+    with pytest.raises(MotionError, match="does not move"):
+        taskrec.recognize(talos, Motion(np.arange(50) * 0.01, q, "talos", talos.joint_names))
+
+
+def test_too_few_samples_are_refused(talos: taskrec.Robot, look_alike: dict[str, Motion]) -> None:
+    m = look_alike["task"]
+    short = Motion(m.t[:6], m.q[:6], m.robot, list(m.joint_names))
+    with pytest.raises(MotionError, match="too few samples"):
+        taskrec.recognize(talos, short)
+
+
+def test_a_motion_of_another_robot_is_refused(look_alike: dict[str, Motion]) -> None:
+    romeo = taskrec.load_robot("romeo")
+    with pytest.raises(TaskrecError, match="motion is for robot 'talos', not 'romeo'"):
+        taskrec.recognize(romeo, look_alike["task"])
+
+
+@pytest.mark.parametrize(
+    ("candidates", "message"),
+    [
+        ([{"kind": "position", "frames": ["nose"]}], "unknown frame 'nose'"),
+        ([{"kind": "position", "frames": ["left_hand"], "gain": 2}], "unexpected key"),
+        ([{"kind": "teleport", "frames": ["left_hand"]}], "unknown kind"),
+        ([], "non-empty list"),
+        ([{"kind": "position", "frames": ["left_hand"]}] * 2, "listed twice"),
+    ],
+)
+def test_bad_candidates_are_refused(
+    talos: taskrec.Robot, look_alike: dict[str, Motion], candidates: list, message: str
+) -> None:
+    with pytest.raises((TaskSpecError, RobotError), match=message):
+        taskrec.recognize(talos, look_alike["task"], candidates=candidates)
+
+
+def test_a_contact_that_moves_is_refused(
+    talos: taskrec.Robot, look_alike: dict[str, Motion]
+) -> None:
+    with pytest.raises(MotionError, match="contact 'right_hand' moves"):
+        taskrec.recognize(talos, look_alike["task"], contacts=["right_hand"])
