@@ -167,7 +167,11 @@ def test_a_conflicting_lower_task_gets_the_lower_priority(talos: taskrec.Robot) 
         priorities = {task.name: task.priority for task in result.tasks}
         second = ({"position:right_hand", "position:right_elbow"} - {first}).pop()
         assert priorities[first] < priorities[second]
-        assert result.task(second).estimate == "hierarchy"
+        lower = result.task(second)
+        assert lower.estimate == "hierarchy"
+        assert lower.gain == pytest.approx(
+            3.0 if second == "position:right_hand" else 1.0, rel=0.02
+        )
 
 
 def test_com_hold_below_a_torso_task_is_a_hold(talos: taskrec.Robot) -> None:

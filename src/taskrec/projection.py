@@ -29,11 +29,13 @@ class RowSpace:
     Attributes:
         rows: Orthonormal rows in ``Z`` coordinates, shape ``(T, m, r)``; rows of directions the
             task does not control are zero.
-        left: The matching task-space directions ``U``, shape ``(T, m, m)``, zero likewise.
+        left: The matching task-space directions ``U``, shape ``(T, m, k)``, zero likewise.
+        values: The singular values, shape ``(T, k)`` (``k = min(m, r)``).
     """
 
     rows: np.ndarray
     left: np.ndarray
+    values: np.ndarray
 
 
 def initial_basis(constraints: np.ndarray | None, nv: int, samples: int) -> np.ndarray:
@@ -53,7 +55,7 @@ def row_space(jacobians: np.ndarray, basis: np.ndarray) -> RowSpace:
     u, s, vt = np.linalg.svd(product, full_matrices=False)
     scale = np.maximum(1.0, s[:, :1])
     keep = (s > RANK_TOLERANCE * scale)[:, :, None]
-    return RowSpace(vt * keep, u * keep.transpose(0, 2, 1))
+    return RowSpace(vt * keep, u * keep.transpose(0, 2, 1), s)
 
 
 def reduce(basis: np.ndarray, space: RowSpace) -> np.ndarray:

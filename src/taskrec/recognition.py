@@ -51,6 +51,7 @@ import numpy as np
 from taskrec import projection as proj
 from taskrec.candidates import check_candidates, default_candidates
 from taskrec.contacts import FrameMotion, frame_motion
+from taskrec.controller import SolverSettings
 from taskrec.errors import MotionError, TaskrecError
 from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
 from taskrec.gaze_fit import default_point, fit_gaze_point, gaze_series
@@ -63,6 +64,9 @@ from taskrec.velocity import JointVelocity, joint_velocities
 
 #: Fewest samples a motion needs for recognition.
 MIN_SAMPLES = 10
+#: Singular value of ``J_i P_{i-1}`` above which a damped pseudo-inverse is exact (the
+#: controller's default damping threshold, :class:`taskrec.controller.SolverSettings`).
+WELL_CONDITIONED = SolverSettings().damping_threshold
 #: Frame aliases checked as contacts when the user names none.
 CONTACT_CANDIDATES = ("left_foot", "right_foot")
 
@@ -467,7 +471,12 @@ def _consistency(
     the directions ``Π`` that ``basis`` leaves it, with ``λ``, ``x3`` fitted by least squares."""
     series, w = cand.series, problem.weights
     space = proj.row_space(series.jacobians, basis)
-    left = space.left  # (T, m, k)
+    # Directions a damped controller inverts exactly (σ ≥ its damping threshold), when the task
+    # has any: below it the reference velocity is only partly realized.
+    exact = space.values >= WELL_CONDITIONED
+    if not np.any(exact):
+        exact = space.values > proj.RANK_TOLERANCE
+    left = space.left * exact[:, None, :]  # (T, m, k)
     fdot = np.einsum("tmv,tv->tm", series.jacobians, problem.v)
     f = series.values
     m = f.shape[1]
