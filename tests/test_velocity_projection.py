@@ -48,9 +48,13 @@ def test_noise_is_estimated_and_smoothed_away(
     raw = talos.nv * 2 * (sigma / motion.dt) ** 2
     assert left < 2 * NOISE_ENERGY_SHARE * own < raw
     # The predicted residual noise matches the actual one within a factor 2.
-    predicted = np.median(velocity.sigma_v[6:])
+    predicted = np.median(velocity.sigma_v[20:-20, 6:])
     actual = np.median(np.sqrt(np.mean(error[20:-20, 6:] ** 2, axis=0)))
     assert 0.5 < actual / predicted < 2.0
+    # At the first sample the filter extrapolates: more noise, and predicted so.
+    assert velocity.sigma_v[0, 6] > 1.5 * velocity.sigma_v[len(error) // 2, 6]
+    edge = np.sqrt(np.mean(error[0, 6:] ** 2))
+    assert 0.5 < edge / np.median(velocity.sigma_v[0, 6:]) < 2.0
 
 
 def test_too_few_samples_for_velocities(talos: taskrec.Robot) -> None:

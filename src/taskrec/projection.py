@@ -74,11 +74,17 @@ def energy(weights: np.ndarray, x: np.ndarray) -> float:
     return float(np.sum(weights * np.sum(x.reshape(len(x), -1) ** 2, axis=1)))
 
 
+def noise_power(basis: np.ndarray, sigma_v: np.ndarray) -> np.ndarray:
+    """Expected ``‖P_k n_k‖²`` at every sample, shape ``(T,)``, for velocity noise ``n`` of σ
+    ``sigma_v`` per coordinate (shape ``(nv,)``, or ``(T, nv)`` when it varies in time):
+    ``trace(Z_kᵀ diag(σ_k²) Z_k)``."""
+    variance = np.broadcast_to(sigma_v**2, basis.shape[:2])
+    return np.einsum("tvr,tv->t", basis**2, variance)
+
+
 def noise_energy(weights: np.ndarray, basis: np.ndarray, sigma_v: np.ndarray) -> float:
-    """Expected ``∫ ‖P n‖² dt`` of velocity noise ``n`` with σ ``sigma_v`` ``(nv,)`` per
-    coordinate: ``Σ_k w_k trace(Z_kᵀ diag(σ²) Z_k)``."""
-    per_sample = (sigma_v**2 @ basis**2).sum(axis=1)
-    return float(np.sum(weights * per_sample))
+    """Expected ``∫ ‖P n‖² dt`` of velocity noise (see :func:`noise_power`)."""
+    return float(np.sum(weights * noise_power(basis, sigma_v)))
 
 
 def explained(
@@ -92,5 +98,6 @@ def explained(
     what velocity noise alone would make it remove."""
     part = (space.rows @ u[:, :, None])[:, :, 0]
     through = space.rows @ basis.transpose(0, 2, 1)  # (T, m, nv)
-    noise = float(np.sum(weights * ((through**2) @ sigma_v**2).sum(axis=1)))
+    variance = np.broadcast_to(sigma_v**2, (len(basis), basis.shape[1]))
+    noise = float(np.sum(weights * np.einsum("tmv,tv->t", through**2, variance)))
     return energy(weights, part), noise

@@ -103,6 +103,7 @@ class _Candidate:
     moving: bool
     explained: float = 0.0
     noise_score: float = 0.0
+    selected: int = 0
 
     @property
     def name(self) -> str:
@@ -194,7 +195,7 @@ def recognize(
         else:
             s = next(x for x in series if x.name == entry["name"])
         pool.append(_fit(s, t, velocity, model, settings))
-    constraints, saturated = _prior_rows(robot, motion, velocity, found, paths)
+    constraints, saturated = prior_constraints(robot, motion, velocity, found, paths)
     problem = _problem(robot, velocity, constraints, settings)
     selection = _select(problem, pool)
     tasks = _simplify(problem, pool, selection.tasks)
@@ -299,15 +300,17 @@ def _fit(
     return _Candidate(series, model.fit(t, values), True, noise_score=noise_score)
 
 
-def _prior_rows(
+def prior_constraints(
     robot: Robot,
     motion: Motion,
     velocity: JointVelocity,
     contacts: list[str],
     paths: dict[str, Any],
 ) -> tuple[np.ndarray, list[str]]:
-    """Rows of the prior constraints at every sample, shape ``(T, c, nv)``: the contacts' local
-    Jacobians, and a unit row for each joint at a position limit at that sample."""
+    """Rows of the prior constraints at every sample, shape ``(T, c, nv)``, and the names of the
+    joints that reach a limit: the contacts' local Jacobians (from ``paths``), and a unit row for
+    each joint at a position limit (within 3 σ of its noise) at that sample or the next one, since
+    the forward difference ``v_k`` of the step that reaches the limit is the clamped velocity."""
     n, nv = len(motion), robot.nv
     blocks = [paths[name].jacobians for name in contacts]
     lower, upper = position_limits(robot.model)
@@ -321,6 +324,7 @@ def _prior_rows(
         tol = max(1e-9, 3.0 * float(velocity.sigma_q[iv]))
         q = motion.q[:, iq]
         at_limit = (q <= lower[iq] + tol) | (q >= upper[iq] - tol)
+        at_limit[:-1] |= at_limit[1:]
         if np.any(at_limit):
             row = np.zeros((n, 1, nv))
             row[at_limit, 0, iv] = 1.0
@@ -404,6 +408,7 @@ def _select(problem: _Problem, pool: list[_Candidate]) -> _Selection:
         cand, gain, space = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
+        cand.selected = len(selection.tasks)
         chosen.add(cand.name)
         basis = proj.reduce(basis, space)
 
@@ -434,7 +439,7 @@ def _simplify(
                 continue  # a worse fit of the same feature is no simplification
             trial = [*tasks[:i], smaller, *tasks[i + 1 :]]
             if redundant(cand, trial):
-                smaller.explained = cand.explained
+                smaller.explained, smaller.selected = cand.explained, cand.selected
                 tasks = trial
                 cand = smaller
     return tasks
@@ -496,7 +501,8 @@ def _consistency(
     residual = float(np.sum((a @ theta - b) ** 2))
     own = float(np.sum(b**2))
     through = np.einsum("tmk,tmv->tkv", left, series.jacobians)
-    noise = float(np.sum(w * np.einsum("tkv,v->t", through**2, problem.sigma_v**2)))
+    variance = np.broadcast_to(problem.sigma_v**2, (len(w), through.shape[2]))
+    noise = float(np.sum(w * np.einsum("tkv,tv->t", through**2, variance)))
     allowance = problem.settings.significance * noise + problem.settings.feasibility * own
     lam = float(theta[0])
     final = theta[1:] / lam if abs(lam) > 1e-9 else np.zeros(m)
@@ -569,6 +575,7 @@ def _recognized(cand: _Candidate, estimate: _Estimate, dt: float) -> RecognizedT
         priority=estimate.priority,
         rate=rate,
         explained=float(cand.explained),
+        selected=cand.selected,
         estimate=estimate.source,
     )
 

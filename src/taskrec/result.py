@@ -14,7 +14,11 @@ show); ``target`` is in the task's units and frame (position: world point [m]; o
 rotation; pose: ``{translation, rotation}``; com: the selected axes [m]; relative_position:
 ``p_B - p_A`` [m]; posture: angles [rad]; gaze: null, the gazed ``point`` [m] instead); ``score``
 is ``1 - R²`` of the temporal model (null for a hold); ``priority`` is 1 for the highest level
-below the contacts, and tasks sharing a priority can be ordered freely.
+below the contacts, and tasks sharing a priority can be ordered freely. Also per task: ``rate``
+(the fitted continuous decay rate x2 [1/s]), ``explained`` (share of the motion's energy the task
+removed when it was selected), ``selected`` (1 for the first task the selection loop pushed, 2
+for the next...) and ``estimate`` (``fit``: gain and target from the temporal model; ``hierarchy``:
+from the priority analysis, for a task that higher tasks keep from its exponential; ``hold``).
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ class RecognizedTask:
     priority: int
     rate: float | None = None
     explained: float = 0.0
+    selected: int = 0
     estimate: str = "fit"
 
     def stack_entry(self, hold_gain: float = HOLD_GAIN) -> dict[str, Any]:

@@ -45,7 +45,8 @@ class JointVelocity:
     Attributes:
         v: Velocities, shape ``(T, nv)`` [rad/s, m/s], row ``k`` at configuration ``q_k``.
         sigma_q: Estimated encoder noise per velocity coordinate, shape ``(nv,)`` [rad, m].
-        sigma_v: Noise left on each velocity coordinate after smoothing, shape ``(nv,)``.
+        sigma_v: Noise left on each velocity coordinate after smoothing, shape ``(T, nv)``
+            (larger in the first and last half-window, where the filter extrapolates).
         window: Savitzky–Golay window in samples (1: no smoothing).
         weights: Integration weights ``Δt_k`` [s], shape ``(T,)``, so ``∫ f dt ≈ Σ w_k f_k``.
     """
@@ -80,14 +81,27 @@ def estimate_noise(x: np.ndarray) -> np.ndarray:
     return _MAD_TO_SIGMA * np.median(np.abs(fourth - np.median(fourth, axis=0)), axis=0)
 
 
-def velocity_noise_gain(window: int, dt: float) -> float:
+def velocity_noise_gain(window: int, dt: float, pos: int | None = None) -> float:
     """Standard deviation of the smoothed forward-difference velocity per unit encoder noise
-    [1/s]: the norm of the combined filter ``savgol ∗ [1, -1] / Δt``."""
+    [1/s]: the norm of the combined filter ``savgol ∗ [1, -1] / Δt``, for the sample at
+    position ``pos`` of the window (its centre when None; the ends of a record use the
+    polynomial fitted on the first or last window, evaluated off-centre)."""
     if window <= 1:
         return float(np.sqrt(2.0) / dt)
-    coeffs = savgol_coeffs(window, SMOOTHING_ORDER)
+    coeffs = savgol_coeffs(window, SMOOTHING_ORDER, pos=pos, use="dot")
     combined = np.convolve(coeffs, [1.0, -1.0])
     return float(np.linalg.norm(combined) / dt)
+
+
+def noise_gains(window: int, dt: float, samples: int) -> np.ndarray:
+    """:func:`velocity_noise_gain` of every sample of a record of ``samples``, shape ``(T,)``."""
+    gains = np.full(samples, velocity_noise_gain(window, dt))
+    half = window // 2
+    if window > 1 and samples >= window:
+        for k in range(half):
+            gains[k] = velocity_noise_gain(window, dt, pos=k)
+            gains[samples - 1 - k] = velocity_noise_gain(window, dt, pos=window - 1 - k)
+    return gains
 
 
 def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) -> JointVelocity:
@@ -109,7 +123,7 @@ def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) ->
         window = _choose_window(sigma_q, energy, dt, len(t))
     if window > 1:
         v = savgol_filter(v, window, SMOOTHING_ORDER, axis=0, mode="interp")
-    sigma_v = sigma_q * velocity_noise_gain(window, dt)
+    sigma_v = noise_gains(window, dt, len(t))[:, None] * sigma_q[None, :]
     weights = np.diff(t, append=t[-1] + (t[-1] - t[-2]))
     return JointVelocity(v, sigma_q, sigma_v, int(window), weights)
 
