@@ -217,3 +217,10 @@ def test_recognize_with_a_candidate_file(scale_motion: Path, tmp_path: Path) -> 
     bad.write_text("- {kind: position, frames: [left_hand], target: [1, 2, 3]}\n")
     result = run("recognize", str(scale_motion), "--candidates", str(bad), cwd=tmp_path)
     assert result.returncode == 2 and "unexpected key(s) target" in result.stderr
+
+
+def test_paper_refuses_a_folder_that_already_has_its_figures(tmp_path: Path) -> None:
+    (tmp_path / "fig2_left_hand_paths.png").write_bytes(b"mine")
+    result = run("paper", "--out", str(tmp_path), cwd=tmp_path)
+    assert result.returncode == 2 and "exists" in result.stderr
+    assert (tmp_path / "fig2_left_hand_paths.png").read_bytes() == b"mine"

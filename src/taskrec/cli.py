@@ -191,6 +191,24 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from taskrec.paper import run_paper  # matplotlib and the experiments load only when asked
+
+    out_dir = Path(args.out)
+    print(f"paper: reproducing section III.B and IV on Talos into {out_dir} (σ = {args.noise:g})")
+    summary = run_paper(out_dir, noise=args.noise, seed=args.seed)
+    pair = summary["look_alike_pair"]
+    verdict = "told apart" if pair["told_apart"] else "NOT told apart"
+    print(f"look-alike pair {verdict}: left-hand tasks {pair['left_hand_tasks_in_task_motion']}")
+    for name, experiment in summary["experiments"].items():
+        tasks = ", ".join(t["name"] for t in experiment["recognized_tasks"])
+        print(f"  {name}: {tasks}")
+    for figure in summary["figures"]:
+        print(f"wrote {out_dir / figure}")
+    print(f"wrote {out_dir / 'summary.json'} ({summary['runtime_s']:.1f} s)")
+    return 0
+
+
 def _fresh_directory(base: Path) -> Path:
     """``base``, or ``base_2``, ``base_3``... : the first that does not exist yet."""
     candidate, k = base, 1
@@ -257,6 +275,12 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--robot", help="robot name or URDF (default: the result's)")
     rep.add_argument("--overwrite", action="store_true", help="replace an existing output")
     rep.set_defaults(func=_cmd_replay)
+
+    paper = sub.add_parser("paper", help="reproduce the paper's figures (section III.B, IV)")
+    paper.add_argument("--out", required=True, help="folder for the PNGs and summary.json")
+    paper.add_argument("--noise", type=float, default=1e-3, help="encoder noise σ [rad]")
+    paper.add_argument("--seed", type=int, default=0, help="seed of the noise")
+    paper.set_defaults(func=_cmd_paper)
     return parser
 
 
