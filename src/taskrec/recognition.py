@@ -21,8 +21,11 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
    paper's rule). Then ``P`` is updated (recursive projector, eq. 4).
 4. **Simplification.** The selection is greedy, so a task selected early can become redundant
    (an elbow whose motion the hand's task explains too): each task whose removal leaves the
-   remaining motion insignificant is dropped, and a task is replaced by a smaller candidate of
-   the same feature (``com`` by ``com[xy]``, a pose by a position) when that explains as well.
+   remaining motion insignificant is dropped; two tasks are merged into one candidate that
+   explains them both (position + orientation of a frame into its pose, two hand positions into
+   their relative position); a task is replaced by a smaller candidate on the same frame, joints
+   or CoM (``com`` by ``com[xy]``, a pose by a position, a head orientation by a gaze) when that
+   explains as well (:func:`_simplify`).
 5. **Priorities.** A task at level ``i`` realizes ``ė* = -λ e`` exactly in the directions that the
    levels above leave it (the range of ``J_i P_{i-1}``). The tasks that realize it in all their
    directions directly below the contacts are feasible together and share priority 1, in any
@@ -41,6 +44,7 @@ kinematics does not model exactly: curvature over a sampling period, contact dri
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -51,7 +55,7 @@ import numpy as np
 from taskrec import projection as proj
 from taskrec.candidates import check_candidates, default_candidates
 from taskrec.contacts import FrameMotion, frame_motion
-from taskrec.controller import SolverSettings
+from taskrec.controller import SolverSettings, damped_inverse_singular_values
 from taskrec.errors import MotionError, TaskrecError
 from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
 from taskrec.gaze_fit import default_point, fit_gaze_point, gaze_series
@@ -64,9 +68,6 @@ from taskrec.velocity import JointVelocity, joint_velocities
 
 #: Fewest samples a motion needs for recognition.
 MIN_SAMPLES = 10
-#: Singular value of ``J_i P_{i-1}`` above which a damped pseudo-inverse is exact (the
-#: controller's default damping threshold, :class:`taskrec.controller.SolverSettings`).
-WELL_CONDITIONED = SolverSettings().damping_threshold
 #: Frame aliases checked as contacts when the user names none.
 CONTACT_CANDIDATES = ("left_foot", "right_foot")
 
@@ -81,17 +82,20 @@ class RecognitionSettings:
         moving_snr: A feature moves when its RMS variation exceeds this many noise σ
             (plus ``resolution``).
         resolution: Smallest feature variation that counts as motion [m, rad].
-        feasibility: Share of a task's own velocity its consistency residual may reach for the
-            task to count as realized exactly (nonlinearity of Lie-group errors).
+        feasibility: Share of a task's own velocity its controller-law residual may reach for
+            the task to count as following the law (nonlinearity of Lie-group errors).
         window: Savitzky–Golay window for the velocities (None: chosen from the noise).
+        controller: Damping law of the controller that produced the motion (taskrec's own by
+            default); a motion of an undamped controller is the same with ``damping=0``.
     """
 
     significance: float = 3.0
     floor: float = 1e-3
     moving_snr: float = 5.0
     resolution: float = 1e-4
-    feasibility: float = 1e-2
+    feasibility: float = 1e-5
     window: int | None = None
+    controller: SolverSettings = field(default_factory=SolverSettings)
 
 
 @dataclass
@@ -104,6 +108,7 @@ class _Candidate:
     explained: float = 0.0
     noise_score: float = 0.0
     selected: int = 0
+    top: _Consistency | None = None
 
     @property
     def name(self) -> str:
@@ -197,6 +202,8 @@ def recognize(
         pool.append(_fit(s, t, velocity, model, settings))
     constraints, saturated = prior_constraints(robot, motion, velocity, found, paths)
     problem = _problem(robot, velocity, constraints, settings)
+    for cand in pool:
+        cand.top = _consistency(problem, cand, problem.basis0)
     selection = _select(problem, pool)
     tasks = _simplify(problem, pool, selection.tasks)
     ordered, estimates = _order(problem, tasks)
@@ -291,10 +298,11 @@ def _fit(
     """Fit a candidate's series, or mark it as not moving."""
     series.sigma = feature_noise(series.jacobians, velocity.sigma_q)
     values = series.values
-    variation = float(np.sqrt(np.mean((values - values.mean(axis=0)) ** 2)))
+    travel = float(np.sqrt(np.mean(values**2)))  # from the initial value: values[0] = 0
     noise = float(np.sqrt(np.mean(series.sigma**2)))
-    if variation <= settings.moving_snr * noise + settings.resolution:
+    if travel <= settings.moving_snr * noise + settings.resolution:
         return _Candidate(series, None, False)
+    variation = float(np.sqrt(np.mean((values - values.mean(axis=0)) ** 2)))
     # 1 - R² that noise alone leaves to a perfect model: Σσ² T / Σ‖y - ȳ‖².
     noise_score = float(np.sum(series.sigma**2) / (variation**2 * values.shape[1]))
     return _Candidate(series, model.fit(t, values), True, noise_score=noise_score)
@@ -358,20 +366,37 @@ _COMPLEXITY = {"pose": 2, "relative_position": 2}
 _SCORE_FLOOR = 1e-5
 
 
-def _fully_explained(cand: _Candidate) -> bool:
+def _fit_full(cand: _Candidate) -> bool:
     """A moving candidate whose model leaves no more than noise (twice its noise-only score)."""
     return cand.moving and cand.score <= 2.0 * cand.noise_score + _SCORE_FLOOR
 
 
-def _best(eligible: list[tuple[_Candidate, float, Any]]) -> tuple[_Candidate, float, Any]:
+def _fully_explained(cand: _Candidate) -> bool:
+    """A moving candidate explained down to the noise by its temporal model, or by the
+    controller's law directly below the contacts (a task the controller damps is not a pure
+    exponential, but follows that law)."""
+    return _fit_full(cand) or (cand.moving and cand.top is not None and cand.top.consistent)
+
+
+def _best(
+    problem: _Problem, basis: np.ndarray, eligible: list[tuple[_Candidate, float, Any]]
+) -> tuple[_Candidate, float, Any]:
     """The candidate to push among the eligible ``(candidate, explained, row space)``.
 
-    Acceptable candidates are holds and moving candidates fully explained by their model; among
-    them the simplest (a single feature before a pose or a relative position: Occam), then the
-    one explaining the most remaining motion. A candidate dragged along by another task's
-    motion may fit an exponential nearly as well, but it explains less of the motion. Without
-    an acceptable candidate, the best-fitted moving one (the paper's rule)."""
-    acceptable = [item for item in eligible if not item[0].moving or _fully_explained(item[0])]
+    Acceptable candidates are holds, moving candidates fully explained by their model, and
+    moving candidates that follow the controller's law directly below the tasks selected so far
+    (a lower-priority task in conflict with them). Among them the simplest (a single feature
+    before a pose or a relative position: Occam), then the one explaining the most remaining
+    motion: a candidate dragged along by another task's motion may fit an exponential nearly as
+    well, but it explains less of the motion. Without an acceptable candidate, the best-fitted
+    moving one (the paper's rule)."""
+
+    def acceptable(cand: _Candidate) -> bool:
+        if not cand.moving or _fully_explained(cand):
+            return True
+        return basis is not problem.basis0 and _consistency(problem, cand, basis).consistent
+
+    acceptable = [item for item in eligible if acceptable(item[0])]
     if acceptable:
         return min(acceptable, key=lambda item: (_COMPLEXITY.get(item[0].series.kind, 1), -item[1]))
     moving = [item for item in eligible if item[0].moving]
@@ -404,7 +429,7 @@ def _select(problem: _Problem, pool: list[_Candidate]) -> _Selection:
             selection.stop = {"criterion": "no candidate explains a significant part of the rest"}
             selection.complete = remaining <= problem.threshold(noise)
             return selection
-        best = _best(eligible)
+        best = _best(problem, basis, eligible)
         cand, gain, space = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
@@ -416,7 +441,12 @@ def _select(problem: _Problem, pool: list[_Candidate]) -> _Selection:
 def _simplify(
     problem: _Problem, pool: list[_Candidate], tasks: list[_Candidate]
 ) -> list[_Candidate]:
-    """Drop redundant tasks and prefer smaller equivalent candidates (module doc, step 4)."""
+    """Make the selected set minimal and simple (module doc, step 4): drop what is redundant,
+    merge two tasks into one candidate that explains them (a position and an orientation of a
+    frame into its pose, two hand positions into their relative position), and replace a task
+    by a smaller candidate on the same feature (a pose by a position, ``com`` by ``com[xy]``,
+    a head orientation by a gaze). Every change must leave the motion explained, and a
+    candidate brought in must be a hold or be explained down to the noise."""
     tasks = list(tasks)
 
     def redundant(cand: _Candidate, rest: list[_Candidate]) -> bool:
@@ -427,38 +457,53 @@ def _simplify(
         gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
         return gain <= problem.threshold(gain_noise)
 
+    def acceptable(cand: _Candidate) -> bool:
+        return cand not in tasks and (not cand.moving or _fully_explained(cand))
+
     for cand in sorted(tasks, key=lambda c: (c.moving, -c.score, c.explained)):
         rest = [c for c in tasks if c is not cand]
         if rest and redundant(cand, rest):
             tasks = rest
+    merged = True
+    while merged:
+        merged = False
+        for first, second in itertools.combinations(list(tasks), 2):
+            union = _anchors(first) | _anchors(second)
+            for other in pool:
+                if not acceptable(other) or not _anchors(other) <= union:
+                    continue
+                if other.series.dim > first.series.dim + second.series.dim:
+                    continue
+                trial = [c for c in tasks if c not in (first, second)] + [other]
+                if redundant(first, trial) and redundant(second, trial):
+                    other.explained = first.explained + second.explained
+                    other.selected = min(first.selected, second.selected)
+                    tasks, merged = trial, True
+                    break
+            if merged:
+                break
     for i, cand in enumerate(list(tasks)):
-        for smaller in pool:
-            if smaller in tasks or not _is_reduction(smaller.series.entry, cand.series.entry):
+        for smaller in sorted(pool, key=lambda c: c.series.dim):
+            if smaller.series.dim >= cand.series.dim or not acceptable(smaller):
                 continue
-            if smaller.moving and smaller.score > cand.score + 1e-3:
-                continue  # a worse fit of the same feature is no simplification
+            if not _anchors(smaller) & _anchors(cand):
+                continue
             trial = [*tasks[:i], smaller, *tasks[i + 1 :]]
             if redundant(cand, trial):
                 smaller.explained, smaller.selected = cand.explained, cand.selected
                 tasks = trial
-                cand = smaller
+                break
     return tasks
 
 
-def _is_reduction(small: dict[str, Any], big: dict[str, Any]) -> bool:
-    """True when ``small`` controls a subset of what ``big`` controls (same frames)."""
-    if small.get("frames", []) != big.get("frames", []):
-        return False
-    kinds = (small["kind"], big["kind"])
-    if kinds in (("position", "pose"), ("orientation", "pose")):
-        return True
-    if small["kind"] != big["kind"]:
-        return False
-    if small["kind"] == "posture":
-        return set(small["joints"]) < set(big["joints"])
-    if small["kind"] in ("position", "com", "relative_position"):
-        return set(small.get("dims", [0, 1, 2])) < set(big.get("dims", [0, 1, 2]))
-    return False
+def _anchors(cand: _Candidate) -> set[str]:
+    """What a candidate acts on: its frames, its joints, or the centre of mass."""
+    entry = cand.series.entry
+    if entry["kind"] == "com":
+        return {"com"}
+    if entry["kind"] == "posture":
+        return {f"joint:{j}" for j in entry["joints"]}
+    return {f"frame:{f}" for f in entry.get("frames", [])}
 
 
 @dataclass
@@ -469,44 +514,63 @@ class _Estimate:
     source: str
 
 
-def _consistency(
-    problem: _Problem, cand: _Candidate, basis: np.ndarray
-) -> tuple[float, float, float, np.ndarray]:
-    """``(residual, allowance, λ, x3)``: how far the task is from ``Π(J q̇ + λ (f - x3)) = 0`` in
-    the directions ``Π`` that ``basis`` leaves it, with ``λ``, ``x3`` fitted by least squares."""
+@dataclass
+class _Consistency:
+    """How well a task at some level follows the controller's law (module doc, step 5).
+
+    Attributes:
+        residual: ``Σ w ‖y - R(-λ f + c)‖²`` at the least-squares optimum.
+        allowance: What noise and the Lie-group nonlinearity may leave of it.
+        gain: The least-squares ``λ`` [1/s].
+        final: ``x3 = c / λ``, the feature value the task drives to, shape ``(m,)``.
+    """
+
+    residual: float
+    allowance: float
+    gain: float
+    final: np.ndarray
+
+    @property
+    def consistent(self) -> bool:
+        return self.residual <= self.allowance
+
+
+def _consistency(problem: _Problem, cand: _Candidate, basis: np.ndarray) -> _Consistency:
+    """Test the task against the controller's law at the level below the tasks of ``basis``.
+
+    At level ``i`` the controller gives ``J q̇ = (I - R) h + R ė*`` with ``h = J (I - P) q̇`` the
+    velocity of the higher levels seen by the task, ``ė* = -λ (f - x3)``, and
+    ``R = U diag(σ_j d(σ_j)) Uᵀ`` from the SVD ``J Z = U S Vᵀ`` and the damped inverse ``d`` of the
+    controller's settings (``R`` is the projector ``Π`` onto the task's free directions when no
+    singular value is damped). So ``y = J P q̇ + R h = R (-λ f + c)``, linear in ``(λ, c = λ x3)``.
+    """
     series, w = cand.series, problem.weights
-    space = proj.row_space(series.jacobians, basis)
-    # Directions a damped controller inverts exactly (σ ≥ its damping threshold), when the task
-    # has any: below it the reference velocity is only partly realized.
-    exact = space.values >= WELL_CONDITIONED
-    if not np.any(exact):
-        exact = space.values > proj.RANK_TOLERANCE
-    left = space.left * exact[:, None, :]  # (T, m, k)
-    fdot = np.einsum("tmv,tv->tm", series.jacobians, problem.v)
+    jac, v = series.jacobians, problem.v
+    space = proj.row_space(jac, basis)
+    control = problem.settings.controller
+    rho = space.values * damped_inverse_singular_values(
+        space.values, control.damping, control.damping_threshold
+    )
+    left = space.left * rho[:, None, :]
+    realized = left @ space.left.transpose(0, 2, 1)  # R, (T, m, m)
+    through = (jac @ basis) @ basis.transpose(0, 2, 1)  # J P, (T, m, nv)
+    gain_matrix = through + realized @ (jac - through)  # y = G q̇
+    y = (gain_matrix @ v[:, :, None])[:, :, 0]
     f = series.values
     m = f.shape[1]
-    # Rows U_tᵀ [f_t, -I] θ = -U_tᵀ ḟ_t, θ = (λ, c = λ x3), weighted by √w.
-    design = np.concatenate(
-        [
-            np.einsum("tmk,tm->tk", left, f)[:, :, None],
-            -left.transpose(0, 2, 1),
-        ],
-        axis=2,
-    )
-    rhs = -np.einsum("tmk,tm->tk", left, fdot)
+    design = np.concatenate([-(realized @ f[:, :, None]), realized], axis=2)  # (T, m, 1 + m)
     sw = np.sqrt(w)[:, None]
     a = (design * sw[:, :, None]).reshape(-1, m + 1)
-    b = (rhs * sw).reshape(-1)
+    b = (y * sw).reshape(-1)
     theta, *_ = np.linalg.lstsq(a, b, rcond=None)
     residual = float(np.sum((a @ theta - b) ** 2))
-    own = float(np.sum(b**2))
-    through = np.einsum("tmk,tmv->tkv", left, series.jacobians)
-    variance = np.broadcast_to(problem.sigma_v**2, (len(w), through.shape[2]))
-    noise = float(np.sum(w * np.einsum("tkv,tv->t", through**2, variance)))
-    allowance = problem.settings.significance * noise + problem.settings.feasibility * own
+    variance = np.broadcast_to(problem.sigma_v**2, (len(w), jac.shape[2]))
+    noise = float(np.sum(w * np.einsum("tmv,tv->t", gain_matrix**2, variance)))
+    settings = problem.settings
+    allowance = settings.significance * noise + settings.feasibility * float(np.sum(b**2))
     lam = float(theta[0])
     final = theta[1:] / lam if abs(lam) > 1e-9 else np.zeros(m)
-    return residual, allowance, lam, final
+    return _Consistency(residual, allowance, lam, final)
 
 
 def _order(
@@ -520,25 +584,32 @@ def _order(
         if not cand.moving:
             feasible.append(cand)
             continue
-        residual, allowance, _, _ = _consistency(problem, cand, problem.basis0)
-        (feasible if residual <= allowance else others).append(cand)
+        (feasible if cand.top is not None and cand.top.consistent else others).append(cand)
     for cand in feasible:
-        estimates[cand.name] = _fit_estimate(cand)
+        estimates[cand.name] = _top_estimate(cand)
     ordered = list(feasible)
     _, _, basis = problem.remaining(ordered)
     level = 2
     while others:
-        trials = [(c, *_consistency(problem, c, basis)) for c in others]
-        cand, residual, allowance, lam, final = min(trials, key=lambda x: x[1] / max(x[2], 1e-300))
+        trials = [(c, _consistency(problem, c, basis)) for c in others]
+        cand, test = min(trials, key=lambda x: x[1].residual / max(x[1].allowance, 1e-300))
         others.remove(cand)
-        if cand.moving and lam > 0:
-            estimates[cand.name] = _Estimate(level, lam, final, "hierarchy")
+        if cand.moving and test.gain > 0:
+            estimates[cand.name] = _Estimate(level, test.gain, test.final, "hierarchy")
         else:
             estimates[cand.name] = _fit_estimate(cand, level)
         ordered.append(cand)
         basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
         level += 1
     return ordered, estimates
+
+
+def _top_estimate(cand: _Candidate) -> _Estimate:
+    """Estimate of a task of the top group: its exponential fit when that explains it fully,
+    else (a task the controller damps) the controller-law least squares."""
+    if cand.moving and not _fit_full(cand) and cand.top is not None and cand.top.gain > 0:
+        return _Estimate(1, cand.top.gain, cand.top.final, "hierarchy")
+    return _fit_estimate(cand)
 
 
 def _fit_estimate(cand: _Candidate, priority: int = 1) -> _Estimate:

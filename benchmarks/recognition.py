@@ -1,0 +1,667 @@
+"""Recognition accuracy on random Talos scenarios.
+
+Run: ``python benchmarks/recognition.py`` (``--scenarios N``, ``--seed S``, ``--quick`` for a
+10-scenario smoke run, ``--failures`` to print every misrecognized or inaccurate scenario with
+hints of the recurring patterns, ``--jobs J`` worker processes, ``--undamped`` to draw only
+scenarios where the controller damps no moving task). The full run (50 scenarios) takes about
+2.5 minutes on 2 cores. Each scenario (:func:`taskrec.scenarios.random_scenario`: a
+random stack of 2–6 tasks below both feet, dt = 5 ms, 4 s) is observed with encoder noise
+σ ∈ {0, 1e-4, 1e-3} rad (:func:`taskrec.add_encoder_noise`), recognized with the default
+candidates and detected contacts (:func:`taskrec.recognize`), and replayed
+(:func:`taskrec.replay`). Printed per σ:
+
+* **precision** and **recall of the moving tasks**, over all scenarios: a recognized moving task
+  matches a true moving task when kind, frames (or joints) and dims are equal. No equivalence is
+  counted for moving tasks (the scenarios exclude the combinations where one would be needed,
+  see :mod:`taskrec.scenarios`; a moving pose is not a moving position plus orientation: under
+  one gain its frame follows a screw, not a straight line);
+* **holds found**: the share of true holds recognized as holds of the same candidate; a pose hold
+  also counts as found when the position and orientation holds of its frame are both recognized
+  (the same rows, all held constant);
+* **median gain error** ``|ĝ - g| / g`` over matched moving tasks;
+* **median target error** over matched moving tasks, in two columns: position-like [m]
+  (position, com, relative position: Euclidean; a pose's translation) and angular [rad]
+  (orientation: angle of ``R̂ᵀ R``; a pose's rotation; gaze: the angle between the true and the
+  recovered point as seen from the head's final position; posture: Euclidean norm over joints);
+* **median replay joint RMS** (:attr:`taskrec.ReplayReport.joint_rms`, against the noisy
+  observation, so it includes σ);
+* **time per scenario**: recognition plus replay, median and largest.
+
+The same table follows for the scenarios where the controller damps no moving task: its damped
+pseudo-inverse (:class:`taskrec.controller.SolverSettings`) acts wherever a singular value of
+``J_i P_{i-1}`` is below 0.1, and there the motion does not follow ``ė = -λ e``, the model
+recognition inverts (:attr:`taskrec.scenarios.RandomScenario.conditioning`).
+
+Then the targets with PASS/FAIL, on all scenarios and on the undamped ones: for σ ≤ 1e-4,
+precision and recall ≥ 0.98, median gain error ≤ 2 %, median target error ≤ 5 mm and
+≤ 0.02 rad, median replay RMS ≤ 1e-2 rad; for σ = 1e-3, precision and recall ≥ 0.9.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from functools import cache
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+import taskrec
+from taskrec.controller import SolverSettings
+from taskrec.result import RecognitionResult, RecognizedTask
+from taskrec.robots import Robot
+from taskrec.scenarios import RandomScenario, random_scenario, scenario_rng
+
+#: Encoder noise levels [rad].
+SIGMAS = (0.0, 1e-4, 1e-3)
+#: Scenarios of a full run and of a ``--quick`` one.
+FULL_SCENARIOS = 50
+QUICK_SCENARIOS = 10
+#: A matched task is inaccurate beyond these (for ``--failures``): gain share, m, rad.
+GAIN_TOLERANCE = 0.02
+POSITION_TOLERANCE = 5e-3
+ANGLE_TOLERANCE = 0.02
+_POSITION_LIKE = ("position", "com", "relative_position")
+#: Below this singular value of ``J_i P_{i-1}`` the controller damps a task [task units/rad].
+DAMPING_THRESHOLD = SolverSettings().damping_threshold
+#: A recognized extra task explaining less than this share of the motion is a "small extra".
+SMALL_SHARE = 0.005
+
+
+# --- matching ----------------------------------------------------------------------------------
+
+
+def task_key(
+    kind: str, frames: Sequence[str], joints: Sequence[str], dims: Sequence[int] | None
+) -> str:
+    """What a task acts on, as a string: kind, frames or joints, and dims for position-like
+    kinds (all three axes when None), e.g. ``com[01]`` or ``posture:head_1_joint,head_2_joint``."""
+    what = ",".join(joints) if kind == "posture" else ",".join(frames)
+    key = f"{kind}:{what}" if what else kind
+    if kind in _POSITION_LIKE:
+        key += "[" + "".join(str(d) for d in (dims if dims is not None else (0, 1, 2))) + "]"
+    return key
+
+
+def entry_key(entry: dict[str, Any]) -> str:
+    """The key of a stack-file entry."""
+    return task_key(
+        entry["kind"], entry.get("frames", []), entry.get("joints", []), entry.get("dims")
+    )
+
+
+def recognized_key(task: RecognizedTask) -> str:
+    """The key of a recognized task."""
+    return task_key(task.kind, task.frames, task.joints, task.dims or None)
+
+
+def hold_found(key: str, entry: dict[str, Any], recognized_holds: set[str]) -> bool:
+    """True when the true hold ``entry`` (of key ``key``) is among the recognized holds, a pose
+    hold also as the position and orientation holds of its frame."""
+    if key in recognized_holds:
+        return True
+    if entry["kind"] != "pose":
+        return False
+    frames = entry["frames"]
+    parts = {task_key("position", frames, [], None), task_key("orientation", frames, [], None)}
+    return parts <= recognized_holds
+
+
+# --- target errors -----------------------------------------------------------------------------
+
+
+def target_errors(
+    kind: str, truth: dict[str, Any], found: RecognizedTask, head_final: np.ndarray
+) -> tuple[float | None, float | None]:
+    """``(position error [m], angular error [rad])`` of a matched task's recovered target
+    (None where the kind has no such part); ``truth`` is the true task's spec and
+    ``head_final`` the head's final position [m], shape ``(3,)``."""
+    if kind in _POSITION_LIKE:
+        return _distance(truth["target"], found.target), None
+    if kind == "posture":
+        return None, _distance(truth["target"], found.target)
+    if kind == "orientation":
+        return None, _rotation_angle(truth["target"], found.target)
+    if kind == "pose":
+        true_pose, found_pose = truth["target"], found.target
+        return (
+            _distance(true_pose["translation"], found_pose["translation"]),
+            _rotation_angle(true_pose["rotation"], found_pose["rotation"]),
+        )
+    if kind == "gaze":
+        return None, _seen_angle(np.asarray(truth["point"]), np.asarray(found.point), head_final)
+    raise ValueError(f"no target error for kind '{kind}'")
+
+
+def _distance(a: Any, b: Any) -> float:
+    return float(np.linalg.norm(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)))
+
+
+def _rotation_angle(a: Any, b: Any) -> float:
+    return float(
+        np.linalg.norm(pin.log3(np.asarray(b, dtype=float).T @ np.asarray(a, dtype=float)))
+    )
+
+
+def _seen_angle(a: np.ndarray, b: np.ndarray, eye: np.ndarray) -> float:
+    """Angle [rad] between points ``a`` and ``b`` [m] as seen from ``eye`` [m]."""
+    u, v = a - eye, b - eye
+    cosine = float(u @ v / (np.linalg.norm(u) * np.linalg.norm(v)))
+    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
+
+
+# --- one scenario ------------------------------------------------------------------------------
+
+
+@dataclass
+class MatchedTask:
+    """A true moving task that recognition found, and how well.
+
+    Attributes:
+        key: What it acts on (:func:`task_key`).
+        gain_error: ``|ĝ - g| / g``, or None when no gain was recovered.
+        position_error: Target error [m] (position-like part), or None.
+        angle_error: Target error [rad] (angular part), or None.
+    """
+
+    key: str
+    gain_error: float | None
+    position_error: float | None
+    angle_error: float | None
+
+    @property
+    def inaccurate(self) -> bool:
+        return (
+            (self.gain_error is None or self.gain_error > GAIN_TOLERANCE)
+            or (self.position_error or 0.0) > POSITION_TOLERANCE
+            or (self.angle_error or 0.0) > ANGLE_TOLERANCE
+        )
+
+
+@dataclass
+class Trial:
+    """One scenario observed at one noise level, recognized and replayed.
+
+    Attributes:
+        index: Scenario index in the seeded series.
+        sigma: Encoder noise [rad].
+        true_moving: Keys of the true moving tasks.
+        true_holds: Keys of the true holds.
+        found_moving: Keys of the recognized moving tasks.
+        holds_found: Keys of the true holds recognized as holds.
+        found_holds: Keys of all the recognized holds.
+        matched: The true moving tasks recognized, with their errors.
+        replay_rms: Replay joint RMS [rad].
+        seconds: Recognition plus replay [s].
+        complete: Recognition's own verdict (no motion left unexplained).
+        damped: True moving tasks the controller damps somewhere (smallest singular value of
+            ``J_i P_{i-1}`` below the solver's damping threshold), with that value.
+        found_explained: Per recognized moving task, the share of the motion it explained.
+        true_stack: The true stack, one printable line per task, priority order.
+        found_stack: The recognized stack, likewise, plus the stop criterion.
+    """
+
+    index: int
+    sigma: float
+    true_moving: list[str]
+    true_holds: list[str]
+    found_moving: list[str]
+    holds_found: list[str]
+    found_holds: list[str]
+    matched: list[MatchedTask]
+    replay_rms: float
+    seconds: float
+    complete: bool
+    damped: dict[str, float] = field(default_factory=dict)
+    found_explained: dict[str, float] = field(default_factory=dict)
+    true_stack: list[str] = field(default_factory=list)
+    found_stack: list[str] = field(default_factory=list)
+
+    @property
+    def misrecognized(self) -> bool:
+        """The moving sets differ, or a hold was missed."""
+        return set(self.true_moving) != set(self.found_moving) or len(self.holds_found) < len(
+            self.true_holds
+        )
+
+    @property
+    def inaccurate(self) -> bool:
+        return any(m.inaccurate for m in self.matched)
+
+
+@dataclass
+class ScenarioRun:
+    """The trials of one scenario and what generating it took."""
+
+    index: int
+    trials: list[Trial]
+    attempts: int
+    rejections: dict[str, int]
+    seconds: float
+
+
+@cache
+def talos() -> Robot:
+    return taskrec.load_robot("talos")
+
+
+def noise_seed(seed: int, index: int, level: int) -> int:
+    """Seed of the encoder noise of scenario ``index`` at noise level number ``level``."""
+    return int(np.random.SeedSequence([seed, index, level]).generate_state(1)[0])
+
+
+def run_scenario(
+    seed: int, index: int, undamped: bool = False, sigmas: Sequence[float] = SIGMAS
+) -> ScenarioRun:
+    """Draw scenario ``index`` of the series ``seed`` (only among those where the controller
+    damps no moving task when ``undamped``), then observe, recognize and replay it at every
+    noise level."""
+    robot = talos()
+    started = time.perf_counter()
+    scenario = random_scenario(robot, scenario_rng(seed, index), reject_damped=undamped)
+    generated = time.perf_counter() - started
+    trials = []
+    for level, sigma in enumerate(sigmas):
+        motion = scenario.motion
+        if sigma > 0:
+            noise = taskrec.EncoderNoise(joints=sigma, seed=noise_seed(seed, index, level))
+            motion = taskrec.add_encoder_noise(robot, motion, noise)
+        started = time.perf_counter()
+        result = taskrec.recognize(robot, motion)
+        report = taskrec.replay(robot, result, motion)
+        seconds = time.perf_counter() - started
+        trials.append(evaluate(robot, scenario, result, report, index, sigma, seconds))
+    return ScenarioRun(index, trials, scenario.attempts, scenario.rejections, generated)
+
+
+def evaluate(
+    robot: Robot,
+    scenario: RandomScenario,
+    result: RecognitionResult,
+    report: taskrec.ReplayReport,
+    index: int,
+    sigma: float,
+    seconds: float,
+) -> Trial:
+    """Compare a recognized stack with the scenario's true one."""
+    found_moving = {recognized_key(t): t for t in result.tasks if t.moving}
+    found_holds = {recognized_key(t) for t in result.tasks if not t.moving}
+    head_final = _head_final(robot, scenario)
+    true_moving, true_holds, holds_found, matched = [], [], [], []
+    for entry, truth, hold in zip(scenario.entries, scenario.targets, scenario.holds, strict=True):
+        key = entry_key(entry)
+        if hold:
+            true_holds.append(key)
+            if hold_found(key, entry, found_holds):
+                holds_found.append(key)
+            continue
+        true_moving.append(key)
+        if key in found_moving:
+            matched.append(_match(key, entry, truth, found_moving[key], head_final))
+    return Trial(
+        index=index,
+        sigma=sigma,
+        true_moving=true_moving,
+        true_holds=true_holds,
+        found_moving=list(found_moving),
+        holds_found=holds_found,
+        found_holds=sorted(found_holds),
+        matched=matched,
+        replay_rms=report.joint_rms,
+        seconds=seconds,
+        complete=result.complete,
+        damped=damped_tasks(scenario),
+        found_explained={k: t.explained for k, t in found_moving.items()},
+        true_stack=describe_truth(scenario),
+        found_stack=describe_result(result),
+    )
+
+
+def damped_tasks(scenario: RandomScenario) -> dict[str, float]:
+    """True moving tasks whose ``J_i P_{i-1}`` has a singular value below the controller's
+    damping threshold somewhere along the motion: key -> that smallest singular value."""
+    out = {}
+    for entry in scenario.moving_entries:
+        value = scenario.conditioning.get(entry["name"], np.inf)
+        if value < DAMPING_THRESHOLD:
+            out[entry_key(entry)] = value
+    return out
+
+
+def _head_final(robot: Robot, scenario: RandomScenario) -> np.ndarray:
+    data = robot.compute_kinematics(scenario.motion.q[-1], robot.model.createData())
+    return data.oMf[robot.frame_id("head")].translation.copy()
+
+
+def _match(
+    key: str,
+    entry: dict[str, Any],
+    truth: dict[str, Any],
+    found: RecognizedTask,
+    head_final: np.ndarray,
+) -> MatchedTask:
+    gain = float(entry["gain"])
+    gain_error = None if found.gain is None else abs(found.gain - gain) / gain
+    position, angle = target_errors(entry["kind"], truth, found, head_final)
+    return MatchedTask(key, gain_error, position, angle)
+
+
+def describe_truth(scenario: RandomScenario) -> list[str]:
+    """One line per true task: priority, key, gain or hold, offset or point, conditioning."""
+    lines = []
+    for level, (entry, hold) in enumerate(zip(scenario.entries, scenario.holds, strict=True), 1):
+        what = "hold" if hold else f"gain {entry['gain']:5.2f}"
+        if "offset" in entry:
+            what += f"  offset {_compact(entry['offset'])}"
+        if "point" in entry:
+            what += f"  point {_compact(entry['point'])}"
+        cond = scenario.conditioning.get(entry["name"], np.inf)
+        lines.append(f"{level}. {entry_key(entry):<44} {what}  min σ(JP) {cond:.3f}")
+    return lines
+
+
+def describe_result(result: RecognitionResult) -> list[str]:
+    """One line per recognized task, then the stop criterion and the remaining motion."""
+    lines = []
+    for task in result.tasks:
+        if task.moving:
+            what = f"gain {task.gain:5.2f} ({task.estimate}) 1-R² {task.score:.1e}"
+        else:
+            what = "hold"
+        lines.append(
+            f"p{task.priority} {recognized_key(task):<44} {what}  explained {task.explained:.4f}"
+            f"  selected #{task.selected}"
+        )
+    lines.append(
+        f"stop: {result.stop.get('criterion')}; remaining {result.remaining_motion[-1]:.2e} "
+        f"(threshold {result.stop.get('threshold', float('nan')):.2e}); "
+        f"complete {result.complete}; contacts {result.contacts}"
+    )
+    return lines
+
+
+def _compact(value: Any) -> str:
+    """A vector (or a dict of vectors) printed with 3 decimals."""
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k[0]}: {_compact(v)}" for k, v in value.items()) + "}"
+    return "[" + ", ".join(f"{x:+.3f}" for x in np.asarray(value, dtype=float)) + "]"
+
+
+# --- summary -----------------------------------------------------------------------------------
+
+
+@dataclass
+class Summary:
+    """The metrics of one noise level over all scenarios (module doc)."""
+
+    sigma: float
+    scenarios: int
+    true_moving: int
+    found_moving: int
+    precision: float
+    recall: float
+    holds: int
+    holds_found: int
+    gain_error: float
+    position_error: float
+    angle_error: float
+    replay_rms: float
+    seconds: float
+    max_seconds: float
+    misrecognized: int
+
+    @property
+    def hold_recall(self) -> float:
+        return self.holds_found / self.holds if self.holds else float("nan")
+
+
+def summarize(trials: Sequence[Trial]) -> Summary:
+    """Micro-averaged precision and recall, medians of the errors, over ``trials`` (one σ)."""
+    matched = [m for t in trials for m in t.matched]
+    true_moving = sum(len(t.true_moving) for t in trials)
+    found_moving = sum(len(t.found_moving) for t in trials)
+    return Summary(
+        sigma=trials[0].sigma,
+        scenarios=len(trials),
+        true_moving=true_moving,
+        found_moving=found_moving,
+        precision=len(matched) / found_moving if found_moving else float("nan"),
+        recall=len(matched) / true_moving if true_moving else float("nan"),
+        holds=sum(len(t.true_holds) for t in trials),
+        holds_found=sum(len(t.holds_found) for t in trials),
+        gain_error=_median(m.gain_error for m in matched),
+        position_error=_median(m.position_error for m in matched),
+        angle_error=_median(m.angle_error for m in matched),
+        replay_rms=_median(t.replay_rms for t in trials),
+        seconds=_median(t.seconds for t in trials),
+        max_seconds=max(t.seconds for t in trials),
+        misrecognized=sum(t.misrecognized for t in trials),
+    )
+
+
+def _median(values: Iterable[float | None]) -> float:
+    present = [v for v in values if v is not None]
+    return statistics.median(present) if present else float("nan")
+
+
+@dataclass(frozen=True)
+class Target:
+    """A benchmark target: ``metric(summary) <op> bound`` for the noise levels ``sigmas``."""
+
+    label: str
+    metric: Callable[[Summary], float]
+    bound: float
+    at_least: bool
+    sigmas: tuple[float, ...]
+    unit: str = ""
+
+    def met(self, summary: Summary) -> bool:
+        value = self.metric(summary)
+        return bool(value >= self.bound if self.at_least else value <= self.bound)
+
+
+_LOW_NOISE = (0.0, 1e-4)
+TARGETS = (
+    Target("precision", lambda s: s.precision, 0.98, True, _LOW_NOISE),
+    Target("recall", lambda s: s.recall, 0.98, True, _LOW_NOISE),
+    Target("median gain error", lambda s: s.gain_error, 0.02, False, _LOW_NOISE),
+    Target("median target error", lambda s: s.position_error, 5e-3, False, _LOW_NOISE, " m"),
+    Target("median target error", lambda s: s.angle_error, 0.02, False, _LOW_NOISE, " rad"),
+    Target("median replay RMS", lambda s: s.replay_rms, 1e-2, False, _LOW_NOISE, " rad"),
+    Target("precision", lambda s: s.precision, 0.9, True, (1e-3,)),
+    Target("recall", lambda s: s.recall, 0.9, True, (1e-3,)),
+)
+
+
+# --- printing ----------------------------------------------------------------------------------
+
+
+def print_table(summaries: Sequence[Summary]) -> None:
+    header = (
+        f"{'σ [rad]':>8} {'scen.':>5} {'moving':>6} {'prec.':>6} {'recall':>6} "
+        f"{'holds found':>12} {'gain err':>8} {'target [mm]':>11} {'target [rad]':>12} "
+        f"{'replay RMS':>10} {'s/scen.':>7} {'max s':>6} {'wrong':>5}"
+    )
+    print(header)
+    print("-" * len(header))
+    for s in summaries:
+        print(
+            f"{s.sigma:>8.0e} {s.scenarios:>5} {s.true_moving:>6} {s.precision:>6.3f} "
+            f"{s.recall:>6.3f} {f'{s.holds_found}/{s.holds}':>7} {s.hold_recall:>4.2f} "
+            f"{s.gain_error * 100:>7.3f}% {s.position_error * 1e3:>11.3f} "
+            f"{s.angle_error:>12.2e} {s.replay_rms:>10.2e} {s.seconds:>7.2f} "
+            f"{s.max_seconds:>6.2f} {s.misrecognized:>5}"
+        )
+
+
+def print_targets(columns: Sequence[tuple[str, Sequence[Summary]]]) -> None:
+    """The targets with PASS/FAIL, one value/verdict column per ``(label, summaries)``."""
+    head = "".join(f"{label:>21}" for label, _ in columns)
+    print(f"{'Targets:':<48}{head}")
+    for target in TARGETS:
+        for sigma in target.sigmas:
+            op = "≥" if target.at_least else "≤"
+            goal = f"{op} {target.bound:g}{target.unit}"
+            line = f"  σ = {sigma:<6g} {target.label:<20} {goal:<14}"
+            for _, summaries in columns:
+                found = [s for s in summaries if s.sigma == sigma]
+                if not found:
+                    line += f"{'-':>21}"
+                    continue
+                verdict = "PASS" if target.met(found[0]) else "FAIL"
+                line += f"{target.metric(found[0]):>16.4g} {verdict}"
+            print(line)
+
+
+def print_recall_by_kind(trials: Sequence[Trial]) -> None:
+    for sigma in SIGMAS:
+        level = [t for t in trials if t.sigma == sigma]
+        truth: Counter[str] = Counter()
+        found: Counter[str] = Counter()
+        for t in level:
+            truth.update(k.split(":")[0].split("[")[0] for k in t.true_moving)
+            found.update(m.key.split(":")[0].split("[")[0] for m in t.matched)
+        parts = [f"{kind} {found[kind]}/{truth[kind]}" for kind in sorted(truth)]
+        print(f"  σ = {sigma:<6g} " + ", ".join(parts))
+
+
+def hints(trial: Trial) -> list[str]:
+    """Recurring patterns of misrecognition seen in ``trial`` (for reading ``--failures``)."""
+    missing = set(trial.true_moving) - set(trial.found_moving)
+    extra = set(trial.found_moving) - set(trial.true_moving)
+    out = []
+    if trial.damped:
+        damped = ", ".join(f"{k} ({v:.3f})" for k, v in trial.damped.items())
+        out.append(f"controller damps {damped}")
+    for key in sorted(missing):
+        if key.startswith("pose:"):
+            frame = key.split(":")[1]
+            parts = {task_key("position", [frame], [], None), f"orientation:{frame}"}
+            if parts <= extra:
+                out.append(f"{key} split into position + orientation")
+    if "gaze:head" in missing and "orientation:head" in extra:
+        out.append("gaze:head recognized as orientation:head")
+    relative = "relative_position:left_hand,right_hand[012]"
+    hands = {task_key("position", [h], [], None) for h in ("left_hand", "right_hand")}
+    if relative in missing and extra & hands:
+        out.append("relative position of the hands recognized as hand position(s)")
+    for key in sorted(missing & set(trial.found_holds)):
+        out.append(f"moving {key} recognized as a hold")
+    for key in sorted(extra & set(trial.true_holds)):
+        out.append(f"hold {key} recognized as moving")
+    small = [k for k in sorted(extra) if trial.found_explained.get(k, 1.0) < SMALL_SHARE]
+    if small:
+        out.append(f"small extra task(s) {small} (each < {SMALL_SHARE:.1%} of the motion)")
+    return out
+
+
+def print_failures(trials: Sequence[Trial]) -> None:
+    bad = [t for t in trials if t.misrecognized or t.inaccurate]
+    print(f"\nMisrecognized or inaccurate trials: {len(bad)}")
+    for t in bad:
+        what = "MISRECOGNIZED" if t.misrecognized else "INACCURATE"
+        print(f"\n#{t.index} σ = {t.sigma:g}: {what}  (replay RMS {t.replay_rms:.2e} rad)")
+        missing = sorted(set(t.true_moving) - set(t.found_moving))
+        extra = sorted(set(t.found_moving) - set(t.true_moving))
+        missed_holds = sorted(set(t.true_holds) - set(t.holds_found))
+        if missing or extra or missed_holds:
+            print(f"  missing {missing}  extra {extra}  missed holds {missed_holds}")
+        for hint in hints(t):
+            print(f"  hint: {hint}")
+        print("  true stack:")
+        for line in t.true_stack:
+            print("    " + line)
+        print("  recognized:")
+        for line in t.found_stack:
+            print("    " + line)
+        for m in t.matched:
+            if m.inaccurate:
+                gain = "none" if m.gain_error is None else f"{m.gain_error * 100:.2f} %"
+                position = _with_unit(m.position_error, 1e3, "mm")
+                angle = _with_unit(m.angle_error, 1.0, "rad")
+                print(f"  inaccurate {m.key}: gain error {gain}, target error {position} {angle}")
+
+
+def _with_unit(value: float | None, scale: float, unit: str) -> str:
+    """``value · scale`` followed by ``unit``, or nothing for None."""
+    return "" if value is None else f"{value * scale:.4g} {unit}"
+
+
+def print_generation(runs: Sequence[ScenarioRun]) -> None:
+    rejections: Counter[str] = Counter()
+    for run in runs:
+        rejections.update(run.rejections)
+    draws = sum(run.attempts for run in runs)
+    seconds = sum(run.seconds for run in runs)
+    print(
+        f"Scenarios: {len(runs)} kept of {draws} drawn ({seconds:.1f} s of generation); "
+        f"rejected: {dict(rejections) or 'none'}"
+    )
+
+
+# --- main --------------------------------------------------------------------------------------
+
+
+def run(count: int, seed: int, jobs: int, undamped: bool = False) -> list[ScenarioRun]:
+    """Run scenarios ``0 .. count-1`` of the series ``seed`` on ``jobs`` processes."""
+    indices = range(count)
+    if jobs <= 1:
+        return [run_scenario(seed, i, undamped) for i in indices]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(run_scenario, [seed] * count, indices, [undamped] * count))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", type=int, default=None, help=f"default {FULL_SCENARIOS}")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quick", action="store_true", help=f"{QUICK_SCENARIOS} scenarios")
+    parser.add_argument("--failures", action="store_true", help="print misrecognized scenarios")
+    parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
+    parser.add_argument(
+        "--undamped", action="store_true", help="only scenarios where no moving task is damped"
+    )
+    args = parser.parse_args(argv)
+    count = args.scenarios or (QUICK_SCENARIOS if args.quick else FULL_SCENARIOS)
+    started = time.perf_counter()
+    runs = run(count, args.seed, args.jobs, args.undamped)
+    trials = [t for r in runs for t in r.trials]
+    summaries = [summarize([t for t in trials if t.sigma == s]) for s in SIGMAS]
+    print(
+        f"Recognition on {count} random Talos scenarios (seed {args.seed}; dt = 5 ms, 4 s, "
+        f"both feet fixed, 2-6 tasks), default candidates, contacts detected:\n"
+    )
+    print_table(summaries)
+    undamped = [t for t in trials if not t.damped]
+    count_undamped = len(undamped) // len(SIGMAS)
+    columns = [(f"all {count}", summaries)]
+    print(
+        f"\nThe {count_undamped} scenarios where the controller damps no moving task "
+        f"(σ_min(J_i P_i-1) ≥ {DAMPING_THRESHOLD:g} all along):"
+    )
+    if undamped and count_undamped < count:
+        subset = [summarize([t for t in undamped if t.sigma == s]) for s in SIGMAS]
+        print_table(subset)
+        columns.append((f"undamped {count_undamped}", subset))
+    print("\nRecall by kind (true moving tasks found / true):")
+    print_recall_by_kind(trials)
+    print()
+    print_targets(columns)
+    print()
+    print_generation(runs)
+    if args.failures:
+        print_failures(trials)
+    elapsed = time.perf_counter() - started
+    print(f"\nTotal: {elapsed:.1f} s wall clock with {args.jobs} worker(s).")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
