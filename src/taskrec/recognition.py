@@ -615,7 +615,28 @@ def _top_estimate(cand: _Candidate) -> _Estimate:
 def _fit_estimate(cand: _Candidate, priority: int = 1) -> _Estimate:
     if not cand.moving or cand.fit is None:
         return _Estimate(priority, None, None, "hold")
-    return _Estimate(priority, float(cand.fit.params["gain"]), cand.fit.params["target"], "fit")
+    if cand.fit.model != "exponential":
+        return _Estimate(priority, model_gain(cand.fit), model_final(cand.fit), cand.fit.model)
+    return _Estimate(priority, model_gain(cand.fit), model_final(cand.fit), "fit")
+
+
+def model_gain(fit: Fit) -> float | None:
+    """The controller gain [1/s] a fit implies: the exponential model's discrete gain, or, for a
+    point-to-point model with a ``duration`` (minimum jerk), the gain whose exponential covers
+    95 % of the distance in that time (``3 / duration``); None when the model says neither."""
+    if "gain" in fit.params:
+        return float(fit.params["gain"])
+    if "duration" in fit.params and float(fit.params["duration"]) > 0:
+        return 3.0 / float(fit.params["duration"])
+    return None
+
+
+def model_final(fit: Fit) -> np.ndarray:
+    """The feature value a fit ends at: ``target`` (exponential) or ``end`` (minimum jerk)."""
+    final = fit.params.get("target", fit.params.get("end"))
+    if final is None:
+        return np.asarray(fit.fitted[-1])
+    return np.asarray(final, dtype=float).reshape(-1)
 
 
 def _recognized(cand: _Candidate, estimate: _Estimate, dt: float) -> RecognizedTask:
@@ -631,7 +652,8 @@ def _recognized(cand: _Candidate, estimate: _Estimate, dt: float) -> RecognizedT
         if kind in ("position", "com", "relative_position")
         else []
     )
-    rate = float(cand.fit.params["rate"]) if cand.fit is not None else None
+    rate = cand.fit.params.get("rate") if cand.fit is not None else None
+    rate = None if rate is None else float(rate)
     return RecognizedTask(
         name=series.name,
         kind=kind,
