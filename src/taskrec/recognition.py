@@ -379,22 +379,25 @@ def _fully_explained(cand: _Candidate) -> bool:
 
 
 def _best(
-    problem: _Problem, basis: np.ndarray, eligible: list[tuple[_Candidate, float, Any]]
+    problem: _Problem, bases: list[np.ndarray], eligible: list[tuple[_Candidate, float, Any]]
 ) -> tuple[_Candidate, float, Any]:
     """The candidate to push among the eligible ``(candidate, explained, row space)``.
 
     Acceptable candidates are holds, moving candidates fully explained by their model, and
-    moving candidates that follow the controller's law directly below the tasks selected so far
-    (a lower-priority task in conflict with them). Among them the simplest (a single feature
-    before a pose or a relative position: Occam), then the one explaining the most remaining
-    motion: a candidate dragged along by another task's motion may fit an exponential nearly as
-    well, but it explains less of the motion. Without an acceptable candidate, the best-fitted
+    moving candidates that follow the controller's law directly below some of the tasks selected
+    so far (``bases``: below all of them, or below the holds and the tasks that follow the law
+    at the top; a lower-priority task in conflict with them). Among them the simplest (a single
+    feature before a pose or a relative position: Occam), then the one explaining the most
+    remaining motion: a candidate dragged along by another task's motion may fit an exponential
+    nearly as well, but it explains less of the motion. Without an acceptable candidate, the best-fitted
     moving one (the paper's rule)."""
 
     def acceptable(cand: _Candidate) -> bool:
         if not cand.moving or _fully_explained(cand):
             return True
-        return basis is not problem.basis0 and _consistency(problem, cand, basis).consistent
+        return any(
+            b is not problem.basis0 and _consistency(problem, cand, b).consistent for b in bases
+        )
 
     acceptable = [item for item in eligible if acceptable(item[0])]
     if acceptable:
@@ -429,7 +432,11 @@ def _select(problem: _Problem, pool: list[_Candidate]) -> _Selection:
             selection.stop = {"criterion": "no candidate explains a significant part of the rest"}
             selection.complete = remaining <= problem.threshold(noise)
             return selection
-        best = _best(problem, basis, eligible)
+        top = [c for c in selection.tasks if not c.moving or (c.top and c.top.consistent)]
+        bases = [basis]
+        if 0 < len(top) < len(selection.tasks):
+            bases.append(problem.remaining(top)[2])
+        best = _best(problem, bases, eligible)
         cand, gain, space = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
