@@ -389,8 +389,8 @@ def _best(
     at the top; a lower-priority task in conflict with them). Among them the simplest (a single
     feature before a pose or a relative position: Occam), then the one explaining the most
     remaining motion: a candidate dragged along by another task's motion may fit an exponential
-    nearly as well, but it explains less of the motion. Without an acceptable candidate, the best-fitted
-    moving one (the paper's rule)."""
+    nearly as well, but it explains less of the motion. Without an acceptable candidate, the
+    best-fitted moving one (the paper's rule)."""
 
     def acceptable(cand: _Candidate) -> bool:
         if not cand.moving or _fully_explained(cand):
