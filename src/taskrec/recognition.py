@@ -90,7 +90,7 @@ class RecognitionSettings:
     """
 
     significance: float = 3.0
-    floor: float = 1e-3
+    floor: float = 2e-3
     moving_snr: float = 5.0
     resolution: float = 1e-4
     feasibility: float = 1e-5
@@ -378,6 +378,12 @@ def _fully_explained(cand: _Candidate) -> bool:
     return _fit_full(cand) or (cand.moving and cand.top is not None and cand.top.consistent)
 
 
+def _evidence(cand: _Candidate) -> int:
+    """0 for a hold or a candidate its temporal model explains down to the noise (the paper's
+    evidence), 1 for one accepted only because it follows the controller's law."""
+    return 0 if not cand.moving or _fit_full(cand) else 1
+
+
 def _best(
     problem: _Problem, bases: list[np.ndarray], eligible: list[tuple[_Candidate, float, Any]]
 ) -> tuple[_Candidate, float, Any]:
@@ -401,7 +407,14 @@ def _best(
 
     acceptable = [item for item in eligible if acceptable(item[0])]
     if acceptable:
-        return min(acceptable, key=lambda item: (_COMPLEXITY.get(item[0].series.kind, 1), -item[1]))
+        return min(
+            acceptable,
+            key=lambda item: (
+                _evidence(item[0]),
+                _COMPLEXITY.get(item[0].series.kind, 1),
+                -item[1],
+            ),
+        )
     moving = [item for item in eligible if item[0].moving]
     if moving:
         return min(moving, key=lambda item: (item[0].score, -item[1]))
@@ -477,7 +490,7 @@ def _simplify(
         for first, second in itertools.combinations(list(tasks), 2):
             union = _anchors(first) | _anchors(second)
             for other in pool:
-                if not acceptable(other) or not _anchors(other) <= union:
+                if not acceptable(other) or _anchors(other) != union:
                     continue
                 if other.series.dim > first.series.dim + second.series.dim:
                     continue
