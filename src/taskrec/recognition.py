@@ -362,13 +362,16 @@ def _problem(
 
 #: Candidates that combine two features rank after single features fitted as well.
 _COMPLEXITY = {"pose": 2, "relative_position": 2}
-#: A fit within twice its noise-only score (plus this) explains its trajectory fully.
+#: A fit within this multiple of its noise-only score (plus ``_SCORE_FLOOR``) explains its
+#: trajectory fully: a perfect model leaves the noise's share ``Σσ²T / Σ‖y - ȳ‖²`` give or take
+#: a few percent over hundreds of samples; the margin covers the σ estimate's error.
+NOISE_SCORE_MARGIN = 2.0
 _SCORE_FLOOR = 1e-5
 
 
 def _fit_full(cand: _Candidate) -> bool:
-    """A moving candidate whose model leaves no more than noise (twice its noise-only score)."""
-    return cand.moving and cand.score <= 2.0 * cand.noise_score + _SCORE_FLOOR
+    """A moving candidate whose model leaves no more than the noise does (module constants)."""
+    return cand.moving and cand.score <= NOISE_SCORE_MARGIN * cand.noise_score + _SCORE_FLOOR
 
 
 def _fully_explained(cand: _Candidate) -> bool:
