@@ -370,7 +370,7 @@ def recognized_series(
     robot: Robot, motion: Motion, tasks: Sequence[RecognizedTask]
 ) -> list[FeatureSeries]:
     """Feature series of recognized tasks along ``motion`` (a gaze at its recognized point)."""
-    entries = [_candidate_entry(task) for task in tasks]
+    entries = [task.candidate_entry() for task in tasks]
     plain = [entry for entry in entries if entry["kind"] != "gaze"]
     gaze_frames = [entry["frames"][0] for entry in entries if entry["kind"] == "gaze"]
     series, paths = collect(
@@ -385,17 +385,6 @@ def recognized_series(
         else:
             out.append(by_name[task.name])
     return out
-
-
-def _candidate_entry(task: RecognizedTask) -> dict[str, Any]:
-    entry: dict[str, Any] = {"name": task.name, "kind": task.kind}
-    if task.frames:
-        entry["frames"] = list(task.frames)
-    if task.joints:
-        entry["joints"] = list(task.joints)
-    if task.kind in ("position", "com", "relative_position"):
-        entry["dims"] = list(task.dims)
-    return entry
 
 
 def recognized_projection(experiment: Experiment, result: RecognitionResult) -> ProjectedMotion:

@@ -56,8 +56,8 @@ class RecognizedTask:
     selected: int = 0
     estimate: str = "fit"
 
-    def stack_entry(self, hold_gain: float = HOLD_GAIN) -> dict[str, Any]:
-        """The task as a stack-file entry (for :func:`taskrec.stackfile.scenario_from_dict`)."""
+    def candidate_entry(self) -> dict[str, Any]:
+        """The task as a candidate entry: name, kind, frames or joints, dims."""
         entry: dict[str, Any] = {"name": self.name, "kind": self.kind}
         if self.frames:
             entry["frames"] = list(self.frames)
@@ -65,6 +65,11 @@ class RecognizedTask:
             entry["joints"] = list(self.joints)
         if self.kind in ("position", "com", "relative_position"):
             entry["dims"] = list(self.dims)
+        return entry
+
+    def stack_entry(self, hold_gain: float = HOLD_GAIN) -> dict[str, Any]:
+        """The task as a stack-file entry (for :func:`taskrec.stackfile.scenario_from_dict`)."""
+        entry = self.candidate_entry()
         entry["gain"] = self.gain if self.gain is not None else hold_gain
         if self.kind == "gaze":
             entry["point"] = list(self.point or [])

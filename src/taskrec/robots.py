@@ -281,6 +281,17 @@ class Robot:
         pin.jacobianCenterOfMass(self.model, data, False)
         return data
 
+    def copy(self) -> Robot:
+        """An independent copy (model, postures and aliases copied; fresh data)."""
+        return Robot(
+            self.name,
+            self.model.copy(),
+            {k: v.copy() for k, v in self.postures.items()},
+            dict(self.aliases),
+            self.default_posture,
+            urdf_path=self.urdf_path,
+        )
+
     def within_limits(self, q: np.ndarray, tol: float = 0.0) -> bool:
         """True when every bounded joint of ``q`` is inside its position limits (± ``tol``)."""
         lo, hi = position_limits(self.model)
@@ -377,17 +388,8 @@ def _cached_named(name: str) -> Robot:
 
 
 def _load_named(name: str) -> Robot:
-    cached = _cached_named(name)
     # Hand out a copy so that a caller editing the model cannot affect the next load.
-    robot = Robot(
-        cached.name,
-        cached.model.copy(),
-        {k: v.copy() for k, v in cached.postures.items()},
-        dict(cached.aliases),
-        cached.default_posture,
-        urdf_path=cached.urdf_path,
-    )
-    return robot
+    return _cached_named(name).copy()
 
 
 def _build_model(urdf: Path, free_flyer: bool) -> pin.Model:

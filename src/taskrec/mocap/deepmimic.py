@@ -452,15 +452,7 @@ def load_humanoid() -> Robot:
     """The DeepMimic humanoid as a taskrec :class:`~taskrec.robots.Robot` named
     ``deepmimic_humanoid`` (z-up, 1.6 m tall, 45 kg), with the frame aliases of :data:`ALIASES`
     and a ``neutral`` posture (standing straight, arms down, soles at z = 0)."""
-    cached = _cached_humanoid(humanoid_urdf_path())
-    return Robot(
-        cached.name,
-        cached.model.copy(),
-        {k: v.copy() for k, v in cached.postures.items()},
-        dict(cached.aliases),
-        cached.default_posture,
-        urdf_path=cached.urdf_path,
-    )
+    return _cached_humanoid(humanoid_urdf_path()).copy()
 
 
 # --- clips --------------------------------------------------------------------------------------
