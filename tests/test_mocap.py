@@ -14,6 +14,7 @@ import pytest
 pybullet = pytest.importorskip("pybullet")
 ezc3d = pytest.importorskip("ezc3d")
 
+import taskrec  # noqa: E402
 from taskrec.errors import MotionError, TaskrecError  # noqa: E402
 from taskrec.mocap import (  # noqa: E402
     Y_UP_TO_Z_UP,
@@ -448,3 +449,13 @@ def test_marker_trajectories_check_their_arrays() -> None:
         MarkerTrajectories(np.array([0.0, 0.0]), ["a"], np.zeros((2, 1, 3)))
     with pytest.raises(MotionError, match="distinct"):
         MarkerTrajectories(np.array([0.0]), ["a", "a"], np.zeros((1, 2, 3)))
+
+
+def test_a_saved_clip_loads_back_by_the_robot_name_it_carries(tmp_path: Path) -> None:
+    clip = load_clip("humanoid3d_punch")
+    path = tmp_path / "punch.npz"
+    taskrec.save_motion(clip, path)
+    again = taskrec.load_motion(path)  # finds "deepmimic_humanoid" through load_robot
+    assert again.robot == "deepmimic_humanoid"
+    np.testing.assert_allclose(again.q, clip.q)
+    assert "deepmimic_humanoid" in taskrec.available_robots()

@@ -154,9 +154,13 @@ _ROBOTS: dict[str, _RobotSpec] = {
 }
 
 
+#: The motion-capture humanoid of the DeepMimic clips (:mod:`taskrec.mocap`, extra ``mocap``).
+MOCAP_HUMANOID = "deepmimic_humanoid"
+
+
 def available_robots() -> list[str]:
     """Names accepted by :func:`load_robot` besides a URDF path."""
-    return sorted(_ROBOTS)
+    return sorted([*_ROBOTS, MOCAP_HUMANOID])
 
 
 @dataclass
@@ -341,7 +345,8 @@ def load_robot(
     """Load a robot by registry name (see :func:`available_robots`) or from a URDF file.
 
     Args:
-        name_or_path: ``"talos"``, ``"romeo"``, ``"g1"``, ``"icub"``, ``"human"``, or a URDF path.
+        name_or_path: ``"talos"``, ``"romeo"``, ``"g1"``, ``"icub"``, ``"human"``,
+            ``"deepmimic_humanoid"`` (with the ``mocap`` extra), or a URDF path.
         free_flyer: Give the model a free-flyer root. Named robots always get one; for a URDF path
             the default is True (humanoids float), pass False for a fixed-base arm.
         srdf: For a URDF path, an SRDF whose ``group_state`` entries become named postures.
@@ -349,6 +354,10 @@ def load_robot(
     key = str(name_or_path)
     if key.lower() in _ROBOTS:
         return _load_named(key.lower())
+    if key.lower() == MOCAP_HUMANOID:
+        from taskrec.mocap.deepmimic import load_humanoid  # needs the optional pybullet
+
+        return load_humanoid()
     path = Path(key)
     if path.suffix.lower() != ".urdf":
         raise RobotError(
