@@ -224,3 +224,39 @@ def test_paper_refuses_a_folder_that_already_has_its_figures(tmp_path: Path) -> 
     result = run("paper", "--out", str(tmp_path), cwd=tmp_path)
     assert result.returncode == 2 and "exists" in result.stderr
     assert (tmp_path / "fig2_left_hand_paths.png").read_bytes() == b"mine"
+
+
+def test_imitate_writes_a_talos_motion_and_keeps_existing_files(tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    out, plot = tmp_path / "punch_talos.npz", tmp_path / "punch_talos.png"
+    result = run(
+        "imitate",
+        "humanoid3d_punch",
+        "--robot",
+        "talos",
+        "--out",
+        str(out),
+        "--plot",
+        str(plot),
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    rms = {
+        line.split()[0]: float(line.split()[2])
+        for line in result.stdout.splitlines()
+        if " RMS " in line and line.startswith("  ")
+    }
+    assert set(rms) == {"right_hand", "left_hand"} and max(rms.values()) <= 3.0  # cm
+    motion = load_motion(out)
+    assert motion.robot == "talos"
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    again = run("imitate", "humanoid3d_punch", "--out", str(out), cwd=tmp_path)
+    assert again.returncode == 2 and "exists" in again.stderr
+
+
+def test_human_reports_the_punching_hand(tmp_path: Path) -> None:
+    pytest.importorskip("pybullet")
+    result = run("human", "humanoid3d_punch", "--out", str(tmp_path / "punch"), cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "task position:right_hand" in result.stdout
+    assert any(p.suffix == ".png" for p in (tmp_path / "punch").iterdir())

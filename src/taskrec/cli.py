@@ -18,6 +18,7 @@ import numpy as np
 from taskrec.candidates import load_candidates
 from taskrec.errors import TaskrecError
 from taskrec.motion import load_motion, save_motion
+from taskrec.outputs import check_output
 from taskrec.plots import plot_task_errors
 from taskrec.recognition import recognize
 from taskrec.replay import replay
@@ -92,16 +93,6 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_output(path: Path, suffixes: tuple[str, ...], overwrite: bool) -> None:
-    """Refuse an output path with the wrong suffix, in a missing folder, or already there."""
-    if path.suffix.lower() not in suffixes:
-        raise TaskrecError(f"{path} must end in {' or '.join(suffixes)}")
-    if path.exists() and not overwrite:
-        raise TaskrecError(f"{path} exists; choose another path or pass --overwrite")
-    if not path.parent.is_dir():
-        raise TaskrecError(f"cannot write {path}: folder {path.parent} does not exist")
-
-
 def _contacts_argument(text: str | None) -> list[str] | None:
     """``--contacts``: None (detect), ``none`` (no contacts) or a comma-separated frame list."""
     if text is None:
@@ -158,7 +149,7 @@ def print_result(result: RecognitionResult) -> None:
 def _cmd_recognize(args: argparse.Namespace) -> int:
     json_out = Path(args.json) if args.json else None
     if json_out is not None:
-        _check_output(json_out, (".json",), args.overwrite)
+        check_output(json_out, (".json",), args.overwrite)
     robot = load_robot(args.robot) if args.robot else None
     motion = load_motion(args.motion, robot)
     robot = robot or load_robot(motion.robot)
@@ -173,7 +164,7 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
 
 def _cmd_replay(args: argparse.Namespace) -> int:
     out = Path(args.out)
-    _check_output(out, (".npz", ".csv"), args.overwrite)
+    check_output(out, (".npz", ".csv"), args.overwrite)
     result = load_result(args.result)
     robot = load_robot(args.robot or result.robot)
     motion = load_motion(args.motion, robot)
@@ -206,6 +197,27 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     for figure in summary["figures"]:
         print(f"wrote {out_dir / figure}")
     print(f"wrote {out_dir / 'summary.json'} ({summary['runtime_s']:.1f} s)")
+    return 0
+
+
+def _cmd_imitate(args: argparse.Namespace) -> int:
+    from taskrec.imitate import format_imitation_summary, imitate_clip
+
+    plot = Path(args.plot) if args.plot else None
+    summary = imitate_clip(
+        args.clip, args.robot, Path(args.out), plot, args.overwrite, reference=args.reference
+    )
+    for line in format_imitation_summary(summary):
+        print(line)
+    return 0
+
+
+def _cmd_human(args: argparse.Namespace) -> int:
+    from taskrec.human import format_human_report, human_report
+
+    report = human_report(args.clip, Path(args.out))
+    for line in format_human_report(report):
+        print(line)
     return 0
 
 
@@ -281,6 +293,27 @@ def build_parser() -> argparse.ArgumentParser:
     paper.add_argument("--noise", type=float, default=1e-3, help="encoder noise σ [rad]")
     paper.add_argument("--seed", type=int, default=0, help="seed of the noise")
     paper.set_defaults(func=_cmd_paper)
+
+    human = sub.add_parser(
+        "human", help="segment a motion-capture clip, fit minimum jerk, recognize its tasks"
+    )
+    human.add_argument("clip", help="DeepMimic clip name (e.g. humanoid3d_punch) or JSON path")
+    human.add_argument("--out", required=True, help="folder for fig8/fig9 PNGs and the JSON")
+    human.set_defaults(func=_cmd_human)
+
+    imitate = sub.add_parser("imitate", help="execute a human clip's hand tasks on a robot")
+    imitate.add_argument("clip", help="DeepMimic clip name (e.g. humanoid3d_punch) or JSON path")
+    imitate.add_argument("--robot", default="talos", help="robot that imitates (default talos)")
+    imitate.add_argument("--out", required=True, help="robot motion file to write (.npz, .csv)")
+    imitate.add_argument("--plot", help="also write the side-by-side PNG")
+    imitate.add_argument(
+        "--reference",
+        choices=("reach", "path"),
+        default="reach",
+        help="hand targets: the recognized minimum-jerk reaches (default) or the scaled path",
+    )
+    imitate.add_argument("--overwrite", action="store_true", help="replace existing outputs")
+    imitate.set_defaults(func=_cmd_imitate)
     return parser
 
 

@@ -649,8 +649,10 @@ def model_gain(fit: Fit) -> float | None:
     95 % of the distance in that time (``3 / duration``); None when the model says neither."""
     if "gain" in fit.params:
         return float(fit.params["gain"])
-    if "duration" in fit.params and float(fit.params["duration"]) > 0:
-        return 3.0 / float(fit.params["duration"])
+    if "duration" in fit.params:
+        # Per-axis fits give one duration per axis: the movement lasts as long as the longest.
+        duration = float(np.max(np.asarray(fit.params["duration"], dtype=float)))
+        return 3.0 / duration if duration > 0 else None
     return None
 
 

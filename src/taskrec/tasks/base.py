@@ -82,7 +82,7 @@ def check_gain(gain: float, name: str) -> float:
 def as_vector(value: Any, size: int, what: str) -> np.ndarray:
     """``value`` as a finite float vector of shape ``(size,)``, or a :class:`TaskSpecError`."""
     try:
-        vec = np.asarray(value, dtype=float).reshape(-1)
+        vec = np.array(value, dtype=float).reshape(-1)  # a copy: callers may pass a view
     except (TypeError, ValueError):
         raise TaskSpecError(f"{what} must be a list of {size} numbers, got {value!r}") from None
     if vec.shape != (size,):
