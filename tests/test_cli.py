@@ -29,6 +29,12 @@ def test_demo_writes_a_motion_and_a_plot_and_never_overwrites(tmp_path: Path) ->
         assert (folder / "reach_errors.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         motion = load_motion(folder / "reach.npz")
         assert motion.robot == "talos" and len(motion) == 801
+        for name, tasks in (
+            ("reach", ["position:right_hand"]),
+            ("reach_task", ["position:right_hand", "position:left_hand"]),
+        ):
+            content = json.loads((folder / f"{name}_recognized.json").read_text())
+            assert sorted(t["name"] for t in content["tasks"]) == sorted(tasks)
     np.testing.assert_array_equal(
         load_motion(first / "reach.npz").q, load_motion(second / "reach.npz").q
     )

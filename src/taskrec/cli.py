@@ -29,6 +29,8 @@ from taskrec.stackfile import Scenario, load_stack_file
 
 #: The stack file the demo runs: the paper's reaching motion (section III.B) on Talos.
 DEMO_STACK = "paper_reach_no_task.yaml"
+#: Its look-alike, with a left-hand task: the demo tells the two apart.
+DEMO_LOOK_ALIKE = "paper_reach_task.yaml"
 
 
 def example_stack(name: str) -> Path:
@@ -237,6 +239,19 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(f"demo: the paper's reaching motion on Talos ({stack.name})")
     scenario = load_stack_file(stack)
     _run_scenario(scenario, out_dir / "reach.npz", out_dir / "reach_errors.png", False)
+    print("\ndemo: its look-alike, the same reach with the left hand driven too")
+    task_scenario = load_stack_file(example_stack(DEMO_LOOK_ALIKE))
+    _run_scenario(task_scenario, out_dir / "reach_task.npz", None, False)
+    for name in ("reach", "reach_task"):
+        motion = load_motion(out_dir / f"{name}.npz")
+        print(f"\nrecognized from {name}.npz:")
+        result = recognize(scenario.robot, motion)
+        print_result(result)
+        save_result(result, out_dir / f"{name}_recognized.json")
+    print(
+        "\nthe two motions look alike (left-hand paths within 3 cm), yet only the second one "
+        f"leaves motion after the right hand's null space: see {out_dir}/*_recognized.json"
+    )
     return 0
 
 
@@ -248,7 +263,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="simulate the paper's reaching motion on Talos")
+    demo = sub.add_parser(
+        "demo", help="simulate the paper's look-alike reaching motions on Talos and recognize them"
+    )
     demo.add_argument(
         "--out",
         default="taskrec_demo",
