@@ -1,0 +1,171 @@
+"""What recognition knows of each candidate: its fit, its noise, and whether it follows the
+controller's law (steps 2 and 5 of :mod:`taskrec.recognition`), with the thresholds that decide
+when a candidate is explained down to the noise."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from taskrec import projection as proj
+from taskrec.controller import SolverSettings, damped_inverse_singular_values
+from taskrec.features import FeatureSeries
+from taskrec.models.base import Fit
+
+
+@dataclass(frozen=True)
+class RecognitionSettings:
+    """Thresholds of recognition (see the module doc for how each one is used).
+
+    Attributes:
+        significance: ``κ``, multiple of the noise-only energy a share must exceed.
+        floor: ``ε``, share of the motion's energy below which remaining motion is insignificant.
+        moving_snr: A feature moves when its RMS variation exceeds this many noise σ
+            (plus ``resolution``).
+        resolution: Smallest feature variation that counts as motion [m, rad].
+        feasibility: Share of a task's own velocity its controller-law residual may reach for
+            the task to count as following the law (nonlinearity of Lie-group errors).
+        window: Savitzky–Golay window for the velocities (None: chosen from the noise).
+        controller: Damping law of the controller that produced the motion (taskrec's own by
+            default); a motion of an undamped controller is the same with ``damping=0``.
+    """
+
+    significance: float = 3.0
+    floor: float = 2e-3
+    moving_snr: float = 5.0
+    resolution: float = 1e-4
+    feasibility: float = 1e-5
+    window: int | None = None
+    controller: SolverSettings = field(default_factory=SolverSettings)
+
+
+@dataclass
+class Candidate:
+    """A candidate during recognition: its series, fit and selection bookkeeping."""
+
+    series: FeatureSeries
+    fit: Fit | None
+    moving: bool
+    explained: float = 0.0
+    noise_score: float = 0.0
+    selected: int = 0
+    top: Consistency | None = None
+
+    @property
+    def name(self) -> str:
+        return self.series.name
+
+    @property
+    def score(self) -> float:
+        return self.fit.score if self.fit is not None else np.inf
+
+
+@dataclass
+class Problem:
+    """What the selection works on: velocities, weights, noise and the prior null space."""
+
+    v: np.ndarray
+    weights: np.ndarray
+    sigma_v: np.ndarray
+    basis0: np.ndarray
+    total: float
+    settings: RecognitionSettings
+    noise_total: float = 0.0
+
+    def threshold(self, noise: float) -> float:
+        return self.settings.significance * noise + self.settings.floor * self.total
+
+    def remaining(self, tasks: Sequence[Candidate]) -> tuple[float, float, np.ndarray]:
+        """``(E, threshold, Z)`` once ``tasks`` are added to the prior constraints."""
+        basis = self.basis0
+        for task in tasks:
+            basis = proj.reduce(basis, proj.row_space(task.series.jacobians, basis))
+        u = proj.coordinates(basis, self.v)
+        energy = proj.energy(self.weights, u)
+        return energy, self.threshold(proj.noise_energy(self.weights, basis, self.sigma_v)), basis
+
+
+#: A fit within this multiple of its noise-only score (plus ``SCORE_FLOOR``) explains its
+#: trajectory fully: a perfect model leaves the noise's share ``Σσ²T / Σ‖y - ȳ‖²`` give or take
+#: a few percent over hundreds of samples; the margin covers the σ estimate's error.
+NOISE_SCORE_MARGIN = 2.0
+SCORE_FLOOR = 1e-5
+
+
+def fit_full(cand: Candidate) -> bool:
+    """A moving candidate whose model leaves no more than the noise does (module constants)."""
+    return cand.moving and cand.score <= NOISE_SCORE_MARGIN * cand.noise_score + SCORE_FLOOR
+
+
+def fully_explained(cand: Candidate) -> bool:
+    """A moving candidate explained down to the noise by its temporal model, or by the
+    controller's law directly below the contacts (a task the controller damps is not a pure
+    exponential, but follows that law)."""
+    return fit_full(cand) or (cand.moving and cand.top is not None and cand.top.consistent)
+
+
+def evidence_rank(cand: Candidate) -> int:
+    """0 for a hold or a candidate its temporal model explains down to the noise (the paper's
+    evidence), 1 for one accepted only because it follows the controller's law."""
+    return 0 if not cand.moving or fit_full(cand) else 1
+
+
+@dataclass
+class Consistency:
+    """How well a task at some level follows the controller's law (module doc, step 5).
+
+    Attributes:
+        residual: ``Σ w ‖y - R(-λ f + c)‖²`` at the least-squares optimum.
+        allowance: What noise and the Lie-group nonlinearity may leave of it.
+        gain: The least-squares ``λ`` [1/s].
+        final: ``x3 = c / λ``, the feature value the task drives to, shape ``(m,)``.
+    """
+
+    residual: float
+    allowance: float
+    gain: float
+    final: np.ndarray
+
+    @property
+    def consistent(self) -> bool:
+        return self.residual <= self.allowance
+
+
+def consistency(problem: Problem, cand: Candidate, basis: np.ndarray) -> Consistency:
+    """Test the task against the controller's law at the level below the tasks of ``basis``.
+
+    At level ``i`` the controller gives ``J q̇ = (I - R) h + R ė*`` with ``h = J (I - P) q̇`` the
+    velocity of the higher levels seen by the task, ``ė* = -λ (f - x3)``, and
+    ``R = U diag(σ_j d(σ_j)) Uᵀ`` from the SVD ``J Z = U S Vᵀ`` and the damped inverse ``d`` of the
+    controller's settings (``R`` is the projector ``Π`` onto the task's free directions when no
+    singular value is damped). So ``y = J P q̇ + R h = R (-λ f + c)``, linear in ``(λ, c = λ x3)``.
+    """
+    series, w = cand.series, problem.weights
+    jac, v = series.jacobians, problem.v
+    space = proj.row_space(jac, basis)
+    control = problem.settings.controller
+    rho = space.values * damped_inverse_singular_values(
+        space.values, control.damping, control.damping_threshold
+    )
+    left = space.left * rho[:, None, :]
+    realized = left @ space.left.transpose(0, 2, 1)  # R, (T, m, m)
+    through = (jac @ basis) @ basis.transpose(0, 2, 1)  # J P, (T, m, nv)
+    gain_matrix = through + realized @ (jac - through)  # y = G q̇
+    y = (gain_matrix @ v[:, :, None])[:, :, 0]
+    f = series.values
+    m = f.shape[1]
+    design = np.concatenate([-(realized @ f[:, :, None]), realized], axis=2)  # (T, m, 1 + m)
+    sw = np.sqrt(w)[:, None]
+    a = (design * sw[:, :, None]).reshape(-1, m + 1)
+    b = (y * sw).reshape(-1)
+    theta, *_ = np.linalg.lstsq(a, b, rcond=None)
+    residual = float(np.sum((a @ theta - b) ** 2))
+    variance = np.broadcast_to(problem.sigma_v**2, (len(w), jac.shape[2]))
+    noise = float(np.sum(w * np.einsum("tmv,tv->t", gain_matrix**2, variance)))
+    settings = problem.settings
+    allowance = settings.significance * noise + settings.feasibility * float(np.sum(b**2))
+    lam = float(theta[0])
+    final = theta[1:] / lam if abs(lam) > 1e-9 else np.zeros(m)
+    return Consistency(residual, allowance, lam, final)

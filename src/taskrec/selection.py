@@ -1,0 +1,169 @@
+"""The selection loop and the simplification of the selected set (steps 3 and 4 of
+:mod:`taskrec.recognition`)."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from taskrec import projection as proj
+from taskrec.evidence import (
+    Candidate,
+    Problem,
+    consistency,
+    evidence_rank,
+    fully_explained,
+)
+
+#: Candidates that combine two features rank after single features fitted as well.
+COMPLEXITY = {"pose": 2, "relative_position": 2}
+
+
+@dataclass
+class Selection:
+    tasks: list[Candidate] = field(default_factory=list)
+    stop: dict[str, Any] = field(default_factory=dict)
+    complete: bool = True
+
+
+def best_candidate(
+    problem: Problem, bases: list[np.ndarray], eligible: list[tuple[Candidate, float, Any]]
+) -> tuple[Candidate, float, Any]:
+    """The candidate to push among the eligible ``(candidate, explained, row space)``.
+
+    Acceptable candidates are holds, moving candidates fully explained by their model, and
+    moving candidates that follow the controller's law directly below some of the tasks selected
+    so far (``bases``: below all of them, or below the holds and the tasks that follow the law
+    at the top; a lower-priority task in conflict with them). Among them the simplest (a single
+    feature before a pose or a relative position: Occam), then the one explaining the most
+    remaining motion: a candidate dragged along by another task's motion may fit an exponential
+    nearly as well, but it explains less of the motion. Without an acceptable candidate, the
+    best-fitted moving one (the paper's rule)."""
+
+    def acceptable(cand: Candidate) -> bool:
+        if not cand.moving or fully_explained(cand):
+            return True
+        return any(
+            b is not problem.basis0 and consistency(problem, cand, b).consistent for b in bases
+        )
+
+    acceptable = [item for item in eligible if acceptable(item[0])]
+    if acceptable:
+        return min(
+            acceptable,
+            key=lambda item: (
+                evidence_rank(item[0]),
+                COMPLEXITY.get(item[0].series.kind, 1),
+                -item[1],
+            ),
+        )
+    moving = [item for item in eligible if item[0].moving]
+    if moving:
+        return min(moving, key=lambda item: (item[0].score, -item[1]))
+    return max(eligible, key=lambda item: item[1])
+
+
+def select(problem: Problem, pool: list[Candidate]) -> Selection:
+    """The selection loop of section III.A (see the module doc, step 3)."""
+    selection = Selection()
+    basis = problem.basis0
+    chosen: set[str] = set()
+    while True:
+        u = proj.coordinates(basis, problem.v)
+        remaining = proj.energy(problem.weights, u)
+        noise = proj.noise_energy(problem.weights, basis, problem.sigma_v)
+        if remaining - noise <= problem.settings.floor * problem.total:
+            selection.stop = {"criterion": "remaining motion at the noise level"}
+            return selection
+        eligible = []
+        for cand in pool:
+            if cand.name in chosen:
+                continue
+            space = proj.row_space(cand.series.jacobians, basis)
+            gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
+            if gain > problem.threshold(gain_noise):
+                eligible.append((cand, gain, space))
+        if not eligible:
+            selection.stop = {"criterion": "no candidate explains a significant part of the rest"}
+            selection.complete = remaining <= problem.threshold(noise)
+            return selection
+        top = [c for c in selection.tasks if not c.moving or (c.top and c.top.consistent)]
+        bases = [basis]
+        if 0 < len(top) < len(selection.tasks):
+            bases.append(problem.remaining(top)[2])
+        best = best_candidate(problem, bases, eligible)
+        cand, gain, space = best
+        cand.explained = gain / problem.total
+        selection.tasks.append(cand)
+        cand.selected = len(selection.tasks)
+        chosen.add(cand.name)
+        basis = proj.reduce(basis, space)
+
+
+def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) -> list[Candidate]:
+    """Make the selected set minimal and simple (module doc, step 4): drop what is redundant,
+    merge two tasks into one candidate that explains them (a position and an orientation of a
+    frame into its pose, two hand positions into their relative position), and replace a task
+    by a smaller candidate on the same feature (a pose by a position, ``com`` by ``com[xy]``,
+    a head orientation by a gaze). Every change must leave the motion explained, and a
+    candidate brought in must be a hold or be explained down to the noise."""
+    tasks = list(tasks)
+
+    def redundant(cand: Candidate, rest: list[Candidate]) -> bool:
+        """True when ``cand`` explains nothing significant once ``rest`` is in place."""
+        _, _, basis = problem.remaining(rest)
+        u = proj.coordinates(basis, problem.v)
+        space = proj.row_space(cand.series.jacobians, basis)
+        gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
+        return gain <= problem.threshold(gain_noise)
+
+    def acceptable(cand: Candidate) -> bool:
+        return cand not in tasks and (not cand.moving or fully_explained(cand))
+
+    for cand in sorted(tasks, key=lambda c: (c.moving, -c.score, c.explained)):
+        rest = [c for c in tasks if c is not cand]
+        if rest and redundant(cand, rest):
+            tasks = rest
+    merged = True
+    while merged:
+        merged = False
+        for first, second in itertools.combinations(list(tasks), 2):
+            union = anchors(first) | anchors(second)
+            for other in pool:
+                if not acceptable(other) or anchors(other) != union:
+                    continue
+                if other.series.dim > first.series.dim + second.series.dim:
+                    continue
+                trial = [c for c in tasks if c not in (first, second)] + [other]
+                if redundant(first, trial) and redundant(second, trial):
+                    other.explained = first.explained + second.explained
+                    other.selected = min(first.selected, second.selected)
+                    tasks, merged = trial, True
+                    break
+            if merged:
+                break
+    for i, cand in enumerate(list(tasks)):
+        for smaller in sorted(pool, key=lambda c: c.series.dim):
+            if smaller.series.dim >= cand.series.dim or not acceptable(smaller):
+                continue
+            if not anchors(smaller) & anchors(cand):
+                continue
+            trial = [*tasks[:i], smaller, *tasks[i + 1 :]]
+            if redundant(cand, trial):
+                smaller.explained, smaller.selected = cand.explained, cand.selected
+                tasks = trial
+                break
+    return tasks
+
+
+def anchors(cand: Candidate) -> set[str]:
+    """What a candidate acts on: its frames, its joints, or the centre of mass."""
+    entry = cand.series.entry
+    if entry["kind"] == "com":
+        return {"com"}
+    if entry["kind"] == "posture":
+        return {f"joint:{j}" for j in entry["joints"]}
+    return {f"frame:{f}" for f in entry.get("frames", [])}
