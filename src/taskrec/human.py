@@ -70,6 +70,7 @@ from taskrec.models.flash_hogan import FlashHoganModel
 from taskrec.models.jerk_stages import JerkStagesModel
 from taskrec.models.minimum_jerk import MIN_SAMPLES as MIN_FIT_SAMPLES
 from taskrec.motion import Motion
+from taskrec.priority import movement_span
 from taskrec.recognition import MIN_SAMPLES as MIN_RECOGNITION_SAMPLES
 from taskrec.recognition import RecognitionSettings, recognize
 from taskrec.result import RecognitionResult
@@ -106,32 +107,10 @@ DPI = 120
 _AXIS_NAMES = "xyz"
 
 
-class AxisJerkStagesModel(TemporalModel):
-    """The paper's four-stage jerk model per coordinate, with a scalar ``duration``.
-
-    :class:`taskrec.models.JerkStagesModel` in ``"axis"`` mode reports one duration per
-    coordinate; recognition derives a task's gain from one duration. This model is the same fit
-    with ``params["duration"]`` the span from the earliest onset to the latest end [s]
-    (``params["axis_duration"]`` keeps the per-coordinate ones)."""
-
-    name = "jerk_stages"
-
-    def __init__(self) -> None:
-        self.inner = JerkStagesModel(mode="axis")
-
-    def fit(self, t: np.ndarray, y: np.ndarray) -> Fit:
-        fit = self.inner.fit(t, y)
-        onsets = np.atleast_1d(np.asarray(fit.params["t0"], dtype=float))
-        durations = np.atleast_1d(np.asarray(fit.params["duration"], dtype=float))
-        fit.params["axis_duration"] = durations
-        fit.params["duration"] = float(np.max(onsets + durations) - np.min(onsets))
-        return fit
-
-
 def fit_models() -> dict[str, TemporalModel]:
     """The minimum-jerk models every segment is fitted with, by report key."""
     return {
-        "jerk_stages": AxisJerkStagesModel(),
+        "jerk_stages": JerkStagesModel(mode="axis"),
         "jerk_stages_direction": JerkStagesModel(mode="direction"),
         "flash_hogan": FlashHoganModel(),
     }
@@ -431,8 +410,8 @@ def fit_segment(paths: BodyPaths, segment: Segment) -> SegmentFits:
 def reach_timing(fit: Fit, t: np.ndarray) -> dict[str, float]:
     """Onset, end and peak-velocity times [s, same origin as ``t``] of a fit over the samples
     ``t`` ``(T,)``; the peak of a per-axis fit is where its speed is largest (on a 1 ms grid)."""
-    onset = float(np.min(np.atleast_1d(fit.params["t0"])))
-    end = onset + float(fit.params["duration"])
+    onset, duration = movement_span(fit)
+    end = onset + duration
     peak = fit.params.get("peak_velocity_time")
     if peak is None or np.ndim(peak) > 0:
         peak = onset + _axis_peak_time(fit, max(end - onset, 1e-3))
@@ -568,7 +547,7 @@ def recognize_episode(
             body_frame_motion(motion, window),
             contacts=[REFERENCE_FRAME],
             candidates=[dict(c) for c in HUMAN_CANDIDATES],
-            model=AxisJerkStagesModel(),
+            model=JerkStagesModel(mode="axis"),
             settings=settings,
         )
     except TaskrecError as exc:

@@ -72,10 +72,18 @@ def model_gain(fit: Fit) -> float | None:
     if "gain" in fit.params:
         return float(fit.params["gain"])
     if "duration" in fit.params:
-        # Per-axis fits give one duration per axis: the movement lasts as long as the longest.
-        duration = float(np.max(np.asarray(fit.params["duration"], dtype=float)))
+        _, duration = movement_span(fit)
         return 3.0 / duration if duration > 0 else None
     return None
+
+
+def movement_span(fit: Fit) -> tuple[float, float]:
+    """``(onset, duration)`` [s] of a point-to-point fit: per-axis fits give one onset ``t0`` and
+    one ``duration`` per axis, and the movement runs from the earliest onset to the latest end."""
+    onsets = np.atleast_1d(np.asarray(fit.params.get("t0", 0.0), dtype=float))
+    durations = np.atleast_1d(np.asarray(fit.params["duration"], dtype=float))
+    onset = float(onsets.min())
+    return onset, float(np.max(onsets + durations)) - onset
 
 
 def model_final(fit: Fit) -> np.ndarray:
