@@ -70,6 +70,7 @@ from taskrec.models.flash_hogan import FlashHoganModel
 from taskrec.models.jerk_stages import JerkStagesModel
 from taskrec.models.minimum_jerk import MIN_SAMPLES as MIN_FIT_SAMPLES
 from taskrec.motion import Motion
+from taskrec.outputs import figure_png, write_file
 from taskrec.priority import movement_span
 from taskrec.recognition import MIN_SAMPLES as MIN_RECOGNITION_SAMPLES
 from taskrec.recognition import RecognitionSettings, recognize
@@ -885,9 +886,7 @@ def _no_segment(fig: plt.Figure, clip: str) -> None:
 
 def _save(fig: plt.Figure, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return write_file(path, figure_png(fig, DPI))
 
 
 # --- the command's entry point ------------------------------------------------------------------
@@ -935,8 +934,7 @@ def human_report(clip: str, out_dir: Path) -> dict[str, Any]:
     plot_fig8(analysis, files["fig8"])
     plot_fig9(analysis, files["fig9"])
     report["files"] = {key: str(path) for key, path in files.items()}
-    with open(files["json"], "x", encoding="utf-8") as fh:
-        json.dump(_jsonable(report), fh, indent=2)
+    write_file(files["json"], json.dumps(_jsonable(report), indent=2).encode("utf-8"))
     return report
 
 

@@ -70,7 +70,7 @@ from taskrec.human import (
 )
 from taskrec.models.minimum_jerk import minimum_jerk_position
 from taskrec.motion import Motion, save_motion
-from taskrec.outputs import check_output
+from taskrec.outputs import check_output, figure_png, write_file
 from taskrec.robots import Robot, load_robot, position_limits
 from taskrec.stackfile import DEFAULT_CONTACT_GAIN, contact_tasks
 from taskrec.tasks import ComTask, OrientationTask, PostureTask, RelativePositionTask
@@ -812,9 +812,7 @@ def plot_imitation(result: ImitationResult, human_robot: Robot, robot: Robot, pa
         fontsize=11,
     )
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return write_file(path, figure_png(fig, DPI), overwrite=True)  # the caller checked the path
 
 
 def _stick(ax: plt.Axes, lines: list[np.ndarray], color: str) -> None:

@@ -15,8 +15,6 @@ columns are matched to the model by name, so their order does not matter.
 from __future__ import annotations
 
 import io
-import os
-import secrets
 import zipfile
 import zlib
 from dataclasses import dataclass
@@ -26,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import MotionError
+from taskrec.outputs import write_file
 from taskrec.robots import Robot, available_robots, load_robot
 
 _NPZ_KEYS = ("t", "q", "robot", "joint_names")
@@ -153,27 +152,7 @@ def save_motion(
         content = _csv_text(motion, robot).encode("utf-8")
     else:
         raise MotionError(f"unknown motion file type '{path.suffix}' for {path} (use .npz or .csv)")
-    if path.exists() and not overwrite:
-        raise MotionError(f"{path} exists; pass overwrite=True")
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    try:
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(content)
-        if overwrite:
-            os.replace(tmp, path)
-        else:  # a hard link never replaces a file that appeared meanwhile
-            try:
-                os.link(tmp, path)
-            except FileExistsError:
-                raise MotionError(f"{path} exists; pass overwrite=True") from None
-            except OSError:  # file system without hard links
-                os.replace(tmp, path)
-    except OSError as exc:
-        raise MotionError(f"cannot write {path}: {exc.strerror or exc}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return write_file(path, content, overwrite, MotionError)
 
 
 def load_motion(path: str | Path, robot: Robot | None = None) -> Motion:

@@ -1,8 +1,13 @@
-"""Output paths: checked before any work is done, so nothing the user had is overwritten."""
+"""Output files: paths checked before any work is done, and files written whole or not at all,
+so nothing the user had is overwritten and no half-written file is left behind."""
 
 from __future__ import annotations
 
+import io
+import os
+import secrets
 from pathlib import Path
+from typing import Any
 
 from taskrec.errors import TaskrecError
 
@@ -16,3 +21,45 @@ def check_output(path: Path, suffixes: tuple[str, ...], overwrite: bool) -> None
         raise TaskrecError(f"{path} exists; choose another path or pass --overwrite")
     if not path.parent.is_dir():
         raise TaskrecError(f"cannot write {path}: folder {path.parent} does not exist")
+
+
+def write_file(
+    path: Path, content: bytes, overwrite: bool = False, error: type[TaskrecError] = TaskrecError
+) -> Path:
+    """Write ``content`` to ``path`` atomically: into a temporary file beside it, then moved in
+    place. Without ``overwrite`` an existing file (even one that appeared meanwhile: a hard link
+    never replaces) is refused with ``error``."""
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise error(f"{path} exists; pass overwrite=True")
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(content)
+        if overwrite:
+            os.replace(tmp, path)
+        else:
+            try:
+                os.link(tmp, path)
+            except FileExistsError:
+                raise error(f"{path} exists; pass overwrite=True") from None
+            except OSError:  # file system without hard links
+                os.replace(tmp, path)
+    except OSError as exc:
+        raise error(f"cannot write {path}: {exc.strerror or exc}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def figure_png(fig: Any, dpi: int) -> bytes:
+    """A matplotlib figure as PNG bytes; the figure is closed."""
+    import matplotlib.pyplot as plt
+
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format="png", dpi=dpi)
+    finally:
+        plt.close(fig)
+    return buffer.getvalue()

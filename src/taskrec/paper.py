@@ -45,6 +45,7 @@ from taskrec.gaze_fit import gaze_series
 from taskrec.models.base import Fit
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
+from taskrec.outputs import figure_png, write_file
 from taskrec.recognition import prior_constraints, recognize
 from taskrec.result import RecognitionResult, RecognizedTask
 from taskrec.robots import Robot, position_limits
@@ -222,7 +223,7 @@ def run_paper(
         figures=list(FIGURES),
         runtime_s=round(time.perf_counter() - started, 3),
     )
-    _write_exclusive(out_dir / SUMMARY, (json.dumps(summary, indent=2) + "\n").encode())
+    write_file(out_dir / SUMMARY, (json.dumps(summary, indent=2) + "\n").encode())
     return summary
 
 
@@ -268,15 +269,6 @@ def prepare_output(out_dir: Path) -> None:
                 f"{out_dir / name} exists; not overwriting it (choose another output folder)"
             )
     out_dir.mkdir(parents=True, exist_ok=True)
-
-
-def _write_exclusive(path: Path, content: bytes) -> None:
-    """Write a new file; never replace one (another run may have written it meanwhile)."""
-    try:
-        with open(path, "xb") as handle:
-            handle.write(content)
-    except FileExistsError:
-        raise TaskrecError(f"{path} exists; not overwriting it") from None
 
 
 def run_experiment(
@@ -472,13 +464,7 @@ def _noise_text(run: PaperRun) -> str:
 
 
 def _save_figure(fig: Figure, path: Path) -> None:
-    try:
-        with open(path, "xb") as handle:
-            fig.savefig(handle, format="png", dpi=DPI)
-    except FileExistsError:
-        raise TaskrecError(f"{path} exists; not overwriting it") from None
-    finally:
-        plt.close(fig)
+    write_file(path, figure_png(fig, DPI))
 
 
 def _equal_3d_limits(ax: Any, points: np.ndarray) -> None:

@@ -11,6 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from taskrec.outputs import figure_png, write_file
+
 #: Unit of each task kind's error, for axis labels.
 ERROR_UNITS = {
     "position": "m",
@@ -63,7 +65,4 @@ def plot_task_errors(
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return write_file(Path(path), figure_png(fig, 110), overwrite=True)  # the caller checked it

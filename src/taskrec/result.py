@@ -24,13 +24,12 @@ from the priority analysis, for a task that higher tasks keep from its exponenti
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from taskrec.errors import TaskrecError
+from taskrec.outputs import write_file
 
 #: Gain [1/s] a replayed hold gets: any gain keeps a zero error at zero.
 HOLD_GAIN = 10.0
@@ -157,18 +156,8 @@ class RecognitionResult:
 def save_result(result: RecognitionResult, path: str | Path, overwrite: bool = False) -> Path:
     """Write ``result`` as JSON, atomically; refuses to replace a file unless ``overwrite``."""
     path = Path(path)
-    if path.exists() and not overwrite:
-        raise TaskrecError(f"{path} exists; not overwriting it (use --overwrite)")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(result.to_json())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_file(path, result.to_json().encode("utf-8"), overwrite)
 
 
 def load_result(path: str | Path) -> RecognitionResult:
