@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,6 +12,7 @@ from taskrec.controller import StackOfTasks
 from taskrec.errors import TaskrecError
 from taskrec.motion import Motion
 from taskrec.robots import Robot, position_limits
+from taskrec.schedule import Event, Timeline
 
 #: Longest simulation accepted (10 hours at 200 Hz), to refuse absurd durations up front.
 MAX_STEPS = 7_200_000
@@ -49,6 +51,8 @@ def simulate(
     dt: float,
     duration: float,
     noise: EncoderNoise | None = None,
+    events: Sequence[Event] = (),
+    transition: float = 0.0,
 ) -> Motion:
     """Integrate ``q̇ = stack.velocity(q)`` on the configuration manifold from ``q0``.
 
@@ -63,6 +67,9 @@ def simulate(
         dt: Control period [s], > 0.
         duration: Length of the motion [s]; the motion has ``round(duration/dt) + 1`` samples.
         noise: Encoder noise added to the recorded samples (the control loop stays noise-free).
+        events: Changes of the stack in time order (:mod:`taskrec.schedule`); ``stack`` itself is
+            left as it was.
+        transition: Time constant [s] of the continuous switch at each event (0: abrupt).
 
     Returns:
         The motion, with ``t = k·dt``.
@@ -92,9 +99,15 @@ def simulate(
     data = robot.model.createData()
     samples = np.empty((steps + 1, robot.nq))
     samples[0] = q
+    timeline = Timeline(robot, stack, events, q, transition) if events else None
     for k in range(steps):
-        qdot = stack.velocity(q, dt, data)
-        q = pin.integrate(robot.model, q, qdot * dt)
+        if timeline is None:
+            qdot = stack.velocity(q, dt, data)
+            q = pin.integrate(robot.model, q, qdot * dt)
+        else:
+            qdot = timeline.velocity(q, k * dt, dt, data)
+            # The decaying transition term is added to a law that respects the limits.
+            q = np.clip(pin.integrate(robot.model, q, qdot * dt), lo, hi)
         samples[k + 1] = q
     motion = Motion(np.arange(steps + 1) * dt, samples, robot.name, robot.joint_names)
     if noise is not None:

@@ -13,14 +13,16 @@ encoder noise, the contacts (frames kept fixed, as top-priority pose tasks), and
     tasks:
       - {kind: position, frames: [right_hand], gain: 2.0, offset: [0.45, -0.05, 0.25]}
       - {kind: com, dims: [0, 1], gain: 1.0}             # holds its initial value
+    events:                                              # optional: a scheduled stack
+      - {at: 2.0, set: position:right_hand, target: initial}
 
-Task entries are described in :mod:`taskrec.tasks.spec`.
+Task entries are described in :mod:`taskrec.tasks.spec`, events in :mod:`taskrec.schedule`.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -30,16 +32,32 @@ import yaml
 
 from taskrec.controller import StackOfTasks
 from taskrec.errors import StackFileError, TaskrecError
+from taskrec.motion import Motion
 from taskrec.robots import Robot, load_robot
-from taskrec.simulate import EncoderNoise, check_gains
+from taskrec.schedule import Event, check_events, parse_events
+from taskrec.simulate import EncoderNoise, check_gains, simulate
 from taskrec.tasks import PoseTask, build_task
 
-_TOP_KEYS = {"robot", "posture", "dt", "duration", "noise", "contacts", "contact_gain", "tasks"}
+_TOP_KEYS = {
+    "robot",
+    "posture",
+    "dt",
+    "duration",
+    "noise",
+    "contacts",
+    "contact_gain",
+    "tasks",
+    "events",
+    "transition",
+}
 _NOISE_KEYS = {"joints", "free_flyer", "seed"}
 #: Gain [1/s] of the pose tasks that hold the contacts fixed (at most 0.5/dt). Their error
 #: stays ~0: each step adds an O(dt²) drift (curved kinematics) that this feedback removes,
 #: leaving O(dt·|v|²/gain).
 DEFAULT_CONTACT_GAIN = 50.0
+#: Time constant [s] of the continuous switch at a scheduled event (``transition``): 95 % of the
+#: velocity jump a bare switch would make is gone after 3τ = 60 ms.
+DEFAULT_TRANSITION = 0.02
 
 
 @dataclass
@@ -54,6 +72,8 @@ class Scenario:
         stack: The stack, contacts first.
         contacts: Names (as written in the file) of the frames kept fixed.
         noise: Encoder noise added to the recorded motion, or None.
+        events: Scheduled changes of the stack, in time order (:mod:`taskrec.schedule`).
+        transition: Time constant [s] of the continuous switch at each event.
     """
 
     robot: Robot
@@ -63,6 +83,21 @@ class Scenario:
     stack: StackOfTasks
     contacts: list[str]
     noise: EncoderNoise | None
+    events: list[Event] = field(default_factory=list)
+    transition: float = DEFAULT_TRANSITION
+
+    def simulate(self, noisy: bool = True) -> Motion:
+        """Run the scenario: the motion, with the file's encoder noise unless ``noisy=False``."""
+        return simulate(
+            self.robot,
+            self.q0,
+            self.stack,
+            self.dt,
+            self.duration,
+            self.noise if noisy else None,
+            self.events,
+            self.transition,
+        )
 
 
 def load_stack_file(path: str | Path) -> Scenario:
@@ -138,7 +173,18 @@ def scenario_from_dict(content: Any, base_dir: Path | None = None) -> Scenario:
     for entry in tasks:
         stack.push(build_task(robot, entry, data0))
     check_gains(stack, dt)
-    return Scenario(robot, q0, dt, duration, stack, list(contacts), noise)
+    events = parse_events(content.get("events"), duration)
+    check_events(robot, stack, events, q0)
+    for event in events:
+        gain = event.entry.get("gain")
+        if gain is not None and float(gain) * dt >= 1.0:
+            raise StackFileError(
+                f"event at {event.time:g} s: gain x dt = {gain} x {dt:g} s >= 1, the discrete "
+                f"loop would overshoot; use a gain below {1 / dt:g} 1/s"
+            )
+    transition = content.get("transition", DEFAULT_TRANSITION)
+    transition = 0.0 if transition == 0 else _positive(transition, "transition")
+    return Scenario(robot, q0, dt, duration, stack, list(contacts), noise, events, transition)
 
 
 def contact_tasks(

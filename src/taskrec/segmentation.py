@@ -1,0 +1,356 @@
+"""Sequential recognition: a long motion as a sequence of stacks (section V.B of the paper).
+
+:func:`segment` finds the instants where the stack that explains the motion changes and
+recognizes the stack of each segment, in three steps:
+
+1. **Candidate switches** (:mod:`taskrec.switches`): peaks of a two-sided break statistic of the
+   joint velocity's local linear trend. A change of the stack changes the control law, which
+   breaks the velocity (abrupt switch) or its slope (continuous switch); the statistic is the
+   likelihood ratio of such a break, so it is cheap, local and calibrated by the noise.
+2. **Recognition** of each piece between candidates (:func:`taskrec.recognize`), the first
+   ``settle`` seconds after a switch left out: a continuous switch blends the old law into the
+   new one there, and no single exponential describes it.
+3. **Keep or merge**, left to right: a candidate is a switch when, for one of the tasks
+   recognized on either side, one control law ``ṡ = -λ(s - s*)`` on both sides fits
+   significantly worse than one per side (:mod:`taskrec.law_break`, a Chow test with the noise
+   and the residuals' correlation accounted for). A push, a removal, a new target or a new gain
+   changes some task's law; a peak that only reflects how the motion curves changes none, and
+   the two pieces are merged and recognized again as one.
+
+This is a greedy, penalized search: each step is a likelihood-ratio decision, the thresholds
+are significance levels (not durations), and the only durations are the shortest segment and
+the settling time of a switch, both properties of the controller, not of a scenario.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from taskrec.errors import MotionError, TaskrecError
+from taskrec.evidence import RecognitionSettings
+from taskrec.law_break import LAW_PRECISION, chow_test
+from taskrec.models.base import TemporalModel
+from taskrec.motion import Motion
+from taskrec.outputs import write_file
+from taskrec.recognition import MIN_SAMPLES, recognize
+from taskrec.result import RecognitionResult, RecognizedTask
+from taskrec.robots import Robot
+from taskrec.switches import MIN_HALF_WINDOW, break_statistic, candidate_switches
+from taskrec.tasks import build_task
+from taskrec.velocity import (
+    estimate_noise,
+    forward_differences,
+    joint_velocities,
+    tangent_trajectory,
+)
+
+#: Encoder noise σ assumed at least [rad]: finer than any encoder (20-bit: 6e-6 rad), so that a
+#: noise-free motion still has a finite noise level.
+SIGMA_FLOOR = 1e-6
+
+
+@dataclass(frozen=True)
+class SegmentationSettings:
+    """Settings of :func:`segment`.
+
+    Attributes:
+        min_segment: Shortest segment [s]; candidate switches are at least this far apart.
+        settle: Time after a switch left out of fits [s] (about 3 time constants of the
+            continuous switch; 0 for abrupt switches).
+        window: Half-width of the break statistic's windows [s] (at least 4 samples).
+        false_alarm: Per-sample false-alarm probability of a candidate under noise alone.
+        contrast: A candidate's statistic must exceed this multiple of the statistic's median.
+        significance: p-value below which a task's law break keeps a switch.
+        precision: Relative precision of the control law in noise-free data.
+        recognition: Settings of each segment's recognition.
+    """
+
+    min_segment: float = 0.3
+    settle: float = 0.06
+    window: float = 0.02
+    false_alarm: float = 1e-6
+    contrast: float = 10.0
+    significance: float = 1e-6
+    precision: float = LAW_PRECISION
+    recognition: RecognitionSettings = field(default_factory=RecognitionSettings)
+
+
+@dataclass
+class Segment:
+    """One segment of a motion and its recognized stack.
+
+    Attributes:
+        start: Start time [s] (the motion's own clock).
+        end: End time [s]; the next segment starts there.
+        result: The stack recognized on the segment (no tasks when it does not move).
+        first: Index of the segment's first sample in the motion.
+        last: Index of its last sample (shared with the next segment).
+    """
+
+    start: float
+    end: float
+    result: RecognitionResult
+    first: int
+    last: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """The segment as in the segmentation JSON."""
+        content = self.result.to_dict()
+        return {
+            "start": self.start,
+            "end": self.end,
+            "tasks": content["tasks"],
+            "contacts": content["contacts"],
+            "remaining_motion": content["remaining_motion"],
+            "complete": content["complete"],
+        }
+
+    @property
+    def task_names(self) -> list[str]:
+        """Names of the segment's moving tasks."""
+        return [t.name for t in self.result.moving]
+
+
+@dataclass(frozen=True)
+class SwitchDecision:
+    """What became of one candidate switch.
+
+    Attributes:
+        time: Instant [s].
+        statistic: Break statistic of the joint velocity there.
+        kept: True when it separates two segments.
+        task: The task whose law breaks most there ('' when none is significant).
+        p_value: That task's Chow-test p-value.
+    """
+
+    time: float
+    statistic: float
+    kept: bool
+    task: str
+    p_value: float
+
+
+@dataclass
+class SegmentationResult:
+    """A motion cut into segments, each with its stack.
+
+    Attributes:
+        robot: Name of the robot.
+        segments: Contiguous segments in time order.
+        switches: Every candidate switch and its fate.
+        info: Run details.
+    """
+
+    robot: str
+    segments: list[Segment]
+    switches: list[SwitchDecision]
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def switch_times(self) -> list[float]:
+        """Instants [s] where one segment ends and the next starts."""
+        return [s.start for s in self.segments[1:]]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-ready dictionary: ``robot``, ``segments``, ``switches``, ``info``."""
+        return {
+            "robot": self.robot,
+            "segments": [s.to_dict() for s in self.segments],
+            "switches": [vars(s).copy() for s in self.switches],
+            "info": dict(self.info),
+        }
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """The result as JSON text."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+
+def save_segmentation(
+    result: SegmentationResult, path: str | Path, overwrite: bool = False
+) -> Path:
+    """Write a segmentation as JSON, atomically; refuses to replace a file unless ``overwrite``."""
+    return write_file(Path(path), result.to_json().encode("utf-8"), overwrite)
+
+
+def load_segments(path: str | Path) -> list[dict[str, Any]]:
+    """The segments of a segmentation JSON file (``start``, ``end``, ``tasks`` each)."""
+    path = Path(path)
+    try:
+        content = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise TaskrecError(f"{path}: not a readable segmentation file ({exc})") from None
+    segments = content.get("segments") if isinstance(content, dict) else None
+    if not isinstance(segments, list):
+        raise TaskrecError(f"{path}: not a segmentation file (needs 'segments')")
+    return segments
+
+
+class _Segmenter:
+    """The state of one segmentation run (see the module doc)."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        motion: Motion,
+        contacts: Sequence[str] | None,
+        candidates: Sequence[dict[str, Any]] | None,
+        model: TemporalModel | None,
+        settings: SegmentationSettings,
+    ) -> None:
+        self.robot = robot
+        self.motion = motion
+        self.contacts = contacts
+        self.candidates = candidates
+        self.model = model
+        self.settings = settings
+        self.dt = motion.dt
+        self.settle = round(settings.settle / self.dt)
+        self.half = max(MIN_HALF_WINDOW, round(settings.window / self.dt))
+        self.velocity = joint_velocities(robot, motion, settings.recognition.window).v
+
+    def statistic(self) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate switch indices and the break statistic at every sample."""
+        robot, motion = self.robot, self.motion
+        raw = forward_differences(robot, motion.t, motion.q)[:-1]
+        sigma_q = np.maximum(estimate_noise(tangent_trajectory(robot, motion.q)), SIGMA_FLOOR)
+        sigma_v = np.sqrt(2.0) * sigma_q / self.dt  # forward difference of white noise
+        stat = break_statistic(raw, sigma_v, self.half)
+        gap = max(MIN_SAMPLES, round(self.settings.min_segment / self.dt))
+        peaks = candidate_switches(stat, gap, self.settings.false_alarm, self.settings.contrast)
+        last = len(motion) - 1
+        peaks = peaks[(peaks >= gap) & (peaks <= last - gap)]
+        return peaks, stat.value
+
+    def recognize(self, first: int, last: int) -> RecognitionResult:
+        """The stack of samples ``first .. last``, without the settling time after a switch."""
+        start = first + self.settle if first > 0 else first
+        if last - start + 1 < MIN_SAMPLES:
+            start = first
+        piece = Motion(
+            self.motion.t[start : last + 1],
+            self.motion.q[start : last + 1],
+            self.motion.robot,
+            list(self.motion.joint_names),
+        )
+        try:
+            return recognize(
+                self.robot,
+                piece,
+                self.contacts,
+                self.candidates,
+                self.model,
+                self.settings.recognition,
+            )
+        except MotionError as exc:
+            if "does not move" not in str(exc):
+                raise
+            contacts = list(self.contacts or [])
+            return RecognitionResult(self.robot.name, contacts, [], [], {"criterion": "still"})
+
+    def task_series(
+        self, tasks: list[RecognizedTask], first: int, last: int
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Each task's error ``s`` and its rate ``ṡ = J q̇`` over samples ``first .. last``
+        (shapes ``(n, m)``), the tasks built from their recognized entries."""
+        robot = self.robot
+        data = robot.model.createData()
+        robot.compute_kinematics(self.motion.q[first], data)
+        built = [build_task(robot, t.stack_entry(), data) for t in tasks]
+        n = last - first + 1
+        values = [np.empty((n, task.dim)) for task in built]
+        rates = [np.empty((n, task.dim)) for task in built]
+        for k in range(n):
+            robot.compute_kinematics(self.motion.q[first + k], data)
+            v = self.velocity[first + k]
+            for i, task in enumerate(built):
+                values[i][k] = task.error(robot, data)
+                rates[i][k] = task.jacobian(robot, data) @ v
+        return list(zip(values, rates, strict=True))
+
+    def law_break(
+        self, tasks: list[RecognizedTask], first: int, split: int, last: int
+    ) -> tuple[str, float]:
+        """The task whose law breaks most at ``split`` over ``first .. last``, and its p-value."""
+        if not tasks:
+            return "", 1.0
+        series = self.task_series(tasks, first, last)
+        best, best_p, best_f = "", 1.0, -1.0
+        for task, (s, sdot) in zip(tasks, series, strict=True):
+            test = chow_test(s, sdot, split - first, self.settle, self.settings.precision)
+            if test.p_value < best_p or (test.p_value == best_p and test.statistic > best_f):
+                best, best_p, best_f = task.name, test.p_value, test.statistic
+        return best, best_p
+
+
+def segment(
+    robot: Robot,
+    motion: Motion,
+    contacts: Sequence[str] | None = None,
+    candidates: Sequence[dict[str, Any]] | None = None,
+    model: TemporalModel | None = None,
+    settings: SegmentationSettings | None = None,
+) -> SegmentationResult:
+    """Cut ``motion`` where the stack of tasks changes and recognize each segment's stack.
+
+    Args:
+        robot: The robot the motion is of.
+        motion: The observed motion.
+        contacts: Frames held fixed (as for :func:`taskrec.recognize`); detected when None.
+        candidates: Candidate entries; the robot's default library when None.
+        model: Temporal model of a task's trajectory (exponential decay by default).
+        settings: :class:`SegmentationSettings`.
+
+    Returns:
+        Contiguous segments covering the motion, in time order, each with its stack.
+    """
+    settings = settings or SegmentationSettings()
+    motion = motion.check_robot(robot)
+    if len(motion) < MIN_SAMPLES:
+        raise MotionError(f"too few samples to segment: {len(motion)} (at least {MIN_SAMPLES})")
+    run = _Segmenter(robot, motion, contacts, candidates, model, settings)
+    peaks, stat = run.statistic()
+    last = len(motion) - 1
+    bounds = [0, *peaks.tolist(), last]
+    pieces = [(bounds[i], bounds[i + 1]) for i in range(len(bounds) - 1)]
+    decisions: list[SwitchDecision] = []
+    segments: list[Segment] = []
+    first, end = pieces[0]
+    current = run.recognize(first, end)
+    for split, end_next in pieces[1:]:
+        following = run.recognize(split, end_next)
+        tasks = _union(current.tasks, following.tasks)
+        name, p_value = run.law_break(tasks, first, split, end_next)
+        kept = p_value < settings.significance
+        decisions.append(
+            SwitchDecision(float(motion.t[split]), float(stat[split]), kept, name, p_value)
+        )
+        if kept:
+            segments.append(_segment(motion, first, split, current))
+            first, current = split, following
+        else:
+            current = run.recognize(first, end_next)
+    segments.append(_segment(motion, first, last, current))
+    info = {
+        "samples": len(motion),
+        "dt": motion.dt,
+        "candidates": len(peaks),
+        "switches": len(segments) - 1,
+        "settings": {k: v for k, v in vars(replace(settings)).items() if k != "recognition"},
+    }
+    return SegmentationResult(robot.name, segments, decisions, info)
+
+
+def _union(a: list[RecognizedTask], b: list[RecognizedTask]) -> list[RecognizedTask]:
+    """Tasks of ``a`` then those of ``b`` not named in ``a``."""
+    names = {t.name for t in a}
+    return [*a, *(t for t in b if t.name not in names)]
+
+
+def _segment(motion: Motion, first: int, last: int, result: RecognitionResult) -> Segment:
+    return Segment(float(motion.t[first]), float(motion.t[last]), result, first, last)
