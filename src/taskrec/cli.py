@@ -24,8 +24,10 @@ from taskrec.recognition import recognize
 from taskrec.replay import replay
 from taskrec.result import RecognitionResult, RecognizedTask, load_result, save_result
 from taskrec.robots import load_robot
-from taskrec.simulate import add_encoder_noise, simulate, task_errors
+from taskrec.segmentation import SegmentationResult
+from taskrec.simulate import add_encoder_noise, task_errors
 from taskrec.stackfile import Scenario, load_stack_file
+from taskrec.velocity import joint_velocities
 
 #: The stack file the demo runs: the paper's reaching motion (section III.B) on Talos.
 DEMO_STACK = "paper_reach_no_task.yaml"
@@ -54,7 +56,7 @@ def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: b
         if not target.parent.is_dir():
             raise TaskrecError(f"cannot write {target}: folder {target.parent} does not exist")
     started = time.perf_counter()
-    clean = simulate(scenario.robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
+    clean = scenario.simulate(noisy=False)
     elapsed = time.perf_counter() - started
     steps = len(clean.t) - 1
     motion = clean
@@ -76,6 +78,8 @@ def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: b
             f"{task.name:<36} {task.kind:<18} {task.gain:>6g} "
             f"{np.linalg.norm(e[0]):>10.3g} {np.linalg.norm(e[-1]):>10.3g}"
         )
+    for event in scenario.events:
+        print(f"event at {event.time:g} s: {event.action} {event.task}")
     print(f"wrote {out}" + (f" and {plot}" if plot is not None else ""))
 
 
@@ -161,6 +165,59 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     if json_out is not None:
         save_result(result, json_out, overwrite=args.overwrite)
         print(f"wrote {json_out}")
+    return 0
+
+
+def print_segmentation(result: SegmentationResult) -> None:
+    """The segments and their moving tasks as a table on stdout."""
+    print(f"robot {result.robot}: {len(result.segments)} segment(s)")
+    print(f"{'start [s]':>9} {'end [s]':>8}  moving tasks (gain 1/s); holds")
+    for seg in result.segments:
+        moving = ", ".join(
+            f"{t.name} ({t.gain:.2f})" if t.gain is not None else t.name for t in seg.result.moving
+        )
+        holds = ", ".join(t.name for t in seg.result.tasks if not t.moving)
+        print(
+            f"{seg.start:>9.3f} {seg.end:>8.3f}  {moving or '(still)'}"
+            + (f"; {holds}" if holds else "")
+        )
+    kept = sum(d.kept for d in result.switches)
+    merged = len(result.switches) - kept
+    print(f"candidate switches: {len(result.switches)}, kept {kept}, merged {merged}")
+
+
+def _cmd_segment(args: argparse.Namespace) -> int:
+    from taskrec.plots import plot_timeline
+    from taskrec.segmentation import remaining_speed, save_segmentation, segment
+
+    json_out = Path(args.json) if args.json else None
+    plot_out = Path(args.plot) if args.plot else None
+    if json_out is not None:
+        check_output(json_out, (".json",), args.overwrite)
+    if plot_out is not None:
+        check_output(plot_out, (".png",), args.overwrite)
+    robot = load_robot(args.robot) if args.robot else None
+    motion = load_motion(args.motion, robot)
+    robot = robot or load_robot(motion.robot)
+    candidates = load_candidates(args.candidates, robot) if args.candidates else None
+    result = segment(robot, motion, _contacts_argument(args.contacts), candidates)
+    print_segmentation(result)
+    if json_out is not None:
+        save_segmentation(result, json_out, overwrite=args.overwrite)
+        print(f"wrote {json_out}")
+    if plot_out is not None:
+        speed = np.linalg.norm(joint_velocities(robot, motion).v, axis=1)
+        plot_timeline(
+            motion.t,
+            speed,
+            remaining_speed(robot, motion, result),
+            result.statistic,
+            [(s.start, s.end, s.task_names) for s in result.segments],
+            [(d.time, d.kept) for d in result.switches],
+            plot_out,
+            title=f"Segmentation of {Path(args.motion).name}",
+        )
+        print(f"wrote {plot_out}")
     return 0
 
 
@@ -296,6 +353,19 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--json", help="write the result as JSON to this file")
     rec.add_argument("--overwrite", action="store_true", help="replace an existing JSON file")
     rec.set_defaults(func=_cmd_recognize)
+
+    seg = sub.add_parser("segment", help="cut a motion where its stack changes, recognize each")
+    seg.add_argument("motion", help="motion file (.npz or .csv)")
+    seg.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
+    seg.add_argument(
+        "--contacts",
+        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
+    )
+    seg.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+    seg.add_argument("--json", help="write the segments as JSON to this file")
+    seg.add_argument("--plot", help="write the timeline figure to this PNG file")
+    seg.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    seg.set_defaults(func=_cmd_segment)
 
     rep = sub.add_parser("replay", help="re-execute a recognized stack and compare")
     rep.add_argument("result", help="recognition result (.json from taskrec recognize)")

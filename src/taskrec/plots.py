@@ -66,3 +66,83 @@ def plot_task_errors(
     fig.suptitle(title)
     fig.tight_layout()
     return write_file(Path(path), figure_png(fig, 110), overwrite=True)  # the caller checked it
+
+
+def plot_timeline(
+    t: np.ndarray,
+    speed: np.ndarray,
+    remaining: np.ndarray,
+    statistic: np.ndarray,
+    segments: list[tuple[float, float, list[str]]],
+    candidates: list[tuple[float, bool]],
+    path: str | Path,
+    title: str = "Segmentation",
+) -> Path:
+    """A segmentation's timeline: segments as coloured bands labelled with their moving tasks,
+    over the joint speed and what each segment's stack leaves of it; below, the break statistic
+    with the candidate switches (kept or merged).
+
+    Args:
+        t: Sample times [s], shape ``(T,)``.
+        speed: ``‖q̇‖`` [rad/s], shape ``(T,)``.
+        remaining: ``‖P q̇‖`` after each segment's stack [rad/s], shape ``(T,)``.
+        statistic: Break statistic (dimensionless), shape ``(T,)``.
+        segments: ``(start [s], end [s], moving task names)`` per segment.
+        candidates: ``(time [s], kept)`` per candidate switch.
+        path: Output PNG path.
+        title: Figure title.
+    """
+    legend_lines = [
+        f"S{i + 1} {start:.2f}–{end:.2f} s: " + (", ".join(names) if names else "(still)")
+        for i, (start, end, names) in enumerate(segments)
+    ]
+    fig, (top, bottom) = plt.subplots(
+        2,
+        1,
+        figsize=(11, 6.5 + 0.17 * len(legend_lines)),
+        sharex=True,
+        gridspec_kw={"height_ratios": [3, 1.3]},
+    )
+    colours = plt.get_cmap("tab10")
+    floor = max(float(np.max(speed)) * 1e-7, 1e-12)
+    for i, (start, end, _) in enumerate(segments):
+        for ax in (top, bottom):
+            ax.axvspan(start, end, color=colours(i % 10), alpha=0.13, lw=0)
+        top.text(
+            (start + end) / 2,
+            0.98,
+            f"S{i + 1}",
+            transform=top.get_xaxis_transform(),
+            ha="center",
+            va="top",
+            fontsize=9,
+            fontweight="bold",
+        )
+    top.semilogy(t, np.maximum(speed, floor), color="k", lw=1.2, label="joint speed ‖q̇‖")
+    top.semilogy(
+        t,
+        np.maximum(remaining, floor),
+        color="tab:red",
+        lw=1.0,
+        label="left by the segment's stack ‖P q̇‖",
+    )
+    top.set_ylabel("joint speed [rad/s]")
+    top.legend(loc="lower left", fontsize=8)
+    top.grid(True, alpha=0.3, which="both")
+    bottom.semilogy(t, np.maximum(statistic, 1e-3), color="tab:blue", lw=0.8)
+    for time, kept in candidates:
+        bottom.axvline(time, color="k" if kept else "0.6", ls="-" if kept else ":", lw=1.0)
+    bottom.set_ylabel("break statistic")
+    bottom.set_xlabel("time [s]  (solid: switch kept; dotted: candidate merged)")
+    bottom.grid(True, alpha=0.3, which="both")
+    fig.suptitle(title)
+    fig.text(
+        0.01,
+        0.005,
+        "moving tasks per segment —\n" + "\n".join(legend_lines),
+        fontsize=7.5,
+        va="bottom",
+        family="monospace",
+    )
+    fig.tight_layout(rect=(0, 0.03 * (1 + len(legend_lines)) / 2 + 0.02, 1, 1))
+    return write_file(Path(path), figure_png(fig, 110), overwrite=True)  # the caller checked it

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from taskrec.errors import MotionError, TaskrecError
 from taskrec.evidence import RecognitionSettings
@@ -61,8 +62,9 @@ class SegmentationSettings:
 
     Attributes:
         min_segment: Shortest segment [s]; candidate switches are at least this far apart.
-        settle: Time after a switch left out of fits [s] (about 3 time constants of the
-            continuous switch; 0 for abrupt switches).
+        settle: Time after a switch left out of fits [s] (7 time constants of the default
+            continuous switch, 0.02 s: what remains of the old law is 0.1 %; 0 for abrupt
+            switches).
         window: Half-width of the break statistic's windows [s] (at least 4 samples).
         false_alarm: Per-sample false-alarm probability of a candidate under noise alone.
         contrast: A candidate's statistic must exceed this multiple of the statistic's median.
@@ -72,7 +74,7 @@ class SegmentationSettings:
     """
 
     min_segment: float = 0.3
-    settle: float = 0.06
+    settle: float = 0.15
     window: float = 0.02
     false_alarm: float = 1e-6
     contrast: float = 10.0
@@ -145,12 +147,15 @@ class SegmentationResult:
         segments: Contiguous segments in time order.
         switches: Every candidate switch and its fate.
         info: Run details.
+        statistic: The joint-velocity break statistic at every sample, shape ``(T,)`` (not in
+            the JSON).
     """
 
     robot: str
     segments: list[Segment]
     switches: list[SwitchDecision]
     info: dict[str, Any] = field(default_factory=dict)
+    statistic: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     @property
     def switch_times(self) -> list[float]:
@@ -225,7 +230,7 @@ class _Segmenter:
         peaks = candidate_switches(stat, gap, self.settings.false_alarm, self.settings.contrast)
         last = len(motion) - 1
         peaks = peaks[(peaks >= gap) & (peaks <= last - gap)]
-        return peaks, stat.value
+        return peaks, np.append(stat.value, 0.0)  # one value per sample
 
     def recognize(self, first: int, last: int) -> RecognitionResult:
         """The stack of samples ``first .. last``, without the settling time after a switch."""
@@ -343,7 +348,33 @@ def segment(
         "switches": len(segments) - 1,
         "settings": {k: v for k, v in vars(replace(settings)).items() if k != "recognition"},
     }
-    return SegmentationResult(robot.name, segments, decisions, info)
+    return SegmentationResult(robot.name, segments, decisions, info, stat)
+
+
+def remaining_speed(robot: Robot, motion: Motion, result: SegmentationResult) -> np.ndarray:
+    """``‖P q̇‖`` at every sample [rad/s, tangent-space norm], ``P`` the null-space projector of
+    the segment's contacts and recognized tasks (holds included): what each segment's stack
+    leaves unexplained. Shape ``(T,)``."""
+    motion = motion.check_robot(robot)
+    v = joint_velocities(robot, motion).v
+    out = np.zeros(len(motion))
+    data = robot.model.createData()
+    for seg in result.segments:
+        robot.compute_kinematics(motion.q[seg.first], data)
+        tasks = [build_task(robot, t.stack_entry(), data) for t in seg.result.tasks]
+        frames = [robot.frame_id(c) for c in seg.result.contacts]
+        for k in range(seg.first, seg.last + 1):
+            robot.compute_kinematics(motion.q[k], data)
+            rows = [pin.getFrameJacobian(robot.model, data, f, pin.LOCAL) for f in frames]
+            rows += [task.jacobian(robot, data) for task in tasks]
+            if not rows:
+                out[k] = float(np.linalg.norm(v[k]))
+                continue
+            jac = np.vstack(rows)
+            _, sing, vt = np.linalg.svd(jac, full_matrices=True)
+            rank = int(np.count_nonzero(sing > 1e-6 * max(float(sing[0]), 1e-12)))
+            out[k] = float(np.linalg.norm(vt[rank:] @ v[k]))
+    return out
 
 
 def _union(a: list[RecognizedTask], b: list[RecognizedTask]) -> list[RecognizedTask]:
