@@ -38,7 +38,7 @@ import pinocchio as pin
 
 from taskrec.controller import StackOfTasks, solve_hierarchy
 from taskrec.errors import StackFileError, TaskrecError, TaskSpecError
-from taskrec.robots import Robot
+from taskrec.robots import Robot, position_limits
 from taskrec.tasks import build_task
 from taskrec.tasks.spec import task_name
 
@@ -189,6 +189,16 @@ class Timeline:
             self.contacts += 1
         self.transition = float(transition)
         self._data0 = robot.compute_kinematics(q0, robot.model.createData())
+        lower, upper = position_limits(robot.model)
+        self._bounded_q = np.array(
+            [j.idx_q for j in robot.model.joints[1:] if j.nq == 1 and np.isfinite(lower[j.idx_q])],
+            dtype=int,
+        )
+        self._bounded_v = np.array(
+            [j.idx_v for j in robot.model.joints[1:] if j.nq == 1 and np.isfinite(lower[j.idx_q])],
+            dtype=int,
+        )
+        self._lower, self._upper = lower[self._bounded_q], upper[self._bounded_q]
         self._next = 0
         self._blend: np.ndarray | None = None
         self._blend_start = 0.0
@@ -223,6 +233,11 @@ class Timeline:
             self._blend = None
             return np.zeros(self.robot.nv)
         term = decay * self._blend
+        # A joint resting on a limit keeps the law's velocity (the law clamps it there).
+        at_limit = (q[self._bounded_q] <= self._lower + 1e-9) | (
+            q[self._bounded_q] >= self._upper - 1e-9
+        )
+        term[self._bounded_v[at_limit]] = 0.0
         fixed = self.stack.tasks[: self.contacts]
         if fixed:
             jacobians = [t.jacobian(self.robot, data) for t in fixed]

@@ -65,7 +65,8 @@ class SegmentationSettings:
         settle: Time after a switch left out of fits [s] (7 time constants of the default
             continuous switch, 0.02 s: what remains of the old law is 0.1 %; 0 for abrupt
             switches).
-        window: Half-width of the break statistic's windows [s] (at least 4 samples).
+        window: Half-width of the break statistic's long windows [s] (the short ones are 4
+            samples).
         false_alarm: Per-sample false-alarm probability of a candidate under noise alone.
         contrast: A candidate's statistic must exceed this multiple of the statistic's median.
         significance: p-value below which a task's law break keeps a switch.
@@ -75,7 +76,7 @@ class SegmentationSettings:
 
     min_segment: float = 0.3
     settle: float = 0.15
-    window: float = 0.02
+    window: float = 0.06
     false_alarm: float = 1e-6
     contrast: float = 10.0
     significance: float = 1e-6
@@ -225,9 +226,13 @@ class _Segmenter:
         raw = forward_differences(robot, motion.t, motion.q)[:-1]
         sigma_q = np.maximum(estimate_noise(tangent_trajectory(robot, motion.q)), SIGMA_FLOOR)
         sigma_v = np.sqrt(2.0) * sigma_q / self.dt  # forward difference of white noise
-        stat = break_statistic(raw, sigma_v, self.half)
+        coarse = break_statistic(raw, sigma_v, self.half)
+        fine = break_statistic(raw, sigma_v, MIN_HALF_WINDOW)
         gap = max(MIN_SAMPLES, round(self.settings.min_segment / self.dt))
-        peaks = candidate_switches(stat, gap, self.settings.false_alarm, self.settings.contrast)
+        peaks = candidate_switches(
+            coarse, fine, gap, self.settings.false_alarm, self.settings.contrast
+        )
+        stat = coarse
         last = len(motion) - 1
         peaks = peaks[(peaks >= gap) & (peaks <= last - gap)]
         return peaks, np.append(stat.value, 0.0)  # one value per sample

@@ -13,9 +13,11 @@ split design's columns orthogonal to the single line), i.e. two FIR filters: the
 costs two convolutions per joint. Summed over joints and divided by the noise variance of the
 velocity, it is what :func:`break_statistic` returns.
 
-Candidates are the statistic's peaks (``scipy.signal.find_peaks``) above a threshold that holds
-both the noise level (a χ² quantile) and the smooth motion's own departure from a local line
-(a multiple of the statistic's median): these are only candidates, which
+Candidates are the peaks (``scipy.signal.find_peaks``) of the statistic over long windows
+(sensitive), placed where the statistic over short windows (precise) peaks nearby, above a
+threshold that holds both the noise level (a χ² quantile) and the smooth motion's own departure
+from a local line (a multiple of what the statistic's median has above the noise's): these are
+only candidates, which
 :mod:`taskrec.segmentation` keeps or discards by whether a recognized task's control law breaks.
 """
 
@@ -61,9 +63,14 @@ def change_basis(half: int) -> np.ndarray:
     return q_rest
 
 
-def break_statistic(v: np.ndarray, sigma_v: np.ndarray, half: int) -> BreakStatistic:
-    """The break statistic of velocities ``v`` (``(T, nv)``) whose white-noise σ per coordinate
-    is ``sigma_v`` (``(nv,)``, > 0), with half-window ``half`` samples."""
+def break_statistic(
+    v: np.ndarray, sigma_v: np.ndarray, half: int, lag_one: float = -0.5
+) -> BreakStatistic:
+    """The break statistic of velocities ``v`` (``(T, nv)``) whose noise σ per coordinate is
+    ``sigma_v`` (``(nv,)``, > 0) and whose lag-one noise correlation is ``lag_one`` (-1/2 for
+    forward differences of white encoder noise), with half-window ``half`` samples. Each
+    filter's response is divided by its noise σ, so that under noise alone the statistic is
+    χ² with 2 degrees of freedom per coordinate."""
     n_samples = v.shape[0]
     value = np.zeros(n_samples)
     if n_samples < 2 * half + 1:
@@ -72,23 +79,45 @@ def break_statistic(v: np.ndarray, sigma_v: np.ndarray, half: int) -> BreakStati
     scaled = v / sigma_v[None, :]
     total = np.zeros(n_samples - 2 * half + 1)
     for column in basis.T:
+        gain = 1.0 + 2.0 * lag_one * float(np.dot(column[1:], column[:-1]))
         # Correlation with the filter: window starting at i covers samples i .. i+2h-1.
         response = oaconvolve(scaled, column[::-1, None], mode="valid", axes=0)
-        total += np.sum(response**2, axis=1)
+        total += np.sum(response**2, axis=1) / gain
     # A window starting at i tests a break between samples i+h-1 and i+h: sample i+h starts
     # the new trend.
     value[half : half + total.size] = total
     return BreakStatistic(value, half, 2 * v.shape[1])
 
 
-def candidate_switches(
-    stat: BreakStatistic, min_gap: int, false_alarm: float = 1e-6, contrast: float = 10.0
-) -> np.ndarray:
-    """Sample indices of candidate switches: peaks of the statistic at least ``min_gap`` samples
-    apart, above both the ``1 - false_alarm`` χ² quantile and ``contrast`` × its median."""
+def threshold(stat: BreakStatistic, false_alarm: float = 1e-6, contrast: float = 10.0) -> float:
+    """The ``1 - false_alarm`` χ² quantile of noise alone, plus ``contrast`` times what the
+    statistic's median has above the noise's (the smooth motion's own departure from a line)."""
     inner = stat.value[stat.half : len(stat.value) - stat.half]
-    if inner.size == 0:
+    median = float(np.median(inner)) if inner.size else 0.0
+    excess = max(median - chi2.median(stat.dof), 0.0)
+    return float(chi2.isf(false_alarm, stat.dof)) + contrast * excess
+
+
+def candidate_switches(
+    coarse: BreakStatistic,
+    fine: BreakStatistic,
+    min_gap: int,
+    false_alarm: float = 1e-6,
+    contrast: float = 10.0,
+) -> np.ndarray:
+    """Sample indices of candidate switches: peaks of the ``coarse`` statistic (long windows:
+    sensitive) at least ``min_gap`` samples apart and above its :func:`threshold`, each placed
+    at the ``fine`` statistic's (short windows: precise) largest value within the coarse
+    half-window, when that value is above the fine threshold."""
+    if coarse.value.size == 0:
         return np.zeros(0, dtype=int)
-    threshold = max(float(chi2.isf(false_alarm, stat.dof)), contrast * float(np.median(inner)))
-    peaks, _ = find_peaks(stat.value, height=threshold, distance=max(1, min_gap))
-    return peaks.astype(int)
+    peaks, _ = find_peaks(
+        coarse.value, height=threshold(coarse, false_alarm, contrast), distance=max(1, min_gap)
+    )
+    level = threshold(fine, false_alarm, contrast)
+    placed = []
+    for peak in peaks:
+        lo, hi = max(0, peak - coarse.half), min(len(fine.value), peak + coarse.half + 1)
+        best = lo + int(np.argmax(fine.value[lo:hi]))
+        placed.append(best if fine.value[best] > level else peak)
+    return np.array(placed, dtype=int)

@@ -1,0 +1,211 @@
+"""Segmentation accuracy on random scheduled motions of Talos (issue targets printed).
+
+Draws ``--count`` scheduled motions (:mod:`taskrec.scheduled_scenarios`: both feet fixed, torso
+upright and CoM held, hands and gaze driven by 2–4 events 0.6–1.0 s apart), segments each at
+σ ∈ {0, 1e-4, 1e-3} rad of joint encoder noise, and prints:
+
+* switches: found within tolerance (±50 ms noise-free, ±100 ms with noise), spurious ones (a
+  switch matching no true one) as a share of the switches reported, median timing error;
+* stacks: precision and recall of each true segment's moving tasks against the segment that
+  overlaps it most (tasks whose motion is ambiguous, 0.1–1 mm, count neither way);
+* seconds per motion.
+
+``python benchmarks/segmentation.py [--count 30] [--jobs 2] [--seed 0] [--failures]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import taskrec
+from taskrec.scheduled_scenarios import ScheduledScenario, random_scheduled, task_key
+from taskrec.segmentation import SegmentationResult, segment
+from taskrec.simulate import EncoderNoise, add_encoder_noise
+
+SIGMAS = (0.0, 1e-4, 1e-3)
+TOLERANCE = {0.0: 0.05, 1e-4: 0.1, 1e-3: 0.1}
+
+
+@dataclass
+class Trial:
+    """One motion at one noise level."""
+
+    index: int
+    sigma: float
+    true_switches: list[float]
+    found_switches: list[float]
+    timing_errors: list[float]
+    missed: int
+    spurious: int
+    tp: int
+    fp: int
+    fn: int
+    seconds: float
+    mismatches: list[str] = field(default_factory=list)
+
+
+def recognized_key(task: Any) -> str:
+    """The key of a recognized task, as :func:`taskrec.scheduled_scenarios.task_key`."""
+    return task_key({"kind": task.kind, "frames": task.frames, "dims": task.dims})
+
+
+def match_switches(
+    true: Sequence[float], found: Sequence[float], tolerance: float
+) -> tuple[list[float], int, int]:
+    """Greedy nearest matching: timing errors of matched pairs, missed, spurious."""
+    unused = list(found)
+    errors = []
+    for t in true:
+        if not unused:
+            break
+        nearest = min(unused, key=lambda f: abs(f - t))
+        if abs(nearest - t) <= tolerance:
+            errors.append(nearest - t)
+            unused.remove(nearest)
+    return errors, len(true) - len(errors), len(unused)
+
+
+def evaluate(
+    drawn: ScheduledScenario, result: SegmentationResult, index: int, sigma: float, seconds: float
+) -> Trial:
+    """Compare a segmentation with the truth."""
+    found = result.switch_times
+    errors, missed, spurious = match_switches(drawn.switches, found, TOLERANCE[sigma])
+    tp = fp = fn = 0
+    mismatches = []
+    for truth in drawn.segments:
+        overlap = [
+            max(0.0, min(truth.end, s.end) - max(truth.start, s.start)) for s in result.segments
+        ]
+        seg = result.segments[int(np.argmax(overlap))]
+        found_keys = {recognized_key(t) for t in seg.result.moving}
+        true_keys = set(truth.moving)
+        ignored = set(truth.ambiguous)
+        tp += len(true_keys & found_keys)
+        fn += len(true_keys - found_keys)
+        extra = found_keys - true_keys - ignored
+        fp += len(extra)
+        if true_keys - found_keys or extra:
+            mismatches.append(
+                f"[{truth.start:.2f},{truth.end:.2f}] true {sorted(true_keys)} found "
+                f"{sorted(found_keys)}"
+            )
+    return Trial(
+        index,
+        sigma,
+        list(drawn.switches),
+        found,
+        errors,
+        missed,
+        spurious,
+        tp,
+        fp,
+        fn,
+        seconds,
+        mismatches,
+    )
+
+
+def run_one(task: tuple[int, int]) -> list[Trial]:
+    """Draw motion ``index`` of series ``seed`` and segment it at every noise level."""
+    index, seed = task
+    robot = taskrec.load_robot("talos")
+    drawn = random_scheduled(robot, np.random.default_rng([seed, index]))
+    trials = []
+    for level, sigma in enumerate(SIGMAS):
+        motion = drawn.motion
+        if sigma > 0:
+            noise = EncoderNoise(joints=sigma, free_flyer=0.0, seed=1000 * index + level)
+            motion = add_encoder_noise(robot, motion, noise)
+        started = time.perf_counter()
+        result = segment(robot, motion, contacts=["left_foot", "right_foot"])
+        seconds = time.perf_counter() - started
+        trials.append(evaluate(drawn, result, index, sigma, seconds))
+    return trials
+
+
+def summarize(trials: Sequence[Trial]) -> dict[str, float]:
+    """Aggregate figures of one noise level."""
+    true_count = sum(len(t.true_switches) for t in trials)
+    found_count = sum(len(t.found_switches) for t in trials)
+    errors = [abs(e) for t in trials for e in t.timing_errors]
+    tp, fp, fn = (sum(getattr(t, k) for t in trials) for k in ("tp", "fp", "fn"))
+    return {
+        "found": 1.0 - sum(t.missed for t in trials) / max(true_count, 1),
+        "spurious": sum(t.spurious for t in trials) / max(found_count, 1),
+        "spurious_count": sum(t.spurious for t in trials),
+        "timing_ms": 1e3 * float(np.median(errors)) if errors else float("nan"),
+        "timing_max_ms": 1e3 * max(errors) if errors else float("nan"),
+        "precision": tp / max(tp + fp, 1),
+        "recall": tp / max(tp + fn, 1),
+        "seconds": float(np.mean([t.seconds for t in trials])),
+        "switches": true_count,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--count", type=int, default=30, help="scheduled motions (default 30)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
+    parser.add_argument("--failures", action="store_true", help="print each mismatch")
+    args = parser.parse_args(argv)
+    started = time.perf_counter()
+    tasks = [(i, args.seed) for i in range(args.count)]
+    if args.jobs <= 1:
+        runs = [run_one(t) for t in tasks]
+    else:
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            runs = list(pool.map(run_one, tasks))
+    print(f"Segmentation of {args.count} random scheduled motions (Talos, both feet fixed)\n")
+    print(
+        f"{'σ [rad]':>8} {'switches':>8} {'found':>7} {'spurious':>9} {'timing med/max [ms]':>20} "
+        f"{'precision':>9} {'recall':>7} {'s/motion':>9}"
+    )
+    summaries = {}
+    for level, sigma in enumerate(SIGMAS):
+        s = summarize([r[level] for r in runs])
+        summaries[sigma] = s
+        print(
+            f"{sigma:>8g} {s['switches']:>8d} {s['found']:>7.3f} {s['spurious']:>9.3f} "
+            f"{s['timing_ms']:>10.1f} / {s['timing_max_ms']:<7.1f} {s['precision']:>9.3f} "
+            f"{s['recall']:>7.3f} {s['seconds']:>9.2f}"
+        )
+    zero, noisy = summaries[0.0], summaries[1e-3]
+    targets = [
+        ("σ=0: every switch within ±50 ms", zero["found"] >= 1.0),
+        ("σ=0: no spurious switch", zero["spurious_count"] == 0),
+        ("σ=0: segment stacks precision ≥ 0.95", zero["precision"] >= 0.95),
+        ("σ=0: segment stacks recall ≥ 0.95", zero["recall"] >= 0.95),
+        ("σ=1e-3: switches within ±100 ms", noisy["found"] >= 1.0),
+        ("σ=1e-3: ≤ 5 % spurious switches", noisy["spurious"] <= 0.05),
+    ]
+    print("\nTargets:")
+    for name, met in targets:
+        print(f"  {'PASS' if met else 'FAIL'}  {name}")
+    if args.failures:
+        print("\nMismatches:")
+        for run in runs:
+            for trial in run:
+                for line in trial.mismatches:
+                    print(f"  #{trial.index} σ={trial.sigma:g} {line}")
+                if trial.missed or trial.spurious:
+                    print(
+                        f"  #{trial.index} σ={trial.sigma:g} switches true "
+                        f"{trial.true_switches} found {[round(f, 3) for f in trial.found_switches]}"
+                    )
+    print(f"\nTotal: {time.perf_counter() - started:.1f} s wall clock with {args.jobs} worker(s).")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
