@@ -28,6 +28,15 @@ from scipy.stats import f as fisher
 
 #: Relative precision to which a feature velocity follows its law in noise-free data.
 LAW_PRECISION = 1e-3
+#: Largest share of a side's feature-velocity variation the law may leave unexplained (beyond
+#: the noise) for the task to count as following a law there: a dragged feature does not, and
+#: its smooth misfit is no evidence of a switch.
+LAW_FIT = 0.05
+#: Residual energy a law may leave per unit of expected noise energy (a fit of pure noise leaves
+#: about 1; twice it is a 5-σ margin for the windows we test).
+NOISE_FACTOR = 2.0
+#: A side whose variation is within this many times its noise does not move (a hold).
+STILL_FACTOR = 10.0
 
 
 @dataclass(frozen=True)
@@ -80,24 +89,57 @@ def lag_one_correlation(residuals: list[np.ndarray]) -> float:
     return float(np.clip(num / den, 0.0, 0.999))
 
 
+def follows_law(fit: LawFit, sdot: np.ndarray, noise: float) -> bool:
+    """True when ``fit`` explains ``sdot`` (``(n, m)``) as a law does: all but
+    :data:`LAW_FIT` of its variation beyond the expected noise energy ``noise``, or a side that
+    does not move beyond its noise."""
+    variation = float(np.sum((sdot - sdot.mean(axis=0)) ** 2))
+    if variation <= STILL_FACTOR * noise:
+        return True
+    return fit.rss <= LAW_FIT * variation + NOISE_FACTOR * noise
+
+
 def chow_test(
     s: np.ndarray,
     sdot: np.ndarray,
     split: int,
     skip: int = 0,
     precision: float = LAW_PRECISION,
+    noise: np.ndarray | None = None,
+    guard: int = 0,
+    lead: int = 0,
 ) -> BreakTest:
     """Chow test of a break of ``ṡ = a + b s`` at row ``split`` of ``s``, ``sdot`` (``(n, m)``);
-    the ``skip`` rows after ``split`` (the switch's transition) belong to neither side."""
-    left_s, left_d = s[:split], sdot[:split]
-    right_s, right_d = s[split + skip :], sdot[split + skip :]
+    the ``skip`` rows after ``split`` (the switch's transition) belong to neither side, nor do
+    the ``guard`` rows at each end and before ``split`` (where a smoothing filter of half-width
+    ``guard`` mixes the two sides), nor the ``lead`` first rows (the transition of the switch
+    that starts the left side). With ``noise``, the predicted noise variance of ``sdot``
+    (``(n, m)``), a task that does not follow a law on both sides (:func:`follows_law`) gives
+    no evidence (p = 1)."""
+    n_rows = len(s)
+    start = max(guard, lead)
+    left_rows = slice(start, max(start, split - guard))
+    right_rows = slice(split + max(skip, guard), max(split + max(skip, guard), n_rows - guard))
+    left_s, left_d = s[left_rows], sdot[left_rows]
+    right_s, right_d = s[right_rows], sdot[right_rows]
     m = s.shape[1]
     p = m + 1
     if len(left_s) < 2 * p or len(right_s) < 2 * p:
         return BreakTest(0.0, 1.0, 0.0)
     left, right = fit_law(left_s, left_d), fit_law(right_s, right_d)
+    if noise is not None:
+        left_noise = float(np.sum(noise[left_rows]))
+        right_noise = float(np.sum(noise[right_rows]))
+        if not (follows_law(left, left_d, left_noise) and follows_law(right, right_d, right_noise)):
+            return BreakTest(0.0, 1.0, 0.0)
     both = fit_law(np.vstack([left_s, right_s]), np.vstack([left_d, right_d]))
     n = len(left_s) + len(right_s)
+    if noise is not None:
+        # What the sides leave beyond the noise is the law's own misfit (a dragged feature's);
+        # a break must cost the joint fit more than that, or it is the misfit splitting.
+        misfit = max(left.rss + right.rss - left_noise - right_noise, 0.0)
+        if both.rss - left.rss - right.rss <= misfit:
+            return BreakTest(0.0, 1.0, 0.0)
     rho = lag_one_correlation([left.residuals, right.residuals])
     effective = max(n * (1.0 - rho) / (1.0 + rho), 2.0 * p + 1.0)
     dof = m * effective - 2 * p

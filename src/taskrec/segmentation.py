@@ -218,14 +218,16 @@ class _Segmenter:
         self.dt = motion.dt
         self.settle = round(settings.settle / self.dt)
         self.half = max(MIN_HALF_WINDOW, round(settings.window / self.dt))
-        self.velocity = joint_velocities(robot, motion, settings.recognition.window).v
+        # Raw forward differences: exact for a discrete controller, and unbiased (a smoothing
+        # filter would bend each task's law by an amount that depends on its rate).
+        self.raw = forward_differences(robot, motion.t, motion.q)
+        sigma_q = np.maximum(estimate_noise(tangent_trajectory(robot, motion.q)), SIGMA_FLOOR)
+        self.sigma_raw = np.sqrt(2.0) * sigma_q / self.dt  # forward difference of white noise
 
     def statistic(self) -> tuple[np.ndarray, np.ndarray]:
         """Candidate switch indices and the break statistic at every sample."""
-        robot, motion = self.robot, self.motion
-        raw = forward_differences(robot, motion.t, motion.q)[:-1]
-        sigma_q = np.maximum(estimate_noise(tangent_trajectory(robot, motion.q)), SIGMA_FLOOR)
-        sigma_v = np.sqrt(2.0) * sigma_q / self.dt  # forward difference of white noise
+        motion = self.motion
+        raw, sigma_v = self.raw[:-1], self.sigma_raw
         coarse = break_statistic(raw, sigma_v, self.half)
         fine = break_statistic(raw, sigma_v, MIN_HALF_WINDOW)
         gap = max(MIN_SAMPLES, round(self.settings.min_segment / self.dt))
@@ -265,9 +267,10 @@ class _Segmenter:
 
     def task_series(
         self, tasks: list[RecognizedTask], first: int, last: int
-    ) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Each task's error ``s`` and its rate ``ṡ = J q̇`` over samples ``first .. last``
-        (shapes ``(n, m)``), the tasks built from their recognized entries."""
+    ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Each task's error ``s``, its rate ``ṡ = J q̇`` (``q̇`` forward differences) and the
+        rate's predicted noise variance ``J diag(σ_v²) Jᵀ`` (diagonal) over samples
+        ``first .. last`` (shapes ``(n, m)``), the tasks built from their recognized entries."""
         robot = self.robot
         data = robot.model.createData()
         robot.compute_kinematics(self.motion.q[first], data)
@@ -275,13 +278,17 @@ class _Segmenter:
         n = last - first + 1
         values = [np.empty((n, task.dim)) for task in built]
         rates = [np.empty((n, task.dim)) for task in built]
+        noises = [np.empty((n, task.dim)) for task in built]
+        variance = self.sigma_raw**2
         for k in range(n):
             robot.compute_kinematics(self.motion.q[first + k], data)
-            v = self.velocity[first + k]
+            v = self.raw[first + k]
             for i, task in enumerate(built):
+                jacobian = task.jacobian(robot, data)
                 values[i][k] = task.error(robot, data)
-                rates[i][k] = task.jacobian(robot, data) @ v
-        return list(zip(values, rates, strict=True))
+                rates[i][k] = jacobian @ v
+                noises[i][k] = jacobian**2 @ variance
+        return list(zip(values, rates, noises, strict=True))
 
     def law_break(
         self, tasks: list[RecognizedTask], first: int, split: int, last: int
@@ -291,8 +298,11 @@ class _Segmenter:
             return "", 1.0
         series = self.task_series(tasks, first, last)
         best, best_p, best_f = "", 1.0, -1.0
-        for task, (s, sdot) in zip(tasks, series, strict=True):
-            test = chow_test(s, sdot, split - first, self.settle, self.settings.precision)
+        for task, (s, sdot, noise) in zip(tasks, series, strict=True):
+            lead = self.settle if first > 0 else 0
+            test = chow_test(
+                s, sdot, split - first, self.settle, self.settings.precision, noise, 1, lead
+            )
             if test.p_value < best_p or (test.p_value == best_p and test.statistic > best_f):
                 best, best_p, best_f = task.name, test.p_value, test.statistic
         return best, best_p
@@ -336,7 +346,7 @@ def segment(
         following = run.recognize(split, end_next)
         tasks = _union(current.tasks, following.tasks)
         name, p_value = run.law_break(tasks, first, split, end_next)
-        kept = p_value < settings.significance
+        kept = p_value < settings.significance and not same_stack(current, following)
         decisions.append(
             SwitchDecision(float(motion.t[split]), float(stat[split]), kept, name, p_value)
         )
@@ -380,6 +390,52 @@ def remaining_speed(robot: Robot, motion: Motion, result: SegmentationResult) ->
             rank = int(np.count_nonzero(sing > 1e-6 * max(float(sing[0]), 1e-12)))
             out[k] = float(np.linalg.norm(vt[rank:] @ v[k]))
     return out
+
+
+#: Two recognized moving tasks of the same name are the same instance when their gains agree
+#: within this share and their targets within these distances [m, rad, m for a gaze point].
+SAME_GAIN = 0.1
+SAME_TARGET = {
+    "position": 0.01,
+    "com": 0.01,
+    "relative_position": 0.01,
+    "pose": 0.01,
+    "orientation": 0.05,
+    "posture": 0.05,
+    "gaze": 0.05,
+}
+
+
+def same_stack(a: RecognitionResult, b: RecognitionResult) -> bool:
+    """True when two recognized stacks have the same moving tasks with the same gains and
+    targets (to :data:`SAME_GAIN` and :data:`SAME_TARGET`): the same stack instance, so that a
+    law break between them is not a switch of the stack."""
+    moving_a = {t.name: t for t in a.moving}
+    moving_b = {t.name: t for t in b.moving}
+    if set(moving_a) != set(moving_b):
+        return False
+    for name, ta in moving_a.items():
+        tb = moving_b[name]
+        if ta.gain is None or tb.gain is None:
+            return False
+        if abs(ta.gain - tb.gain) > SAME_GAIN * max(ta.gain, tb.gain):
+            return False
+        if target_distance(ta, tb) > SAME_TARGET.get(ta.kind, 0.01):
+            return False
+    return True
+
+
+def target_distance(a: RecognizedTask, b: RecognizedTask) -> float:
+    """Distance between the targets of two recognized tasks of the same kind [m or rad]: points
+    and vectors by Euclidean norm, rotations by angle, poses by their translations."""
+    if a.kind == "gaze":
+        return float(np.linalg.norm(np.subtract(a.point or [], b.point or [])))
+    if a.kind == "orientation":
+        relative = np.asarray(a.target).T @ np.asarray(b.target)
+        return float(np.linalg.norm(pin.log3(relative)))
+    if a.kind == "pose":
+        return float(np.linalg.norm(np.subtract(a.target["translation"], b.target["translation"])))
+    return float(np.linalg.norm(np.subtract(a.target, b.target)))
 
 
 def _union(a: list[RecognizedTask], b: list[RecognizedTask]) -> list[RecognizedTask]:
