@@ -114,8 +114,8 @@ def chow_test(
     the ``guard`` rows at each end and before ``split`` (where a smoothing filter of half-width
     ``guard`` mixes the two sides), nor the ``lead`` first rows (the transition of the switch
     that starts the left side). With ``noise``, the predicted noise variance of ``sdot``
-    (``(n, m)``), a task that does not follow a law on both sides (:func:`follows_law`) gives
-    no evidence (p = 1)."""
+    (``(n, m)``), a task that follows a law on neither side (:func:`follows_law`), or whose
+    sides' misfit beyond the noise exceeds what the break costs, gives no evidence (p = 1)."""
     n_rows = len(s)
     start = max(guard, lead)
     left_rows = slice(start, max(start, split - guard))
@@ -130,7 +130,8 @@ def chow_test(
     if noise is not None:
         left_noise = float(np.sum(noise[left_rows]))
         right_noise = float(np.sum(noise[right_rows]))
-        if not (follows_law(left, left_d, left_noise) and follows_law(right, right_d, right_noise)):
+        # A task pushed or removed follows its law on one side only.
+        if not (follows_law(left, left_d, left_noise) or follows_law(right, right_d, right_noise)):
             return BreakTest(0.0, 1.0, 0.0)
     both = fit_law(np.vstack([left_s, right_s]), np.vstack([left_d, right_d]))
     n = len(left_s) + len(right_s)
