@@ -35,8 +35,8 @@ LAW_FIT = 0.05
 #: Residual energy a law may leave per unit of expected noise energy (a fit of pure noise leaves
 #: about 1; twice it is a 5-σ margin for the windows we test).
 NOISE_FACTOR = 2.0
-#: A side whose variation is within this many times its noise does not move (a hold).
-STILL_FACTOR = 10.0
+#: A side whose variation is within this many times its noise does not move.
+STILL_FACTOR = 3.0
 
 
 @dataclass(frozen=True)
@@ -90,12 +90,13 @@ def lag_one_correlation(residuals: list[np.ndarray]) -> float:
 
 
 def follows_law(fit: LawFit, sdot: np.ndarray, noise: float) -> bool:
-    """True when ``fit`` explains ``sdot`` (``(n, m)``) as a law does: all but
-    :data:`LAW_FIT` of its variation beyond the expected noise energy ``noise``, or a side that
-    does not move beyond its noise."""
+    """True when the feature is driven by a law on a side: its rate ``sdot`` (``(n, m)``)
+    varies by more than :data:`STILL_FACTOR` times the expected noise energy ``noise``, and
+    ``fit`` explains all but :data:`LAW_FIT` of that variation beyond the noise. A feature
+    that barely moves gives no evidence of which law, if any, it follows."""
     variation = float(np.sum((sdot - sdot.mean(axis=0)) ** 2))
     if variation <= STILL_FACTOR * noise:
-        return True
+        return False
     return fit.rss <= LAW_FIT * variation + NOISE_FACTOR * noise
 
 
@@ -130,7 +131,7 @@ def chow_test(
     if noise is not None:
         left_noise = float(np.sum(noise[left_rows]))
         right_noise = float(np.sum(noise[right_rows]))
-        # A task pushed or removed follows its law on one side only.
+        # A task pushed or removed follows its law on one side only; the other may be still.
         if not (follows_law(left, left_d, left_noise) or follows_law(right, right_d, right_noise)):
             return BreakTest(0.0, 1.0, 0.0)
     both = fit_law(np.vstack([left_s, right_s]), np.vstack([left_d, right_d]))

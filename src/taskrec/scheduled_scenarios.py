@@ -2,9 +2,10 @@
 
 A drawn motion keeps both feet fixed, the torso upright and the CoM over the feet (holds), and
 drives the hands and the gaze through a schedule: at ``t = 0`` one or two hands start reaching
-(offsets of 8–20 cm, gains in [2, 8] s⁻¹); then 2–4 events, 0.6–1.0 s apart, each re-target a
-hand (a new offset, sometimes a new gain), push a gaze task at a random point, or remove a hand
-task that is still moving. Every event changes what moves, so every switch is observable in
+(targets 8–20 cm from the hand's start, mostly forward, outward and up; gains in [2, 8] s⁻¹);
+then 2–4 events, 0.6–1.0 s apart, each re-target a hand (at least 8 cm from its previous
+target, sometimes with a new gain), push a hand task, or push a gaze task at a point 0.15–0.4
+rad to a side. Every event changes what moves, so every switch is observable in
 principle. Draws that come within 1 cm of a joint limit (a limit is a constraint of its own,
 which makes a switch no task made) or let a foot drift by more than 1 mm are rejected.
 
@@ -38,6 +39,8 @@ EVENT_COUNT = (2, 4)
 #: Hand offsets [m] and gains [1/s].
 OFFSET_RANGE = (0.08, 0.20)
 GAIN_RANGE = (2.0, 8.0)
+#: Smallest distance between a hand's successive targets [m].
+MIN_STEP = 0.08
 #: RMS variation above which a task moves in a segment / below which it is still [m, rad].
 MOVING = 1e-3
 STILL = 1e-4
@@ -129,8 +132,15 @@ def _offset(rng: np.random.Generator, hand: str) -> np.ndarray:
 def _draw(rng: np.random.Generator, start: dict[str, np.ndarray]) -> dict[str, Any]:
     """Stack-file content of a random schedule; ``start``: each hand's initial position [m]."""
 
+    last = {hand: start[hand] for hand in _HANDS}
+
     def target(hand: str) -> list[float]:
-        return (start[hand] + _offset(rng, hand)).round(4).tolist()
+        # A new target at least MIN_STEP from the previous one, so the change shows.
+        while True:
+            point = start[hand] + _offset(rng, hand)
+            if np.linalg.norm(point - last[hand]) >= MIN_STEP:
+                last[hand] = point
+                return point.round(4).tolist()
 
     first = [h for h in _HANDS if rng.random() < 0.6] or [_HANDS[int(rng.integers(2))]]
     tasks: list[dict[str, Any]] = [
@@ -155,7 +165,8 @@ def _draw(rng: np.random.Generator, start: dict[str, np.ndarray]) -> dict[str, A
         time = round(time + float(rng.uniform(*EVENT_GAP)), 3)
         roll = rng.random()
         if not gaze and roll < 0.2:
-            point = [2.0, float(rng.uniform(-0.8, 0.8)), float(rng.uniform(0.8, 1.6))]
+            side = float(rng.choice([-1.0, 1.0]))
+            point = [2.0, side * float(rng.uniform(0.3, 0.8)), float(rng.uniform(0.8, 1.6))]
             events.append(
                 {
                     "at": time,

@@ -70,6 +70,8 @@ class SegmentationSettings:
         false_alarm: Per-sample false-alarm probability of a candidate under noise alone.
         contrast: A candidate's statistic must exceed this multiple of the statistic's median.
         significance: p-value below which a task's law break keeps a switch.
+        law_window: Longest averaging window of the law-break test [s] (the window is the
+            velocity smoothing's, which the noise sets, up to this).
         precision: Relative precision of the control law in noise-free data.
         recognition: Settings of each segment's recognition.
     """
@@ -80,6 +82,7 @@ class SegmentationSettings:
     false_alarm: float = 1e-6
     contrast: float = 10.0
     significance: float = 1e-6
+    law_window: float = 0.05
     precision: float = LAW_PRECISION
     recognition: RecognitionSettings = field(default_factory=RecognitionSettings)
 
@@ -223,6 +226,8 @@ class _Segmenter:
         self.raw = forward_differences(robot, motion.t, motion.q)
         sigma_q = np.maximum(estimate_noise(tangent_trajectory(robot, motion.q)), SIGMA_FLOOR)
         self.sigma_raw = np.sqrt(2.0) * sigma_q / self.dt  # forward difference of white noise
+        smoothing = joint_velocities(robot, motion, settings.recognition.window).window
+        self.law_window = max(1, min(smoothing, round(settings.law_window / self.dt)))
 
     def statistic(self) -> tuple[np.ndarray, np.ndarray]:
         """Candidate switch indices and the break statistic at every sample."""
@@ -268,27 +273,40 @@ class _Segmenter:
     def task_series(
         self, tasks: list[RecognizedTask], first: int, last: int
     ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """Each task's error ``s``, its rate ``ṡ = J q̇`` (``q̇`` forward differences) and the
-        rate's predicted noise variance ``J diag(σ_v²) Jᵀ`` (diagonal) over samples
-        ``first .. last`` (shapes ``(n, m)``), the tasks built from their recognized entries."""
+        """Per task, over samples ``first .. last`` (shapes ``(n, m)``; the tasks built from
+        their recognized entries): the error averaged over the ``W`` samples before each sample,
+        ``s̄_k = mean(e_{k-W} .. e_{k-1})``; the rate over the ``W`` samples after it,
+        ``ṡ_k = (e_{k+W} - e_k) / (W Δt)``; and that rate's predicted noise variance.
+
+        Under a task's discrete law ``e_{k+1} - e* = (1 - λΔt)(e_k - e*)`` both are affine in
+        the same decaying term, so ``ṡ = a + b s̄`` holds exactly; the two windows share no
+        sample, so the rate's noise is not correlated with the regressor's (which would bias
+        the slope towards -1/Δt); and ``W`` (the noise-adapted smoothing window) averages the
+        noise down. Rows within ``W`` of the ends repeat the nearest valid row."""
         robot = self.robot
         data = robot.model.createData()
         robot.compute_kinematics(self.motion.q[first], data)
         built = [build_task(robot, t.stack_entry(), data) for t in tasks]
         n = last - first + 1
         values = [np.empty((n, task.dim)) for task in built]
-        rates = [np.empty((n, task.dim)) for task in built]
         noises = [np.empty((n, task.dim)) for task in built]
-        variance = self.sigma_raw**2
+        variance = (self.sigma_raw * self.dt) ** 2 / 2.0  # encoder noise σ_q²
         for k in range(n):
             robot.compute_kinematics(self.motion.q[first + k], data)
-            v = self.raw[first + k]
             for i, task in enumerate(built):
                 jacobian = task.jacobian(robot, data)
                 values[i][k] = task.error(robot, data)
-                rates[i][k] = jacobian @ v
                 noises[i][k] = jacobian**2 @ variance
-        return list(zip(values, rates, noises, strict=True))
+        w = max(1, min(self.law_window, (n - 1) // 4))
+        out = []
+        for e, noise in zip(values, noises, strict=True):
+            cumulative = np.vstack([np.zeros((1, e.shape[1])), np.cumsum(e, axis=0)])
+            rows = np.clip(np.arange(n), w, n - 1 - w)
+            before = (cumulative[rows] - cumulative[rows - w]) / w
+            rate = (e[rows + w] - e[rows]) / (w * self.dt)
+            rate_noise = (noise[rows + w] + noise[rows]) / (w * self.dt) ** 2
+            out.append((before, rate, rate_noise))
+        return out
 
     def law_break(
         self, tasks: list[RecognizedTask], first: int, split: int, last: int
@@ -300,8 +318,18 @@ class _Segmenter:
         best, best_p, best_f = "", 1.0, -1.0
         for task, (s, sdot, noise) in zip(tasks, series, strict=True):
             lead = self.settle if first > 0 else 0
+            # The windows reach ``W`` samples on each side; and the candidate's place is known
+            # to its own window (``half``).
+            reach = self.law_window + self.half
             test = chow_test(
-                s, sdot, split - first, self.settle, self.settings.precision, noise, 1, lead
+                s,
+                sdot,
+                split - first,
+                max(self.settle, reach),
+                self.settings.precision,
+                noise,
+                reach,
+                max(lead, self.law_window),
             )
             if test.p_value < best_p or (test.p_value == best_p and test.statistic > best_f):
                 best, best_p, best_f = task.name, test.p_value, test.statistic
