@@ -162,3 +162,15 @@ def test_cli_segment_writes_json_and_timeline(tmp_path, reach_hold_return, capsy
     assert main(["segment", str(path), "--json", str(out)]) == 2
     assert out.read_bytes() == before
     assert "exists" in capsys.readouterr().err
+
+
+def test_random_scheduled_motions_are_reproducible_and_every_segment_moves(talos) -> None:
+    from taskrec.scheduled_scenarios import approaches_limit, random_scheduled
+
+    a = random_scheduled(talos, np.random.default_rng([5, 1]))
+    b = random_scheduled(talos, np.random.default_rng([5, 1]))
+    assert a.content == b.content
+    np.testing.assert_array_equal(a.motion.q, b.motion.q)
+    assert len(a.switches) >= 2 and a.switches == sorted(a.switches)
+    assert all(seg.moving for seg in a.segments)
+    assert not approaches_limit(talos, a.motion)

@@ -86,7 +86,8 @@ def plot_timeline(
         t: Sample times [s], shape ``(T,)``.
         speed: ``‖q̇‖`` [rad/s], shape ``(T,)``.
         remaining: ``‖P q̇‖`` after each segment's stack [rad/s], shape ``(T,)``.
-        statistic: Break statistic (dimensionless), shape ``(T,)``.
+        statistic: Break statistic over its detection level (above 1: a candidate), shape
+            ``(T,)``.
         segments: ``(start [s], end [s], moving task names)`` per segment.
         candidates: ``(time [s], kept)`` per candidate switch.
         path: Output PNG path.
@@ -130,9 +131,10 @@ def plot_timeline(
     top.legend(loc="lower left", fontsize=8)
     top.grid(True, alpha=0.3, which="both")
     bottom.semilogy(t, np.maximum(statistic, 1e-3), color="tab:blue", lw=0.8)
+    bottom.axhline(1.0, color="tab:blue", ls="--", lw=0.8)
     for time, kept in candidates:
         bottom.axvline(time, color="k" if kept else "0.6", ls="-" if kept else ":", lw=1.0)
-    bottom.set_ylabel("break statistic")
+    bottom.set_ylabel("break statistic / level")
     bottom.set_xlabel("time [s]  (solid: switch kept; dotted: candidate merged)")
     bottom.grid(True, alpha=0.3, which="both")
     fig.suptitle(title)

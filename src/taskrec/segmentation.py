@@ -42,7 +42,7 @@ from taskrec.outputs import write_file
 from taskrec.recognition import MIN_SAMPLES, recognize
 from taskrec.result import RecognitionResult, RecognizedTask
 from taskrec.robots import Robot
-from taskrec.switches import MIN_HALF_WINDOW, break_statistic, candidate_switches
+from taskrec.switches import MIN_HALF_WINDOW, break_statistic, candidate_switches, exceedance
 from taskrec.tasks import build_task
 from taskrec.velocity import (
     estimate_noise,
@@ -129,7 +129,7 @@ class SwitchDecision:
 
     Attributes:
         time: Instant [s].
-        statistic: Break statistic of the joint velocity there.
+        statistic: Exceedance of the joint-velocity break statistic there (above 1: detected).
         kept: True when it separates two segments.
         task: The task whose law breaks most there ('' when none is significant).
         p_value: That task's Chow-test p-value.
@@ -151,7 +151,8 @@ class SegmentationResult:
         segments: Contiguous segments in time order.
         switches: Every candidate switch and its fate.
         info: Run details.
-        statistic: The joint-velocity break statistic at every sample, shape ``(T,)`` (not in
+        statistic: Exceedance of the joint-velocity break statistic at every sample (above 1:
+            a candidate), shape ``(T,)`` (not in
             the JSON).
     """
 
@@ -239,10 +240,10 @@ class _Segmenter:
         peaks = candidate_switches(
             coarse, fine, gap, self.settings.false_alarm, self.settings.contrast
         )
-        stat = coarse
+        stat = exceedance(coarse, self.settings.false_alarm, self.settings.contrast)
         last = len(motion) - 1
         peaks = peaks[(peaks >= gap) & (peaks <= last - gap)]
-        return peaks, np.append(stat.value, 0.0)  # one value per sample
+        return peaks, np.append(stat, 0.0)  # one value per sample
 
     def recognize(self, first: int, last: int) -> RecognitionResult:
         """The stack of samples ``first .. last``, without the settling time after a switch."""
@@ -314,6 +315,7 @@ class _Segmenter:
         """The task whose law breaks most at ``split`` over ``first .. last``, and its p-value."""
         if not tasks:
             return "", 1.0
+        tasks = _with_parts(tasks)
         series = self.task_series(tasks, first, last)
         best, best_p, best_f = "", 1.0, -1.0
         for task, (s, sdot, noise) in zip(tasks, series, strict=True):
@@ -370,17 +372,21 @@ def segment(
     segments: list[Segment] = []
     first, end = pieces[0]
     current = run.recognize(first, end)
-    for split, end_next in pieces[1:]:
-        following = run.recognize(split, end_next)
+    for index, (split, end_next) in enumerate(pieces[1:], start=1):
+        # A much weaker candidate cannot bound the test of this one: test up to the next
+        # candidate at least a tenth as strong (or the end).
+        horizon = next((b for b in bounds[index + 1 : -1] if stat[b] >= WEAKER * stat[split]), last)
+        following = run.recognize(split, horizon)
         tasks = _union(current.tasks, following.tasks)
-        name, p_value = run.law_break(tasks, first, split, end_next)
+        name, p_value = run.law_break(tasks, first, split, horizon)
         kept = p_value < settings.significance and not same_stack(current, following)
         decisions.append(
             SwitchDecision(float(motion.t[split]), float(stat[split]), kept, name, p_value)
         )
         if kept:
             segments.append(_segment(motion, first, split, current))
-            first, current = split, following
+            first = split
+            current = following if horizon == end_next else run.recognize(split, end_next)
         else:
             current = run.recognize(first, end_next)
     segments.append(_segment(motion, first, last, current))
@@ -464,6 +470,40 @@ def target_distance(a: RecognizedTask, b: RecognizedTask) -> float:
     if a.kind == "pose":
         return float(np.linalg.norm(np.subtract(a.target["translation"], b.target["translation"])))
     return float(np.linalg.norm(np.subtract(a.target, b.target)))
+
+
+#: A candidate weaker than this share of another's statistic does not bound the other's test.
+WEAKER = 0.1
+
+
+def _with_parts(tasks: list[RecognizedTask]) -> list[RecognizedTask]:
+    """``tasks`` and, for each pose, its position and orientation parts: when only one part is
+    driven (a pose recognized for a position task whose frame's rotation is dragged along), the
+    whole pose follows no law but that part does."""
+    out = list(tasks)
+    names = {t.name for t in tasks}
+    for task in tasks:
+        if task.kind != "pose" or task.target is None:
+            continue
+        frame = task.frames[0]
+        parts = [
+            replace(
+                task,
+                name=f"position:{frame}",
+                kind="position",
+                dims=[0, 1, 2],
+                target=list(task.target["translation"]),
+            ),
+            replace(
+                task,
+                name=f"orientation:{frame}",
+                kind="orientation",
+                dims=[],
+                target=task.target["rotation"],
+            ),
+        ]
+        out += [p for p in parts if p.name not in names]
+    return out
 
 
 def _union(a: list[RecognizedTask], b: list[RecognizedTask]) -> list[RecognizedTask]:

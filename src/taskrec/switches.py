@@ -41,11 +41,14 @@ class BreakStatistic:
         value: Statistic at each sample, shape ``(T,)`` (0 within ``half`` samples of the ends).
         half: Half-window ``h`` [samples].
         dof: Degrees of freedom of its noise-only χ² distribution (2 per joint).
+        per_coordinate: Each coordinate's share, shape ``(T, nv)`` (χ² with 2 degrees of freedom
+            under noise alone).
     """
 
     value: np.ndarray
     half: int
     dof: int
+    per_coordinate: np.ndarray
 
 
 def change_basis(half: int) -> np.ndarray:
@@ -71,31 +74,52 @@ def break_statistic(
     forward differences of white encoder noise), with half-window ``half`` samples. Each
     filter's response is divided by its noise σ, so that under noise alone the statistic is
     χ² with 2 degrees of freedom per coordinate."""
-    n_samples = v.shape[0]
-    value = np.zeros(n_samples)
+    n_samples, coordinates = v.shape
+    per = np.zeros((n_samples, coordinates))
     if n_samples < 2 * half + 1:
-        return BreakStatistic(value, half, 2 * v.shape[1])
+        return BreakStatistic(per.sum(axis=1), half, 2 * coordinates, per)
     basis = change_basis(half)
     scaled = v / sigma_v[None, :]
-    total = np.zeros(n_samples - 2 * half + 1)
+    inner = np.zeros((n_samples - 2 * half + 1, coordinates))
     for column in basis.T:
         gain = 1.0 + 2.0 * lag_one * float(np.dot(column[1:], column[:-1]))
         # Correlation with the filter: window starting at i covers samples i .. i+2h-1.
         response = oaconvolve(scaled, column[::-1, None], mode="valid", axes=0)
-        total += np.sum(response**2, axis=1) / gain
+        inner += response**2 / gain
     # A window starting at i tests a break between samples i+h-1 and i+h: sample i+h starts
     # the new trend.
-    value[half : half + total.size] = total
-    return BreakStatistic(value, half, 2 * v.shape[1])
+    per[half : half + len(inner)] = inner
+    return BreakStatistic(per.sum(axis=1), half, 2 * coordinates, per)
+
+
+def _level(values: np.ndarray, dof: int, false_alarm: float, contrast: float) -> float:
+    """The ``1 - false_alarm`` χ² quantile of noise alone, plus ``contrast`` times what the
+    median of ``values`` has above the noise's (the smooth motion's own departure from a line)."""
+    median = float(np.median(values)) if values.size else 0.0
+    excess = max(median - chi2.median(dof), 0.0)
+    return float(chi2.isf(false_alarm, dof)) + contrast * excess
 
 
 def threshold(stat: BreakStatistic, false_alarm: float = 1e-6, contrast: float = 10.0) -> float:
-    """The ``1 - false_alarm`` χ² quantile of noise alone, plus ``contrast`` times what the
-    statistic's median has above the noise's (the smooth motion's own departure from a line)."""
+    """The level the summed statistic must exceed (:func:`_level` over its inner samples)."""
     inner = stat.value[stat.half : len(stat.value) - stat.half]
-    median = float(np.median(inner)) if inner.size else 0.0
-    excess = max(median - chi2.median(stat.dof), 0.0)
-    return float(chi2.isf(false_alarm, stat.dof)) + contrast * excess
+    return _level(inner, stat.dof, false_alarm, contrast)
+
+
+def exceedance(
+    stat: BreakStatistic, false_alarm: float = 1e-6, contrast: float = 10.0
+) -> np.ndarray:
+    """At each sample, the largest ratio of a statistic to its level: the sum over coordinates
+    (a change spread over many joints) or any single coordinate (a change in a few: the neck
+    for a gaze), whose level takes the false-alarm rate shared among the coordinates
+    (Bonferroni). Above 1 is a detection; shape ``(T,)``."""
+    inner = slice(stat.half, len(stat.value) - stat.half)
+    ratio = stat.value / threshold(stat, false_alarm, contrast)
+    share = false_alarm / stat.per_coordinate.shape[1]
+    for j in range(stat.per_coordinate.shape[1]):
+        column = stat.per_coordinate[:, j]
+        ratio = np.maximum(ratio, column / _level(column[inner], 2, share, contrast))
+    return ratio
 
 
 def candidate_switches(
@@ -105,19 +129,18 @@ def candidate_switches(
     false_alarm: float = 1e-6,
     contrast: float = 10.0,
 ) -> np.ndarray:
-    """Sample indices of candidate switches: peaks of the ``coarse`` statistic (long windows:
-    sensitive) at least ``min_gap`` samples apart and above its :func:`threshold`, each placed
-    at the ``fine`` statistic's (short windows: precise) largest value within the coarse
-    half-window, when that value is above the fine threshold."""
+    """Sample indices of candidate switches: peaks of the ``coarse`` statistic's
+    :func:`exceedance` (long windows: sensitive) above 1 and at least ``min_gap`` samples
+    apart, each placed at the ``fine`` exceedance's (short windows: precise) largest value
+    within the coarse half-window, when that value is above 1."""
     if coarse.value.size == 0:
         return np.zeros(0, dtype=int)
-    peaks, _ = find_peaks(
-        coarse.value, height=threshold(coarse, false_alarm, contrast), distance=max(1, min_gap)
-    )
-    level = threshold(fine, false_alarm, contrast)
+    coarse_ratio = exceedance(coarse, false_alarm, contrast)
+    fine_ratio = exceedance(fine, false_alarm, contrast)
+    peaks, _ = find_peaks(coarse_ratio, height=1.0, distance=max(1, min_gap))
     placed = []
     for peak in peaks:
-        lo, hi = max(0, peak - coarse.half), min(len(fine.value), peak + coarse.half + 1)
-        best = lo + int(np.argmax(fine.value[lo:hi]))
-        placed.append(best if fine.value[best] > level else peak)
+        lo, hi = max(0, peak - coarse.half), min(len(fine_ratio), peak + coarse.half + 1)
+        best = lo + int(np.argmax(fine_ratio[lo:hi]))
+        placed.append(best if fine_ratio[best] > 1.0 else peak)
     return np.array(placed, dtype=int)
