@@ -373,10 +373,14 @@ def segment(
     first, end = pieces[0]
     current = run.recognize(first, end)
     for index, (split, end_next) in enumerate(pieces[1:], start=1):
-        # A much weaker candidate cannot bound the test of this one: test up to the next
-        # candidate at least a tenth as strong (or the end).
-        horizon = next((b for b in bounds[index + 1 : -1] if stat[b] >= WEAKER * stat[split]), last)
+        # A piece too short or too still to show a stack cannot test the switch: extend it to
+        # the next candidates until it shows one (or the motion ends).
+        later = iter(bounds[index + 1 :])
+        horizon = end_next
         following = run.recognize(split, horizon)
+        while not following.tasks and horizon < last:
+            horizon = next(later)
+            following = run.recognize(split, horizon)
         tasks = _union(current.tasks, following.tasks)
         name, p_value = run.law_break(tasks, first, split, horizon)
         kept = p_value < settings.significance and not same_stack(current, following)
@@ -470,10 +474,6 @@ def target_distance(a: RecognizedTask, b: RecognizedTask) -> float:
     if a.kind == "pose":
         return float(np.linalg.norm(np.subtract(a.target["translation"], b.target["translation"])))
     return float(np.linalg.norm(np.subtract(a.target, b.target)))
-
-
-#: A candidate weaker than this share of another's statistic does not bound the other's test.
-WEAKER = 0.1
 
 
 def _with_parts(tasks: list[RecognizedTask]) -> list[RecognizedTask]:
