@@ -245,6 +245,11 @@ class _Segmenter:
         peaks = peaks[(peaks >= gap) & (peaks <= last - gap)]
         return peaks, np.append(stat, 0.0)  # one value per sample
 
+    def too_short(self, first: int, last: int) -> bool:
+        """True when samples ``first .. last`` span less than the shortest segment once the
+        settling time after the switch at ``first`` is left out."""
+        return (last - first - self.settle) * self.dt < self.settings.min_segment
+
     def recognize(self, first: int, last: int) -> RecognitionResult:
         """The stack of samples ``first .. last``, without the settling time after a switch."""
         start = first + self.settle if first > 0 else first
@@ -373,12 +378,12 @@ def segment(
     first, end = pieces[0]
     current = run.recognize(first, end)
     for index, (split, end_next) in enumerate(pieces[1:], start=1):
-        # A piece too short or too still to show a stack cannot test the switch: extend it to
-        # the next candidates until it shows one (or the motion ends).
+        # A piece too short to show a stack (still, over less than the shortest segment once
+        # settled) cannot test the switch: extend it to the next candidates until it shows one.
         later = iter(bounds[index + 1 :])
         horizon = end_next
         following = run.recognize(split, horizon)
-        while not following.tasks and horizon < last:
+        while not following.tasks and horizon < last and run.too_short(split, horizon):
             horizon = next(later)
             following = run.recognize(split, horizon)
         tasks = _union(current.tasks, following.tasks)
