@@ -255,6 +255,58 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_batch(args: argparse.Namespace) -> int:
+    from taskrec.batch import BatchOptions, run_batch
+    from taskrec.progress import Progress
+
+    options = BatchOptions(
+        robot=args.robot,
+        contacts=None if args.contacts is None else tuple(_contacts_argument(args.contacts) or ()),
+        candidates=args.candidates,
+    )
+    if args.candidates and not Path(args.candidates).is_file():
+        raise TaskrecError(f"candidate file not found: {args.candidates}")
+    enabled = None if not args.quiet else False
+    with Progress(None, "batch", unit="file", enabled=enabled) as bar:
+        summary = run_batch(
+            args.inputs,
+            Path(args.out),
+            options,
+            jobs=args.jobs,
+            dask_address=args.dask,
+            overwrite=args.overwrite,
+            progress=bar.callback(),
+        )
+    for row in summary.failed:
+        print(f"taskrec: failed: {row['file']}: {row['error']}", file=sys.stderr)
+    if not args.quiet:
+        print(summary.line())
+    return 1 if summary.failed else 0
+
+
+def _add_batch_parser(sub: argparse._SubParsersAction) -> None:
+    batch = sub.add_parser(
+        "batch", help="recognize every motion file of a folder or glob, in parallel, resumable"
+    )
+    batch.add_argument("inputs", help="folder of .npz/.csv motions, or a glob ('data/**/*.npz')")
+    batch.add_argument("--out", required=True, help="results folder: one JSON per input, summary")
+    batch.add_argument(
+        "--jobs", type=int, default=1, help="local worker processes (default 1; -1: all cores)"
+    )
+    batch.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster's scheduler")
+    batch.add_argument("--robot", help="robot name or URDF (default: the one each motion names)")
+    batch.add_argument(
+        "--contacts",
+        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
+    )
+    batch.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+    batch.add_argument(
+        "--overwrite", action="store_true", help="recognize again files already done"
+    )
+    batch.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    batch.set_defaults(func=_cmd_batch)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``taskrec`` command."""
     parser = argparse.ArgumentParser(
@@ -331,6 +383,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     imitate.add_argument("--overwrite", action="store_true", help="replace existing outputs")
     imitate.set_defaults(func=_cmd_imitate)
+    _add_batch_parser(sub)
     return parser
 
 
