@@ -152,6 +152,7 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     json_out = Path(args.json) if args.json else None
     if json_out is not None:
         check_output(json_out, (".json",), args.overwrite)
+    _check_report_option(args)
     robot = load_robot(args.robot) if args.robot else None
     motion = load_motion(args.motion, robot)
     robot = robot or load_robot(motion.robot)
@@ -161,6 +162,7 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     if json_out is not None:
         save_result(result, json_out, overwrite=args.overwrite)
         print(f"wrote {json_out}")
+    _write_report_option(args, robot, result, motion)
     return 0
 
 
@@ -255,6 +257,55 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_report_option(args: argparse.Namespace) -> None:
+    """``recognize --report``: refuse a bad report path before any work."""
+    if getattr(args, "report", None):
+        check_output(Path(args.report), (".html", ".htm"), args.overwrite)
+
+
+def _write_report_option(
+    args: argparse.Namespace, robot: object, result: RecognitionResult, motion: object
+) -> None:
+    """``recognize --report``: write the HTML report of the result just recognized."""
+    if not getattr(args, "report", None):
+        return
+    from taskrec.report import write_report
+
+    out = Path(args.report)
+    write_report(robot, result, motion, out, args.overwrite, sources={"motion": args.motion})
+    print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
+
+
+def _add_report_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--report", help="also write the HTML report to this file (.html)")
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from taskrec.report import write_report
+
+    out = Path(args.out)
+    check_output(out, (".html", ".htm"), args.overwrite)
+    result = load_result(args.result)
+    robot = load_robot(args.robot or result.robot)
+    motion = load_motion(args.motion, robot)
+    sources = {"result": args.result, "motion": args.motion}
+    write_report(robot, result, motion, out, args.overwrite, sources=sources)
+    print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
+    return 0
+
+
+def _add_report_parser(sub: argparse._SubParsersAction) -> None:
+    report = sub.add_parser(
+        "report", help="write the HTML report of a recognition (stack, fits, replay)"
+    )
+    report.add_argument("result", help="recognition result (.json from taskrec recognize)")
+    report.add_argument("--motion", required=True, help="the motion it was recognized from")
+    report.add_argument("--out", required=True, help="HTML file to write")
+    report.add_argument("--robot", help="robot name or URDF (default: the result's)")
+    report.add_argument("--overwrite", action="store_true", help="replace an existing file")
+    report.set_defaults(func=_cmd_report)
+
+
 def _cmd_batch(args: argparse.Namespace) -> int:
     from taskrec.batch import BatchOptions, run_batch
     from taskrec.progress import Progress
@@ -346,7 +397,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rec.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
     rec.add_argument("--json", help="write the result as JSON to this file")
-    rec.add_argument("--overwrite", action="store_true", help="replace an existing JSON file")
+    rec.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    _add_report_option(rec)
     rec.set_defaults(func=_cmd_recognize)
 
     rep = sub.add_parser("replay", help="re-execute a recognized stack and compare")
@@ -384,6 +436,7 @@ def build_parser() -> argparse.ArgumentParser:
     imitate.add_argument("--overwrite", action="store_true", help="replace existing outputs")
     imitate.set_defaults(func=_cmd_imitate)
     _add_batch_parser(sub)
+    _add_report_parser(sub)
     return parser
 
 
