@@ -12,6 +12,7 @@ import time
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -41,7 +42,9 @@ def example_stack(name: str) -> Path:
     return path
 
 
-def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: bool) -> None:
+def _run_scenario(
+    scenario: Scenario, out: Path, plot: Path | None, overwrite: bool, quiet: bool = False
+) -> None:
     if out.suffix.lower() not in (".npz", ".csv"):
         raise TaskrecError(f"motion file {out} must end in .npz or .csv")
     if plot is not None and plot.suffix.lower() != ".png":
@@ -54,7 +57,7 @@ def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: b
         if not target.parent.is_dir():
             raise TaskrecError(f"cannot write {target}: folder {target.parent} does not exist")
     started = time.perf_counter()
-    clean = simulate(scenario.robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
+    clean = _simulate_with_progress(scenario, quiet)
     elapsed = time.perf_counter() - started
     steps = len(clean.t) - 1
     motion = clean
@@ -79,9 +82,25 @@ def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: b
     print(f"wrote {out}" + (f" and {plot}" if plot is not None else ""))
 
 
+def _simulate_with_progress(scenario: Scenario, quiet: bool) -> object:
+    """``simulate`` the scenario with a progress bar of its steps (on a terminal, not quiet)."""
+    from taskrec.progress import Progress
+
+    with Progress(None, "simulating", unit="step", enabled=False if quiet else None) as bar:
+        return simulate(
+            scenario.robot,
+            scenario.q0,
+            scenario.stack,
+            scenario.dt,
+            scenario.duration,
+            progress=bar.callback(),
+        )
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     scenario = load_stack_file(args.stack)
-    _run_scenario(scenario, Path(args.out), Path(args.plot) if args.plot else None, args.overwrite)
+    plot = Path(args.plot) if args.plot else None
+    _run_scenario(scenario, Path(args.out), plot, args.overwrite, args.quiet)
     return 0
 
 
@@ -157,12 +176,13 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     motion = load_motion(args.motion, robot)
     robot = robot or load_robot(motion.robot)
     candidates = load_candidates(args.candidates, robot) if args.candidates else None
-    result = recognize(robot, motion, _contacts_argument(args.contacts), candidates)
+    result = _recognize_with_feedback(args, robot, motion, candidates)
     print_result(result)
     if json_out is not None:
         save_result(result, json_out, overwrite=args.overwrite)
         print(f"wrote {json_out}")
     _write_report_option(args, robot, result, motion)
+    _recognize_summary(args, result)
     return 0
 
 
@@ -172,7 +192,9 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     result = load_result(args.result)
     robot = load_robot(args.robot or result.robot)
     motion = load_motion(args.motion, robot)
-    report = replay(robot, result, motion)
+    report = _with_indicator(
+        args, f"replaying {Path(args.result).name}", replay, robot, result, motion
+    )
     save_motion(report.motion, out, robot=robot, overwrite=args.overwrite)
     print(
         f"replayed {len(result.tasks)} task(s) over {motion.duration:g} s: joint RMS "
@@ -257,6 +279,37 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _with_indicator(args: argparse.Namespace, label: str, work: Any, *inputs: Any) -> Any:
+    """``work(*inputs)`` under an activity indicator (on a terminal, not ``--quiet``)."""
+    from taskrec.progress import Working
+
+    with Working(label, enabled=False if getattr(args, "quiet", False) else None):
+        return work(*inputs)
+
+
+def _recognize_with_feedback(
+    args: argparse.Namespace, robot: object, motion: object, candidates: object
+) -> RecognitionResult:
+    """``recognize`` with an activity indicator (on a terminal, not ``--quiet``)."""
+    from taskrec.progress import Working
+
+    label = f"recognizing {Path(args.motion).name}"
+    with Working(label, enabled=False if args.quiet else None):
+        return recognize(robot, motion, _contacts_argument(args.contacts), candidates)
+
+
+def _recognize_summary(args: argparse.Namespace, result: RecognitionResult) -> None:
+    """The one-line summary ending ``taskrec recognize`` (not with ``--quiet``)."""
+    if args.quiet:
+        return
+    seconds = result.info.get("seconds", float("nan"))
+    state = "complete" if result.complete else "INCOMPLETE"
+    print(
+        f"recognized {len(result.tasks)} task(s) ({len(result.moving)} moving) from "
+        f"{result.info.get('samples', '?')} samples in {seconds:.1f} s, {state}"
+    )
+
+
 def _check_report_option(args: argparse.Namespace) -> None:
     """``recognize --report``: refuse a bad report path before any work."""
     if getattr(args, "report", None):
@@ -276,6 +329,12 @@ def _write_report_option(
     print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
 
 
+def _add_quiet_option(
+    parser: argparse.ArgumentParser, help: str = "no progress bar and no closing summary line"
+) -> None:
+    parser.add_argument("--quiet", action="store_true", help=help)
+
+
 def _add_report_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--report", help="also write the HTML report to this file (.html)")
 
@@ -289,8 +348,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot or result.robot)
     motion = load_motion(args.motion, robot)
     sources = {"result": args.result, "motion": args.motion}
-    write_report(robot, result, motion, out, args.overwrite, sources=sources)
-    print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
+    label = f"writing {out.name}"
+    _with_indicator(
+        args, label, write_report, robot, result, motion, out, args.overwrite, None, sources
+    )
+    if not args.quiet:
+        print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
     return 0
 
 
@@ -303,6 +366,7 @@ def _add_report_parser(sub: argparse._SubParsersAction) -> None:
     report.add_argument("--out", required=True, help="HTML file to write")
     report.add_argument("--robot", help="robot name or URDF (default: the result's)")
     report.add_argument("--overwrite", action="store_true", help="replace an existing file")
+    _add_quiet_option(report)
     report.set_defaults(func=_cmd_report)
 
 
@@ -354,7 +418,7 @@ def _add_batch_parser(sub: argparse._SubParsersAction) -> None:
     batch.add_argument(
         "--overwrite", action="store_true", help="recognize again files already done"
     )
-    batch.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    _add_quiet_option(batch)
     batch.set_defaults(func=_cmd_batch)
 
 
@@ -386,6 +450,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", required=True, help="motion file to write (.npz or .csv)")
     sim.add_argument("--plot", help="also write a PNG of the task errors")
     sim.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    _add_quiet_option(sim, help="no progress bar")
     sim.set_defaults(func=_cmd_simulate)
 
     rec = sub.add_parser("recognize", help="recognize the stack of tasks behind a motion")
@@ -399,6 +464,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--json", help="write the result as JSON to this file")
     rec.add_argument("--overwrite", action="store_true", help="replace existing output files")
     _add_report_option(rec)
+    _add_quiet_option(rec)
     rec.set_defaults(func=_cmd_recognize)
 
     rep = sub.add_parser("replay", help="re-execute a recognized stack and compare")
@@ -407,6 +473,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", required=True, help="replayed motion file to write (.npz, .csv)")
     rep.add_argument("--robot", help="robot name or URDF (default: the result's)")
     rep.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    _add_quiet_option(rep, help="no progress indicator")
     rep.set_defaults(func=_cmd_replay)
 
     paper = sub.add_parser("paper", help="reproduce the paper's figures (section III.B, IV)")

@@ -93,3 +93,56 @@ def say(message: str, quiet: bool) -> None:
     """Print a summary line on standard output unless ``quiet``."""
     if not quiet:
         print(message)
+
+
+class Working:
+    """An activity indicator with the elapsed time, for work whose progress cannot be measured
+    (recognition runs as one call): a background thread redraws it every ``interval`` seconds.
+
+    Args:
+        description: What is being done (``recognizing scale.npz``).
+        enabled: Draw it; None: only on a terminal (:func:`interactive`).
+        interval: Redraw period [s].
+    """
+
+    def __init__(self, description: str, enabled: bool | None = None, interval: float = 0.2):
+        self.enabled = interactive() if enabled is None else enabled
+        self.description = description
+        self.interval = interval
+        self._bar: Any = None
+        self._stop: Any = None
+        self._thread: Any = None
+
+    def __enter__(self) -> Working:
+        if self.enabled:
+            import threading
+
+            from tqdm import tqdm
+
+            self._bar = tqdm(
+                total=None,
+                desc=self.description,
+                bar_format="{desc}: {elapsed}",
+                file=sys.stderr,
+                leave=False,
+            )
+            self._stop = threading.Event()
+            self._thread = threading.Thread(target=self._spin, daemon=True)
+            self._thread.start()
+        return self
+
+    def _spin(self) -> None:
+        while not self._stop.wait(self.interval):
+            self._bar.refresh()
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        if self._bar is not None:
+            self._stop.set()
+            self._thread.join()
+            self._bar.close()
+            self._bar = None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +50,7 @@ def simulate(
     dt: float,
     duration: float,
     noise: EncoderNoise | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Motion:
     """Integrate ``q̇ = stack.velocity(q)`` on the configuration manifold from ``q0``.
 
@@ -63,6 +65,8 @@ def simulate(
         dt: Control period [s], > 0.
         duration: Length of the motion [s]; the motion has ``round(duration/dt) + 1`` samples.
         noise: Encoder noise added to the recorded samples (the control loop stays noise-free).
+        progress: Called as ``progress(steps_done, steps)`` about every 1 % of the steps and
+            at the end (for a progress bar).
 
     Returns:
         The motion, with ``t = k·dt``.
@@ -92,10 +96,13 @@ def simulate(
     data = robot.model.createData()
     samples = np.empty((steps + 1, robot.nq))
     samples[0] = q
+    every = max(1, steps // 100)
     for k in range(steps):
         qdot = stack.velocity(q, dt, data)
         q = pin.integrate(robot.model, q, qdot * dt)
         samples[k + 1] = q
+        if progress is not None and ((k + 1) % every == 0 or k + 1 == steps):
+            progress(k + 1, steps)
     motion = Motion(np.arange(steps + 1) * dt, samples, robot.name, robot.joint_names)
     if noise is not None:
         motion = add_encoder_noise(robot, motion, noise)
