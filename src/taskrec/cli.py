@@ -370,6 +370,66 @@ def _add_report_parser(sub: argparse._SubParsersAction) -> None:
     report.set_defaults(func=_cmd_report)
 
 
+def _cmd_view(args: argparse.Namespace) -> int:
+    from taskrec import viewer
+
+    html_out = Path(args.html) if args.html else None
+    if html_out is not None:
+        check_output(html_out, (".html", ".htm"), args.overwrite)
+    robot = load_robot(args.robot) if args.robot else None
+    motion = load_motion(args.motion, robot)
+    robot = robot or load_robot(motion.robot)
+    compare = load_motion(args.compare, robot) if args.compare else None
+    markers = []
+    if args.result:
+        markers = viewer.target_markers(robot, load_result(args.result), motion.q[0])
+    if html_out is not None:
+        label = f"writing {html_out.name}"
+        page = _with_indicator(
+            args,
+            label,
+            viewer.export_static_html,
+            robot,
+            motion,
+            html_out,
+            compare,
+            markers,
+            args.overwrite,
+        )
+        if not args.quiet:
+            print(f"wrote {page} ({page.stat().st_size / 1e6:.1f} MB), plays offline")
+        return 0
+    live = viewer.LiveViewer(robot, motion, compare, markers, host=args.host, port=args.port)
+    print(f"viewer: {live.url} ({len(motion)} samples, {motion.duration:g} s); Ctrl-C to stop")
+    sys.stdout.flush()
+    try:
+        live.serve()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        live.close()
+    print("viewer stopped")
+    return 0
+
+
+def _add_view_parser(sub: argparse._SubParsersAction) -> None:
+    view = sub.add_parser(
+        "view", help="show a motion in 3-D in the browser (viser), or export a static page"
+    )
+    view.add_argument("motion", help="motion file (.npz or .csv)")
+    view.add_argument("--compare", help="a second motion drawn translucent (e.g. its replay)")
+    view.add_argument("--result", help="recognition result whose targets are drawn as markers")
+    view.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
+    view.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080)")
+    view.add_argument(
+        "--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine)"
+    )
+    view.add_argument("--html", help="write a static replay page (.html) instead of serving")
+    view.add_argument("--overwrite", action="store_true", help="replace an existing page")
+    _add_quiet_option(view)
+    view.set_defaults(func=_cmd_view)
+
+
 def _cmd_batch(args: argparse.Namespace) -> int:
     from taskrec.batch import BatchOptions, run_batch
     from taskrec.progress import Progress
@@ -504,6 +564,7 @@ def build_parser() -> argparse.ArgumentParser:
     imitate.set_defaults(func=_cmd_imitate)
     _add_batch_parser(sub)
     _add_report_parser(sub)
+    _add_view_parser(sub)
     return parser
 
 
