@@ -13,8 +13,12 @@ and the inverse side says which tasks produced a motion, then re-executes them::
     result = taskrec.recognize(robot, motion)        # contacts detected, default candidates
     print(result.to_json())
     report = taskrec.replay(robot, result, motion)    # report.joint_rms [rad]
+    taskrec.write_report(robot, result, motion, "report.html")   # one self-contained page
+
+and scales to many files (``taskrec.run_batch``) or shows them in 3-D (``taskrec.viewer``).
 """
 
+from taskrec.batch import BatchOptions, BatchSummary, run_batch
 from taskrec.candidates import default_candidates, load_candidates
 from taskrec.controller import SolverSettings, StackOfTasks, solve_hierarchy
 from taskrec.errors import (
@@ -27,6 +31,7 @@ from taskrec.errors import (
 from taskrec.motion import Motion, load_motion, save_motion
 from taskrec.recognition import RecognitionSettings, recognize
 from taskrec.replay import ReplayReport, replay
+from taskrec.report import build_report, write_report
 from taskrec.result import RecognitionResult, RecognizedTask, load_result, save_result
 from taskrec.robots import Robot, available_robots, load_robot
 from taskrec.simulate import EncoderNoise, add_encoder_noise, simulate, task_errors
@@ -35,6 +40,8 @@ from taskrec.stackfile import Scenario, load_stack_file, scenario_from_dict
 __version__ = "0.1.0"
 
 __all__ = [
+    "BatchOptions",
+    "BatchSummary",
     "EncoderNoise",
     "Motion",
     "MotionError",
@@ -52,6 +59,7 @@ __all__ = [
     "TaskrecError",
     "add_encoder_noise",
     "available_robots",
+    "build_report",
     "default_candidates",
     "load_candidates",
     "load_motion",
@@ -60,10 +68,12 @@ __all__ = [
     "load_stack_file",
     "recognize",
     "replay",
+    "run_batch",
     "save_motion",
     "save_result",
     "scenario_from_dict",
     "simulate",
     "solve_hierarchy",
     "task_errors",
+    "write_report",
 ]

@@ -43,6 +43,7 @@ class FrameMotion:
 
     @property
     def fixed(self) -> bool:
+        """True when the frame moved less than both limits (it can be a contact)."""
         return self.displacement <= self.position_limit and self.rotation <= self.angle_limit
 
 

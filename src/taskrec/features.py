@@ -69,14 +69,17 @@ class FeatureSeries:
 
     @property
     def name(self) -> str:
+        """The candidate's name (``position:right_hand``...)."""
         return str(self.entry["name"])
 
     @property
     def kind(self) -> str:
+        """The candidate's task kind (``position``, ``gaze``...)."""
         return str(self.entry["kind"])
 
     @property
     def dim(self) -> int:
+        """Number of feature components ``m``."""
         return int(self.values.shape[1])
 
 

@@ -234,6 +234,7 @@ class Segment:
 
     @property
     def samples(self) -> slice:
+        """The segment's samples, ``start`` to ``stop`` included, as a slice."""
         return slice(self.start, self.stop + 1)
 
 

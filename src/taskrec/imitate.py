@@ -368,6 +368,7 @@ def one_dof_joints(robot: Robot) -> list[str]:
 
 
 def hand_task_name(hand: str) -> str:
+    """Name of the task driving ``hand`` relative to the torso."""
     return f"relative_position:{TORSO}->{hand}"
 
 

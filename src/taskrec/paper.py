@@ -98,6 +98,7 @@ class Experiment:
 
     @property
     def robot(self) -> Robot:
+        """The robot of the experiment's scenario."""
         return self.scenario.robot
 
 

@@ -44,6 +44,7 @@ class ReplayReport:
     task_rms: dict[str, float]
 
     def to_dict(self) -> dict[str, object]:
+        """The measures (not the motion) as a JSON-ready dictionary."""
         return {
             "joint_rms": self.joint_rms,
             "joint_max": self.joint_max,
