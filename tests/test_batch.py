@@ -32,6 +32,23 @@ def comparable(path: Path) -> dict:
     return content
 
 
+def assert_same(a: object, b: object, where: str = "") -> None:
+    """Same structure, strings, booleans and integers; floats equal to 1e-9 relative (worker
+    processes run BLAS on one thread, which may change the last bits of a sum)."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), where
+        for key in a:
+            assert_same(a[key], b[key], f"{where}.{key}")
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), where
+        for k, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_same(x, y, f"{where}[{k}]")
+    elif isinstance(a, float) and not isinstance(b, bool):
+        assert isinstance(b, (int, float)) and b == pytest.approx(a, rel=1e-9, abs=1e-12), where
+    else:
+        assert a == b and type(a) is type(b), where
+
+
 def read_summary(folder: Path) -> list[dict[str, str]]:
     with open(folder / "summary.csv", newline="") as fh:
         return list(csv.DictReader(fh))
@@ -107,7 +124,7 @@ def test_killed_parallel_run_resumes_to_the_serial_results(
     reused = {r["result"] for r in rows if r["reused"] == "True"}
     assert at_kill <= reused and len(reused) < COUNT
     for name in expected:
-        assert comparable(out / name) == comparable(serial / name), name
+        assert_same(comparable(out / name), comparable(serial / name), name)
     serial_rows = {r["file"]: r for r in read_summary(serial)}
     for row in rows:
         ref = serial_rows[row["file"]]
@@ -131,7 +148,7 @@ def test_dask_local_cluster_equals_the_joblib_run(
         summary = run_batch(motions, out, dask_address=cluster.scheduler_address)
     assert summary.counts["done"] == COUNT and not summary.failed
     for path in sorted(serial.glob("*.json")):
-        assert comparable(out / path.name) == comparable(path), path.name
+        assert_same(comparable(out / path.name), comparable(path), path.name)
 
 
 def test_a_failing_file_is_reported_and_the_others_go_on(
@@ -214,6 +231,21 @@ def test_workers_get_paths_not_models(motions: Path) -> None:
     assert len(payload) < 1000
     # And a worker loads a robot once per process.
     assert batch.worker_robot("talos") is batch.worker_robot("talos")
+
+
+def _recognize_and_count(path: str) -> tuple[int, int, str | None]:
+    outcome = batch.recognize_file(path, BatchOptions())
+    return os.getpid(), batch.worker_robot.cache_info().misses, outcome["error"]
+
+
+def test_each_worker_process_loads_its_robot_once(motions: Path) -> None:
+    import joblib
+
+    paths = [str(p) for p in sorted(motions.glob("*.npz"))[:8]]
+    runs = joblib.Parallel(n_jobs=2)(joblib.delayed(_recognize_and_count)(p) for p in paths)
+    assert all(error is None for _, _, error in runs)
+    loads = {pid: misses for pid, misses, _ in runs}
+    assert set(loads.values()) == {1}  # however many files a process recognized
 
 
 def test_result_names_keep_inputs_of_different_folders_apart(tmp_path: Path) -> None:
