@@ -202,6 +202,21 @@ def test_bad_inputs_are_one_line_errors(
     assert not (tmp_path / "out").exists()
 
 
+def test_unknown_robot_is_refused_before_any_work(
+    motions: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["batch", str(motions), "--out", str(tmp_path / "o"), "--robot", "robby"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("taskrec: error: unknown robot 'robby'") and not (tmp_path / "o").exists()
+
+
+def test_results_inside_the_input_folder_are_not_inputs(talos: Robot, tmp_path: Path) -> None:
+    generate_motions(talos, tmp_path, 2, duration=1.0)
+    assert run_batch(tmp_path, tmp_path).counts == {"reused": 0, "done": 2, "failed": 0}
+    again = run_batch(tmp_path, tmp_path)  # summary.csv is there now: not a motion
+    assert again.counts == {"reused": 2, "done": 0, "failed": 0} and len(again.rows) == 2
+
+
 def test_results_folder_that_is_a_file_is_refused(
     motions: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

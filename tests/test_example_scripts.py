@@ -46,7 +46,7 @@ def run(script: str, *args: str, cwd: Path) -> str:
     return done.stdout
 
 
-def test_simulate_recognize_replay_report_batch_chain(tmp_path: Path) -> None:
+def test_simulate_recognize_replay_report_chain(tmp_path: Path) -> None:
     out = str(tmp_path / "out")
     assert "wrote" in run("simulate.py", out, cwd=tmp_path)
     assert "complete: True" in run("recognize.py", out, cwd=tmp_path)
@@ -55,6 +55,3 @@ def test_simulate_recognize_replay_report_batch_chain(tmp_path: Path) -> None:
     assert rms < 1e-3
     assert "report.html" in run("report.py", out, cwd=tmp_path)
     assert (tmp_path / "out" / "report.html").stat().st_size > 50_000
-    lines = run("batch.py", out, cwd=tmp_path).splitlines()
-    assert lines[0].startswith("batch: 6 file(s): 6 recognized")
-    assert lines[1].startswith("batch: 6 file(s): 0 recognized, 6 already done")

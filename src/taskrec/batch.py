@@ -270,6 +270,14 @@ def run_batch(
         raise TaskrecError(f"cannot create {out}: folder {out.parent} does not exist")
     if jobs == 0:
         raise TaskrecError("--jobs must be a positive number of workers, or -1 for all cores")
+    summary_csv = (out / f"{SUMMARY_NAME}.csv").resolve()
+    inputs = [p for p in inputs if p.resolve() != summary_csv]  # results inside the inputs
+    if not inputs:
+        raise TaskrecError(f"no motion file in {spec} besides the batch's own summary")
+    if options.robot is not None:  # a bad robot or candidate file is the user's, not a file's
+        robot = worker_robot(options.robot)
+        if options.candidates is not None:
+            _worker_candidates(options.candidates, robot.name)
     client = _dask_client(dask_address) if dask_address is not None else None
     try:
         out.mkdir(exist_ok=True)
