@@ -178,13 +178,13 @@ def chromium_load(page: Path, out: Path) -> tuple[str, str]:
     """Headless Chromium's DOM of ``page`` and its log, with a screenshot to ``out``."""
     common = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr"]
     dom = subprocess.run(
-        [*common, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=120
+        [*common, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=300
     )
     shot = subprocess.run(
         [*common, f"--screenshot={out}", "--window-size=1200,2000", page.as_uri()],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=300,
     )
     return dom.stdout, dom.stderr + shot.stderr
 

@@ -153,6 +153,9 @@ def test_static_page_is_one_offline_file(
     assert "exists" in capsys.readouterr().err
     if CHROMIUM is None:
         pytest.skip("chromium is not installed: the page was checked by parsing only")
+    # Chromium renders in software here: a page with one robot (half the meshes) is enough.
+    light = tmp_path / "light.html"
+    assert main(["view", str(first), "--result", str(folder / "m.json"), "--html", str(light)]) == 0
     shot = tmp_path / "shot.png"
     run = subprocess.run(
         [
@@ -162,14 +165,14 @@ def test_static_page_is_one_offline_file(
             "--use-gl=swiftshader",
             "--enable-unsafe-swiftshader",
             "--enable-logging=stderr",
-            "--virtual-time-budget=3000",
+            "--timeout=8000",  # real time: the page's fetches stall a virtual-time budget
             f"--screenshot={shot}",
             "--window-size=800,600",
-            out.as_uri(),
+            light.as_uri(),
         ],
         capture_output=True,
         text=True,
-        timeout=180,
+        timeout=300,
     )
     console = [line for line in run.stderr.splitlines() if "CONSOLE" in line]
     errors = [line for line in console if re.search(r"Uncaught|Error|Failed", line)]
@@ -178,8 +181,10 @@ def test_static_page_is_one_offline_file(
 
     image = mpimg.imread(shot)
     assert image.shape[:2] == (600, 800)
-    # The robot is drawn: many pixels differ from the background gradient's colours.
-    assert np.unique((image[..., :3] * 255).astype(int).reshape(-1, 3), axis=0).shape[0] > 500
+    # The robot is drawn: below the menu bar, pixels that are not of the blue background (an
+    # empty meshcat scene has about 4 700 of them, its grid lines; Talos adds 10 000 or more).
+    body = image[30:, :, :3]
+    assert int(np.sum(body[..., 0] >= body[..., 2] - 0.1)) > 9000
 
 
 @pytest.mark.parametrize(

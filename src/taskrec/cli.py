@@ -403,9 +403,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     print(f"viewer: {live.url} ({len(motion)} samples, {motion.duration:g} s); Ctrl-C to stop")
     sys.stdout.flush()
     try:
-        live.serve()
-    except KeyboardInterrupt:
-        pass
+        live.serve_until_interrupted()
     finally:
         live.close()
     print("viewer stopped")

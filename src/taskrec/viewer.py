@@ -172,20 +172,11 @@ class LiveViewer:
             self.server.stop()
             raise TaskrecError(f"cannot serve on {host}:{port}: address already in use")
         self.host, self.port = host, port
-        self._robots = []
-        for name, color in (("observed", None), ("replayed", COMPARE_COLOR)):
-            if name == "replayed" and self.compare is None:
-                continue
-            viz = visualize.ViserVisualizer(robot.model, pin.GeometryModel(), geometry.copy())
-            viz.initViewer(viewer=self.server, open=False, loadModel=False)
-            viz.loadViewerModel(rootNodeName=name, visual_color=color)
-            self._robots.append(viz)
-        for marker in markers:
-            color = HOLD_COLOR if marker.hold else TARGET_COLOR
-            safe = marker.name.replace("/", "_").replace(":", "_")
-            self.server.scene.add_icosphere(
-                f"targets/{safe}", MARKER_RADIUS, color=color, position=tuple(marker.position)
-            )
+        start = robot.compute_kinematics(self.motion.q[0], robot.model.createData())
+        centre = np.array(pin.centerOfMass(robot.model, start, self.motion.q[0]))
+        self.server.initial_camera.look_at = tuple(centre)  # the robot, seen from its front-right
+        self.server.initial_camera.position = tuple(centre + np.array([2.4, -1.8, 0.6]))
+        # Controls and markers first: they show while the meshes are still streaming in.
         duration = float(self.motion.t[-1] - self.motion.t[0])
         gui = self.server.gui
         self.playing = gui.add_checkbox("play", initial_value=True)
@@ -197,6 +188,20 @@ class LiveViewer:
             initial_value=0.0,
         )
         self.speed = gui.add_slider("speed", min=0.1, max=4.0, step=0.1, initial_value=1.0)
+        for marker in markers:
+            color = HOLD_COLOR if marker.hold else TARGET_COLOR
+            safe = marker.name.replace("/", "_").replace(":", "_")
+            self.server.scene.add_icosphere(
+                f"targets/{safe}", MARKER_RADIUS, color=color, position=tuple(marker.position)
+            )
+        self._robots = []
+        for name, color in (("observed", None), ("replayed", COMPARE_COLOR)):
+            if name == "replayed" and self.compare is None:
+                continue
+            viz = visualize.ViserVisualizer(robot.model, pin.GeometryModel(), geometry.copy())
+            viz.initViewer(viewer=self.server, open=False, loadModel=False)
+            viz.loadViewerModel(rootNodeName=name, visual_color=color)
+            self._robots.append(viz)
         self.slider.on_update(lambda _event: self.show_time(float(self.slider.value)))
         self.index = -1
         self._stop = threading.Event()
@@ -231,6 +236,18 @@ class LiveViewer:
                 t = float(self.slider.value) + (now - last) * float(self.speed.value)
                 self.slider.value = t if t <= duration else 0.0  # on_update shows it
             last = now
+
+    def serve_until_interrupted(self) -> None:
+        """:meth:`serve` until Ctrl-C (SIGINT) or SIGTERM, then return; in the main thread."""
+        import signal
+
+        stop = lambda *_: self._stop.set()  # noqa: E731 - a signal handler
+        previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            self.serve()
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
 
     def close(self) -> None:
         """Stop serving."""
