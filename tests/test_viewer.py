@@ -10,6 +10,7 @@ import signal
 import socket
 import subprocess
 import sys
+import time
 import urllib.request
 from pathlib import Path
 
@@ -26,6 +27,12 @@ from taskrec.robots import Robot
 viewer = pytest.importorskip("taskrec.viewer")
 pytest.importorskip("viser")
 pytest.importorskip("meshcat")
+
+
+def viser_version() -> str:
+    from importlib.metadata import version
+
+    return version("viser")
 
 
 def free_port() -> int:
@@ -102,7 +109,12 @@ def test_port_in_use_is_a_one_line_error(motion_files, capsys: pytest.CaptureFix
     assert len(err.strip().splitlines()) == 1
 
 
-def test_view_command_serves_until_interrupted(motion_files, tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("browser", "sig"),
+    [(False, signal.SIGINT), (True, signal.SIGTERM)],
+    ids=["ctrl-c", "terminated-with-a-client"],
+)
+def test_view_command_serves_until_interrupted(motion_files, browser: bool, sig: int) -> None:
     _, first, _, _ = motion_files
     port = free_port()
     proc = subprocess.Popen(
@@ -116,8 +128,22 @@ def test_view_command_serves_until_interrupted(motion_files, tmp_path: Path) -> 
         assert line.startswith(f"viewer: http://127.0.0.1:{port} "), line + proc.stderr.read()
         with urllib.request.urlopen(f"http://127.0.0.1:{port}", timeout=10) as page:
             assert page.status == 200
-        proc.send_signal(signal.SIGINT)
+        client = None
+        if browser:  # a client on the websocket receives the scene while the viewer plays
+            from websockets.sync.client import connect
+
+            client = connect(
+                f"ws://127.0.0.1:{port}",
+                subprotocols=[f"viser-v{viser_version()}"],
+                open_timeout=10,
+                max_size=None,
+            )
+            client.recv(timeout=10)
+            time.sleep(1.0)
+        proc.send_signal(sig)
         out, err = proc.communicate(timeout=30)
+        if client is not None:
+            client.close()
     finally:
         if proc.poll() is None:
             proc.kill()
