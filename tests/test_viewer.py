@@ -239,3 +239,13 @@ def test_static_page_samples_about_30_frames_per_second() -> None:
     motion = Motion(np.arange(101) * 0.01, np.zeros((101, 1)), "x", ["j"])
     frames = viewer._frames(motion, 30)
     assert frames[0] == 0 and np.all(np.diff(frames) == 3) and len(frames) == 34
+
+
+def test_missing_viewer_extra_is_a_one_line_error(
+    motion_files, monkeypatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, first, _, _ = motion_files
+    monkeypatch.setitem(sys.modules, "viser", None)  # as if not installed
+    assert main(["view", str(first), "--port", str(free_port())]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == "taskrec: error: the viewer needs viser: pip install 'taskrec[viewer]'"
