@@ -291,11 +291,9 @@ def _recognize_with_feedback(
     args: argparse.Namespace, robot: object, motion: object, candidates: object
 ) -> RecognitionResult:
     """``recognize`` with an activity indicator (on a terminal, not ``--quiet``)."""
-    from taskrec.progress import Working
-
+    contacts = _contacts_argument(args.contacts)
     label = f"recognizing {Path(args.motion).name}"
-    with Working(label, enabled=False if args.quiet else None):
-        return recognize(robot, motion, _contacts_argument(args.contacts), candidates)
+    return _with_indicator(args, label, recognize, robot, motion, contacts, candidates)
 
 
 def _recognize_summary(args: argparse.Namespace, result: RecognitionResult) -> None:
