@@ -12,12 +12,13 @@ import time
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from taskrec.candidates import load_candidates
 from taskrec.errors import TaskrecError
-from taskrec.motion import load_motion, save_motion
+from taskrec.motion import Motion, load_motion, save_motion
 from taskrec.outputs import check_output
 from taskrec.plots import plot_task_errors
 from taskrec.recognition import recognize
@@ -43,7 +44,9 @@ def example_stack(name: str) -> Path:
     return path
 
 
-def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: bool) -> None:
+def _run_scenario(
+    scenario: Scenario, out: Path, plot: Path | None, overwrite: bool, quiet: bool = False
+) -> None:
     if out.suffix.lower() not in (".npz", ".csv"):
         raise TaskrecError(f"motion file {out} must end in .npz or .csv")
     if plot is not None and plot.suffix.lower() != ".png":
@@ -56,7 +59,7 @@ def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: b
         if not target.parent.is_dir():
             raise TaskrecError(f"cannot write {target}: folder {target.parent} does not exist")
     started = time.perf_counter()
-    clean = scenario.simulate(noisy=False)
+    clean = _simulate_with_progress(scenario, quiet)
     elapsed = time.perf_counter() - started
     steps = len(clean.t) - 1
     motion = clean
@@ -83,9 +86,18 @@ def _run_scenario(scenario: Scenario, out: Path, plot: Path | None, overwrite: b
     print(f"wrote {out}" + (f" and {plot}" if plot is not None else ""))
 
 
+def _simulate_with_progress(scenario: Scenario, quiet: bool) -> Motion:
+    """``simulate`` the scenario with a progress bar of its steps (on a terminal, not quiet)."""
+    from taskrec.progress import Progress
+
+    with Progress(None, "simulating", unit="step", enabled=False if quiet else None) as bar:
+        return scenario.simulate(noisy=False, progress=bar.callback())
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     scenario = load_stack_file(args.stack)
-    _run_scenario(scenario, Path(args.out), Path(args.plot) if args.plot else None, args.overwrite)
+    plot = Path(args.plot) if args.plot else None
+    _run_scenario(scenario, Path(args.out), plot, args.overwrite, args.quiet)
     return 0
 
 
@@ -156,15 +168,18 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     json_out = Path(args.json) if args.json else None
     if json_out is not None:
         check_output(json_out, (".json",), args.overwrite)
+    _check_report_option(args)
     robot = load_robot(args.robot) if args.robot else None
     motion = load_motion(args.motion, robot)
     robot = robot or load_robot(motion.robot)
     candidates = load_candidates(args.candidates, robot) if args.candidates else None
-    result = recognize(robot, motion, _contacts_argument(args.contacts), candidates)
+    result = _recognize_with_feedback(args, robot, motion, candidates)
     print_result(result)
     if json_out is not None:
         save_result(result, json_out, overwrite=args.overwrite)
         print(f"wrote {json_out}")
+    _write_report_option(args, robot, result, motion)
+    _recognize_summary(args, result)
     return 0
 
 
@@ -200,7 +215,9 @@ def _cmd_segment(args: argparse.Namespace) -> int:
     motion = load_motion(args.motion, robot)
     robot = robot or load_robot(motion.robot)
     candidates = load_candidates(args.candidates, robot) if args.candidates else None
-    result = segment(robot, motion, _contacts_argument(args.contacts), candidates)
+    label = f"segmenting {Path(args.motion).name}"
+    contacts = _contacts_argument(args.contacts)
+    result = _with_indicator(args, label, segment, robot, motion, contacts, candidates)
     print_segmentation(result)
     if json_out is not None:
         save_segmentation(result, json_out, overwrite=args.overwrite)
@@ -227,7 +244,9 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     result = load_result(args.result)
     robot = load_robot(args.robot or result.robot)
     motion = load_motion(args.motion, robot)
-    report = replay(robot, result, motion)
+    report = _with_indicator(
+        args, f"replaying {Path(args.result).name}", replay, robot, result, motion
+    )
     save_motion(report.motion, out, robot=robot, overwrite=args.overwrite)
     print(
         f"replayed {len(result.tasks)} task(s) over {motion.duration:g} s: joint RMS "
@@ -312,6 +331,205 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _with_indicator(args: argparse.Namespace, label: str, work: Any, *inputs: Any) -> Any:
+    """``work(*inputs)`` under an activity indicator (on a terminal, not ``--quiet``)."""
+    from taskrec.progress import Working
+
+    with Working(label, enabled=False if getattr(args, "quiet", False) else None):
+        return work(*inputs)
+
+
+def _recognize_with_feedback(
+    args: argparse.Namespace, robot: object, motion: object, candidates: object
+) -> RecognitionResult:
+    """``recognize`` with an activity indicator (on a terminal, not ``--quiet``)."""
+    contacts = _contacts_argument(args.contacts)
+    label = f"recognizing {Path(args.motion).name}"
+    return _with_indicator(args, label, recognize, robot, motion, contacts, candidates)
+
+
+def _recognize_summary(args: argparse.Namespace, result: RecognitionResult) -> None:
+    """The one-line summary ending ``taskrec recognize`` (not with ``--quiet``)."""
+    if args.quiet:
+        return
+    seconds = result.info.get("seconds", float("nan"))
+    state = "complete" if result.complete else "INCOMPLETE"
+    print(
+        f"recognized {len(result.tasks)} task(s) ({len(result.moving)} moving) from "
+        f"{result.info.get('samples', '?')} samples in {seconds:.1f} s, {state}"
+    )
+
+
+def _check_report_option(args: argparse.Namespace) -> None:
+    """``recognize --report``: refuse a bad report path before any work."""
+    if getattr(args, "report", None):
+        check_output(Path(args.report), (".html", ".htm"), args.overwrite)
+
+
+def _write_report_option(
+    args: argparse.Namespace, robot: object, result: RecognitionResult, motion: object
+) -> None:
+    """``recognize --report``: write the HTML report of the result just recognized."""
+    if not getattr(args, "report", None):
+        return
+    from taskrec.report import write_report
+
+    out = Path(args.report)
+    write_report(robot, result, motion, out, args.overwrite, sources={"motion": args.motion})
+    print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
+
+
+def _add_quiet_option(
+    parser: argparse.ArgumentParser, help: str = "no progress bar and no closing summary line"
+) -> None:
+    parser.add_argument("--quiet", action="store_true", help=help)
+
+
+def _add_report_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--report", help="also write the HTML report to this file (.html)")
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from taskrec.report import write_report
+
+    out = Path(args.out)
+    check_output(out, (".html", ".htm"), args.overwrite)
+    result = load_result(args.result)
+    robot = load_robot(args.robot or result.robot)
+    motion = load_motion(args.motion, robot)
+    sources = {"result": args.result, "motion": args.motion}
+    label = f"writing {out.name}"
+    _with_indicator(
+        args, label, write_report, robot, result, motion, out, args.overwrite, None, sources
+    )
+    if not args.quiet:
+        print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
+    return 0
+
+
+def _add_report_parser(sub: argparse._SubParsersAction) -> None:
+    report = sub.add_parser(
+        "report", help="write the HTML report of a recognition (stack, fits, replay)"
+    )
+    report.add_argument("result", help="recognition result (.json from taskrec recognize)")
+    report.add_argument("--motion", required=True, help="the motion it was recognized from")
+    report.add_argument("--out", required=True, help="HTML file to write")
+    report.add_argument("--robot", help="robot name or URDF (default: the result's)")
+    report.add_argument("--overwrite", action="store_true", help="replace an existing file")
+    _add_quiet_option(report)
+    report.set_defaults(func=_cmd_report)
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from taskrec import viewer
+
+    html_out = Path(args.html) if args.html else None
+    if html_out is not None:
+        check_output(html_out, (".html", ".htm"), args.overwrite)
+    robot = load_robot(args.robot) if args.robot else None
+    motion = load_motion(args.motion, robot)
+    robot = robot or load_robot(motion.robot)
+    compare = load_motion(args.compare, robot) if args.compare else None
+    markers = []
+    if args.result:
+        markers = viewer.target_markers(robot, load_result(args.result), motion.q[0])
+    if html_out is not None:
+        label = f"writing {html_out.name}"
+        page = _with_indicator(
+            args,
+            label,
+            viewer.export_static_html,
+            robot,
+            motion,
+            html_out,
+            compare,
+            markers,
+            args.overwrite,
+        )
+        if not args.quiet:
+            print(f"wrote {page} ({page.stat().st_size / 1e6:.1f} MB), plays offline")
+        return 0
+    live = viewer.LiveViewer(robot, motion, compare, markers, host=args.host, port=args.port)
+    print(f"viewer: {live.url} ({len(motion)} samples, {motion.duration:g} s); Ctrl-C to stop")
+    sys.stdout.flush()
+    try:
+        live.serve_until_interrupted()
+    finally:
+        live.close()
+    print("viewer stopped")
+    return 0
+
+
+def _add_view_parser(sub: argparse._SubParsersAction) -> None:
+    view = sub.add_parser(
+        "view", help="show a motion in 3-D in the browser (viser), or export a static page"
+    )
+    view.add_argument("motion", help="motion file (.npz or .csv)")
+    view.add_argument("--compare", help="a second motion drawn translucent (e.g. its replay)")
+    view.add_argument("--result", help="recognition result whose targets are drawn as markers")
+    view.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
+    view.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080)")
+    view.add_argument(
+        "--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine)"
+    )
+    view.add_argument("--html", help="write a static replay page (.html) instead of serving")
+    view.add_argument("--overwrite", action="store_true", help="replace an existing page")
+    _add_quiet_option(view)
+    view.set_defaults(func=_cmd_view)
+
+
+def _cmd_batch(args: argparse.Namespace) -> int:
+    from taskrec.batch import BatchOptions, run_batch
+    from taskrec.progress import Progress
+
+    options = BatchOptions(
+        robot=args.robot,
+        contacts=None if args.contacts is None else tuple(_contacts_argument(args.contacts) or ()),
+        candidates=args.candidates,
+    )
+    if args.candidates and not Path(args.candidates).is_file():
+        raise TaskrecError(f"candidate file not found: {args.candidates}")
+    enabled = None if not args.quiet else False
+    with Progress(None, "batch", unit="file", enabled=enabled) as bar:
+        summary = run_batch(
+            args.inputs,
+            Path(args.out),
+            options,
+            jobs=args.jobs,
+            dask_address=args.dask,
+            overwrite=args.overwrite,
+            progress=bar.callback(),
+        )
+    for row in summary.failed:
+        print(f"taskrec: failed: {row['file']}: {row['error']}", file=sys.stderr)
+    if not args.quiet:
+        print(summary.line())
+    return 1 if summary.failed else 0
+
+
+def _add_batch_parser(sub: argparse._SubParsersAction) -> None:
+    batch = sub.add_parser(
+        "batch", help="recognize every motion file of a folder or glob, in parallel, resumable"
+    )
+    batch.add_argument("inputs", help="folder of .npz/.csv motions, or a glob ('data/**/*.npz')")
+    batch.add_argument("--out", required=True, help="results folder: one JSON per input, summary")
+    batch.add_argument(
+        "--jobs", type=int, default=1, help="local worker processes (default 1; -1: all cores)"
+    )
+    batch.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster's scheduler")
+    batch.add_argument("--robot", help="robot name or URDF (default: the one each motion names)")
+    batch.add_argument(
+        "--contacts",
+        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
+    )
+    batch.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+    batch.add_argument(
+        "--overwrite", action="store_true", help="recognize again files already done"
+    )
+    _add_quiet_option(batch)
+    batch.set_defaults(func=_cmd_batch)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``taskrec`` command."""
     parser = argparse.ArgumentParser(
@@ -340,6 +558,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", required=True, help="motion file to write (.npz or .csv)")
     sim.add_argument("--plot", help="also write a PNG of the task errors")
     sim.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    _add_quiet_option(sim, help="no progress bar")
     sim.set_defaults(func=_cmd_simulate)
 
     rec = sub.add_parser("recognize", help="recognize the stack of tasks behind a motion")
@@ -351,7 +570,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rec.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
     rec.add_argument("--json", help="write the result as JSON to this file")
-    rec.add_argument("--overwrite", action="store_true", help="replace an existing JSON file")
+    rec.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    _add_report_option(rec)
+    _add_quiet_option(rec)
     rec.set_defaults(func=_cmd_recognize)
 
     seg = sub.add_parser("segment", help="cut a motion where its stack changes, recognize each")
@@ -365,6 +586,7 @@ def build_parser() -> argparse.ArgumentParser:
     seg.add_argument("--json", help="write the segments as JSON to this file")
     seg.add_argument("--plot", help="write the timeline figure to this PNG file")
     seg.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    _add_quiet_option(seg, help="no progress indicator")
     seg.set_defaults(func=_cmd_segment)
 
     rep = sub.add_parser("replay", help="re-execute a recognized stack and compare")
@@ -373,6 +595,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", required=True, help="replayed motion file to write (.npz, .csv)")
     rep.add_argument("--robot", help="robot name or URDF (default: the result's)")
     rep.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    _add_quiet_option(rep, help="no progress indicator")
     rep.set_defaults(func=_cmd_replay)
 
     paper = sub.add_parser("paper", help="reproduce the paper's figures (section III.B, IV)")
@@ -401,6 +624,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     imitate.add_argument("--overwrite", action="store_true", help="replace existing outputs")
     imitate.set_defaults(func=_cmd_imitate)
+    _add_batch_parser(sub)
+    _add_report_parser(sub)
+    _add_view_parser(sub)
     return parser
 
 

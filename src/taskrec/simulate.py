@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,6 +53,7 @@ def simulate(
     noise: EncoderNoise | None = None,
     events: Sequence[Event] = (),
     transition: float = 0.0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Motion:
     """Integrate ``q̇ = stack.velocity(q)`` on the configuration manifold from ``q0``.
 
@@ -70,6 +71,8 @@ def simulate(
         events: Changes of the stack in time order (:mod:`taskrec.schedule`); ``stack`` itself is
             left as it was.
         transition: Time constant [s] of the continuous switch at each event (0: abrupt).
+        progress: Called as ``progress(steps_done, steps)`` about every 1 % of the steps and
+            at the end (for a progress bar).
 
     Returns:
         The motion, with ``t = k·dt``.
@@ -100,6 +103,7 @@ def simulate(
     samples = np.empty((steps + 1, robot.nq))
     samples[0] = q
     timeline = Timeline(robot, stack, events, q, transition) if events else None
+    every = max(1, steps // 100)
     for k in range(steps):
         if timeline is None:
             qdot = stack.velocity(q, dt, data)
@@ -109,6 +113,8 @@ def simulate(
             # The decaying transition term is added to a law that respects the limits.
             q = np.clip(pin.integrate(robot.model, q, qdot * dt), lo, hi)
         samples[k + 1] = q
+        if progress is not None and ((k + 1) % every == 0 or k + 1 == steps):
+            progress(k + 1, steps)
     motion = Motion(np.arange(steps + 1) * dt, samples, robot.name, robot.joint_names)
     if noise is not None:
         motion = add_encoder_noise(robot, motion, noise)

@@ -22,6 +22,7 @@ Task entries are described in :mod:`taskrec.tasks.spec`, events in :mod:`taskrec
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -86,8 +87,11 @@ class Scenario:
     events: list[Event] = field(default_factory=list)
     transition: float = DEFAULT_TRANSITION
 
-    def simulate(self, noisy: bool = True) -> Motion:
-        """Run the scenario: the motion, with the file's encoder noise unless ``noisy=False``."""
+    def simulate(
+        self, noisy: bool = True, progress: Callable[[int, int], None] | None = None
+    ) -> Motion:
+        """Run the scenario: the motion, with the file's encoder noise unless ``noisy=False``;
+        ``progress(steps_done, steps)`` is called as :func:`taskrec.simulate` says."""
         return simulate(
             self.robot,
             self.q0,
@@ -97,6 +101,7 @@ class Scenario:
             self.noise if noisy else None,
             self.events,
             self.transition,
+            progress,
         )
 
 
