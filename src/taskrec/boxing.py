@@ -6,21 +6,22 @@ the guard. Every phase is one stack instance: the stack is the same throughout (
 hold, both hands' position tasks, CoM xy hold, gaze at the opponent), and a phase starts by
 re-targeting (``set``) one hand:
 
-==========  =====  ==============================================  =========
-punch       hand   nominal target minus guard [m] (world x, y, z)  gain [1/s]
-==========  =====  ==============================================  =========
-jab         left   (0.25, 0.05, 0.05): straight forward            9
-cross       right  (0.25, -0.05, 0.05): straight forward           9
-hook        left   (0.15, -0.12, 0.15): forward, inward, head high  8
-uppercut    right  (0.12, 0.0, 0.2): upward and forward            8
-==========  =====  ==============================================  =========
+==========  =====  ===============================================  ==========
+punch       hand   nominal target minus guard [m] (world x, y, z)   gain [1/s]
+==========  =====  ===============================================  ==========
+jab         left   (0.2, 0.0, 0.08): straight forward and up a bit  9
+cross       right  (0.2, 0.0, 0.08): straight forward and up a bit  9
+hook        left   (0.12, -0.12, 0.15): forward, inward and up      8
+uppercut    right  (0.1, 0.0, 0.2): upward and forward              8
+==========  =====  ===============================================  ==========
 
 x points forward (towards the opponent), y to the robot's left, z up, in the world frame. The
 guard is each hand at ``GUARD_OFFSET`` from its position in the half-sitting posture; a return
 to the guard re-targets the punching hand to its guard point (an absolute target, so that
 nothing drifts along a sequence) with gain ``GUARD_GAIN``. The offsets keep Talos inside its
-joint limits (the torso pitch and the shoulder roll are the first to saturate; see
-:func:`limit_margin`).
+joint limits with every jitter (see :func:`limit_margin`): the torso pitch saturates first, as the
+hips flex to keep the CoM over the feet while the torso stays upright, and most for a straight
+punch aimed low and outward (a jab at (0.2, 0.08, 0.0) from the guard reaches it).
 
 Punch types follow a Markov chain (``PUNCH_START``, ``PUNCH_TRANSITIONS``); each phase lasts a
 random time in ``phase_range`` seconds, and each punch's target is its nominal offset plus a
@@ -61,8 +62,8 @@ PUNCH_HAND: dict[str, str] = {
 }
 #: Nominal punch target minus the hand's guard point [m], world frame (x forward, z up).
 PUNCH_OFFSET: dict[str, tuple[float, float, float]] = {
-    "jab": (0.17, 0.05, 0.03),
-    "cross": (0.17, -0.05, 0.03),
+    "jab": (0.2, 0.0, 0.08),
+    "cross": (0.2, 0.0, 0.08),
     "hook": (0.12, -0.12, 0.15),
     "uppercut": (0.1, 0.0, 0.2),
 }
@@ -244,8 +245,8 @@ def boxing_sequence(
     dt = settings.dt
     times = np.round(np.round(np.concatenate([[0.0], np.cumsum(lengths)]) / dt) * dt, 9)
     duration = float(times[-1])
-    left = tuple(float(v) for v in guard["left_hand"])
-    phases = [Phase(GUARD, f"{GUARD}:start", 0.0, float(times[1]), "both", left)]  # type: ignore[arg-type]
+    left = _point(guard["left_hand"])
+    phases = [Phase(GUARD, f"{GUARD}:start", 0.0, float(times[1]), "both", left)]
     events: list[dict[str, Any]] = []
     for k, punch in enumerate(punches):
         hand = PUNCH_HAND[punch]
