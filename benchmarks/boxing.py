@@ -2,8 +2,9 @@
 
 Run: ``python benchmarks/boxing.py`` (``--train N``, ``--test M``, ``--sigma S [S ...]``,
 ``--seed K``, ``--punches P``, ``--dt DT``, ``--quick`` for a 4 + 2 smoke run, ``--save-model
-PATH`` to write the last trained model as JSON). Per encoder noise σ [rad], N + M sequences of
-P punches are drawn (:func:`taskrec.boxing.boxing_corpus`), simulated, segmented
+PATH`` to write the last trained model as JSON, ``--failures`` to list mislabelled segments).
+Per encoder noise σ [rad], N + M sequences of P punches are drawn
+(:func:`taskrec.boxing.boxing_corpus`), simulated, segmented
 (:func:`taskrec.segmentation.segment`), each segment described from its recognized stack, the
 model trained on the first N (:class:`taskrec.transitions.TransitionModel`) and the last M
 labelled (:func:`taskrec.boxing.boxing_accuracy`). Printed per σ, with transitions (Viterbi) and
@@ -43,6 +44,7 @@ def main() -> None:
     parser.add_argument("--dt", type=float, default=0.01, help="control period [s]")
     parser.add_argument("--quick", action="store_true", help="4 + 2 sequences of 3 punches")
     parser.add_argument("--save-model", type=Path, help="write the last model as JSON")
+    parser.add_argument("--failures", action="store_true", help="print each mislabelled segment")
     args = parser.parse_args()
     if args.quick:
         args.train, args.test, args.punches = 4, 2, 3
@@ -66,6 +68,13 @@ def main() -> None:
         )
         if r["unseen_states"]:
             print(f"         ({r['unseen_states']} held-out segments in states never trained on)")
+        if args.failures:
+            for m in r["mistakes"]:
+                print(
+                    f"         sequence {m['sequence']} {m['start']:.2f}-{m['end']:.2f} s: "
+                    f"{m['state']} labelled {m['hmm']} (HMM), {m['alone']} (alone); "
+                    f"moving tasks {', '.join(m['tasks']) or 'none'}"
+                )
     print()
     for r in results:
         verdict = "PASS" if r["accuracy"] >= TARGET else "FAIL"

@@ -38,7 +38,7 @@ label.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,6 +46,15 @@ import numpy as np
 from taskrec.errors import TaskrecError
 from taskrec.motion import Motion
 from taskrec.robots import Robot, load_robot, position_limits
+from taskrec.segmentation import Segment, segment
+from taskrec.stackfile import scenario_from_dict
+from taskrec.transitions import (
+    DEFAULT_PRIOR,
+    TransitionModel,
+    align_states,
+    segment_descriptors,
+    time_accuracy,
+)
 
 #: Punch types, in the order of the rows and columns of ``PUNCH_TRANSITIONS``.
 PUNCHES: tuple[str, ...] = ("jab", "cross", "hook", "uppercut")
@@ -147,8 +156,6 @@ class BoxingSequence:
     def simulate(self, noisy: bool = True) -> tuple[Robot, Motion, list[str]]:
         """Run the stack file: the robot, the motion (with its encoder noise unless
         ``noisy=False``) and the contact frames."""
-        from taskrec.stackfile import scenario_from_dict
-
         scenario = scenario_from_dict(self.stack)
         return scenario.robot, scenario.simulate(noisy), list(scenario.contacts)
 
@@ -348,7 +355,7 @@ class DescribedSequence:
     """
 
     sequence: BoxingSequence
-    segments: list[Any]
+    segments: list[Segment]
     descriptors: np.ndarray
     states: list[str]
     seconds: float = 0.0
@@ -363,9 +370,6 @@ def describe_sequence(sequence: BoxingSequence, noisy: bool = True) -> Described
     """Simulate ``sequence``, segment its motion (:func:`taskrec.segmentation.segment`, with
     the feet as contacts), describe each segment from its recognized stack and align the
     segments with the true phases."""
-    from taskrec.segmentation import segment
-    from taskrec.transitions import align_states, segment_descriptors
-
     began = time.perf_counter()
     robot, motion, contacts = sequence.simulate(noisy)
     result = segment(robot, motion, contacts=contacts)
@@ -377,18 +381,19 @@ def describe_sequence(sequence: BoxingSequence, noisy: bool = True) -> Described
     )
 
 
-def train_model(described: list[DescribedSequence], prior: float | None = None) -> Any:
+def train_model(
+    described: list[DescribedSequence], prior: float = DEFAULT_PRIOR
+) -> TransitionModel:
     """A :class:`taskrec.transitions.TransitionModel` over the states of ``described`` (its
-    segments' aligned true states and their descriptors)."""
-    from taskrec.transitions import DEFAULT_PRIOR, TransitionModel
-
+    segments' aligned true states and their descriptors); ``prior``: pseudo-count of the start
+    and transition probabilities."""
     if not described:
         raise TaskrecError("no training sequences (empty corpus)")
     return TransitionModel.fit(
         [d.descriptors for d in described],
         [d.states for d in described],
         FEATURES,
-        DEFAULT_PRIOR if prior is None else prior,
+        prior,
     )
 
 
@@ -420,13 +425,11 @@ def boxing_accuracy(
         must be right too), ``time_accuracy`` and ``time_accuracy_no_transitions`` (share of
         the held-out time labelled right, which also counts segmentation errors), ``segments``
         and ``phases`` (held-out counts: equal when the segmentation found every switch and no
-        other), ``seconds`` (wall time), the corpus sizes and settings, and ``model`` (the
-        trained model as a dict).
+        other), ``seconds`` (wall time), the corpus sizes and settings, ``mistakes`` (each
+        held-out segment mislabelled with or without transitions: sequence index in the corpus,
+        start and end [s], true state, both predictions, recognized moving tasks) and ``model``
+        (the trained model as a dict).
     """
-    from dataclasses import replace
-
-    from taskrec.transitions import time_accuracy
-
     if n_train < 1 or n_test < 1:
         raise TaskrecError(
             f"need at least one training and one test sequence ({n_train}, {n_test})"
@@ -442,13 +445,29 @@ def boxing_accuracy(
     total_time = 0.0
     n_segments = 0
     unseen = 0
-    for item in test:
+    mistakes: list[dict[str, Any]] = []
+    for index, item in enumerate(test):
         unseen += sum(s not in known for s in item.states)
         predictions = {
             "hmm": model.predict(item.descriptors),
             "alone": model.classify(item.descriptors),
         }
         n_segments += len(item.states)
+        for seg, truth, hmm, alone in zip(
+            item.segments, item.states, predictions["hmm"], predictions["alone"], strict=True
+        ):
+            if label_of(hmm) != label_of(truth) or label_of(alone) != label_of(truth):
+                mistakes.append(
+                    {
+                        "sequence": n_train + index,
+                        "start": seg.start,
+                        "end": seg.end,
+                        "state": truth,
+                        "hmm": hmm,
+                        "alone": alone,
+                        "tasks": [t.name for t in seg.result.moving],
+                    }
+                )
         truth_phases = [(a, b, label_of(s)) for a, b, s in item.phases]
         for key, predicted in predictions.items():
             counts[key][0] += sum(
@@ -475,5 +494,6 @@ def boxing_accuracy(
         "punches": settings.punches,
         "dt": settings.dt,
         "seconds": time.perf_counter() - began,
+        "mistakes": mistakes,
         "model": model.to_dict(),
     }

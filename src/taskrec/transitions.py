@@ -29,7 +29,7 @@ import itertools
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +39,7 @@ from taskrec.errors import TaskrecError
 from taskrec.motion import Motion
 from taskrec.outputs import write_file
 from taskrec.replay import replay_stack
+from taskrec.result import RecognitionResult
 from taskrec.robots import Robot, position_limits
 from taskrec.segmentation import Segment
 from taskrec.simulate import simulate
@@ -48,6 +49,8 @@ DEFAULT_PRIOR = 0.01
 #: Variance floor [descriptor units², m² for hand displacements] of each Gaussian coordinate:
 #: a standard deviation of 1 cm.
 DEFAULT_MIN_VARIANCE = 1e-4
+#: Largest ``gain x dt`` a replayed task gets (:func:`segment_descriptors`).
+MAX_GAIN_STEP = 0.5
 #: Version of the JSON layout written by :meth:`TransitionModel.to_dict`.
 MODEL_FORMAT = "taskrec-transitions-1"
 
@@ -317,7 +320,8 @@ def segment_descriptors(
 
     The segment's recognized stack (contacts, then its tasks in priority order, holds included)
     is re-executed from the segment's first configuration for the segment's duration
-    (:func:`taskrec.replay.replay_stack`); a frame's descriptor is its position at the end of
+    (:func:`taskrec.replay.replay_stack`, gains capped at ``MAX_GAIN_STEP / dt``); a frame's
+    descriptor is its position at the end of
     that replay minus its position at the start [m], world frame. A frame that no recognized
     task moves stays (almost) still, giving ~0. Working from the executed stack rather than from
     one task's target makes the descriptor independent of how the stack expresses a hand's
@@ -344,7 +348,7 @@ def segment_descriptors(
         duration = float(motion.t[seg.last] - motion.t[seg.first])
         if not seg.result.tasks or duration <= 0:
             continue
-        stack = replay_stack(robot, seg.result, q0, motion.dt)
+        stack = replay_stack(robot, _replayable(seg.result, motion.dt), q0, motion.dt)
         replayed = simulate(robot, q0, stack, motion.dt, duration)
         robot.compute_kinematics(replayed.q[0], data)
         before = [data.oMf[i].translation.copy() for i in ids]
@@ -353,6 +357,19 @@ def segment_descriptors(
             [data.oMf[i].translation - b for i, b in zip(ids, before, strict=True)]
         )
     return out
+
+
+def _replayable(result: RecognitionResult, dt: float) -> RecognitionResult:
+    """``result`` with every gain at most ``MAX_GAIN_STEP / dt``: a fit on a few noisy samples
+    can give a gain the discrete loop cannot run (``gain x dt >= 1``); such a task reaches its
+    target within a few steps, as it does at the largest runnable gain."""
+    limit = MAX_GAIN_STEP / dt
+    if all(t.gain is None or t.gain <= limit for t in result.tasks):
+        return result
+    tasks = [
+        t if t.gain is None or t.gain <= limit else replace(t, gain=limit) for t in result.tasks
+    ]
+    return replace(result, tasks=tasks)
 
 
 def align_states(
