@@ -2,7 +2,8 @@
 
 Run: ``python benchmarks/boxing.py`` (``--train N``, ``--test M``, ``--sigma S [S ...]``,
 ``--seed K``, ``--punches P``, ``--dt DT``, ``--quick`` for a 4 + 2 smoke run, ``--save-model
-PATH`` to write the last trained model as JSON, ``--failures`` to list mislabelled segments).
+PATH`` to write the last trained model as JSON, ``--failures`` to list mislabelled segments,
+``--outlier W`` for the weight of the broad emission component, 0 for one Gaussian per state).
 Per encoder noise σ [rad], N + M sequences of P punches are drawn
 (:func:`taskrec.boxing.boxing_corpus`), simulated, segmented
 (:func:`taskrec.segmentation.segment`), each segment described from its recognized stack, the
@@ -30,6 +31,7 @@ from pathlib import Path
 
 from taskrec.boxing import BoxingSettings, boxing_accuracy
 from taskrec.outputs import write_file
+from taskrec.transitions import DEFAULT_OUTLIER
 
 TARGET = 0.95
 
@@ -44,6 +46,9 @@ def main() -> None:
     parser.add_argument("--dt", type=float, default=0.01, help="control period [s]")
     parser.add_argument("--quick", action="store_true", help="4 + 2 sequences of 3 punches")
     parser.add_argument("--save-model", type=Path, help="write the last model as JSON")
+    parser.add_argument(
+        "--outlier", type=float, default=DEFAULT_OUTLIER, help="broad emission weight (0: none)"
+    )
     parser.add_argument("--failures", action="store_true", help="print each mislabelled segment")
     args = parser.parse_args()
     if args.quick:
@@ -51,14 +56,15 @@ def main() -> None:
     settings = BoxingSettings(punches=args.punches, dt=args.dt)
     print(
         f"boxing corpus: {args.train} training + {args.test} held-out sequences of "
-        f"{args.punches} punches, dt = {args.dt:g} s, seed {args.seed}"
+        f"{args.punches} punches, dt = {args.dt:g} s, seed {args.seed}, outlier weight "
+        f"{args.outlier:g}"
     )
     header = f"{'sigma':>8} | {'labels':>15} | {'states':>15} | {'time':>15} | {'seg/phases':>10}"
     print(header + f" | {'s':>6}")
     print(f"{'[rad]':>8} | {'HMM   alone':>15} | {'HMM   alone':>15} | {'HMM   alone':>15} |")
     results = []
     for sigma in args.sigma:
-        r = boxing_accuracy(args.train, args.test, sigma, args.seed, settings)
+        r = boxing_accuracy(args.train, args.test, sigma, args.seed, settings, args.outlier)
         results.append(r)
         print(
             f"{sigma:8.0e} | {r['accuracy']:6.1%}  {r['accuracy_no_transitions']:6.1%} | "

@@ -65,7 +65,7 @@ def test_bad_label_sequences_are_one_line_errors(
     assert "\n" not in str(info.value)
 
 
-def _toy_model() -> TransitionModel:
+def _toy_model(outlier: float = 0.0) -> TransitionModel:
     """Three states on a line of 1-D descriptors; a→b→c→a is likely, the rest is not."""
     return TransitionModel(
         states=["a", "b", "c"],
@@ -75,13 +75,16 @@ def _toy_model() -> TransitionModel:
         variances=np.array([[0.25], [0.25], [0.25]]),
         frequencies=np.array([1 / 3, 1 / 3, 1 / 3]),
         features=["x"],
+        outlier=outlier,
     )
 
 
-def test_viterbi_is_the_most_probable_path() -> None:
+@pytest.mark.parametrize("outlier", [0.0, 0.05])
+def test_viterbi_is_the_most_probable_path(outlier: float) -> None:
     """hmmlearn's decoding with our parameters equals a brute-force search over all paths, and
-    uses the transitions: 0.45 (closer to a than to b) after a is read as b."""
-    model = _toy_model()
+    uses the transitions: 0.45 (closer to a than to b) after a is read as b. With an outlier
+    component hmmlearn's GMMHMM is used, and must agree with :meth:`log_likelihood` too."""
+    model = _toy_model(outlier)
     x = np.array([[0.1], [0.45], [1.9], [0.2], [1.4]])
     loglik = model.log_likelihood(x)
     best, best_score = None, -np.inf
@@ -98,6 +101,25 @@ def test_viterbi_is_the_most_probable_path() -> None:
     assert labels == ["a", "b", "c", "a", "b"]
     assert model.classify(x) == ["a", "a", "c", "a", "b"]  # alone, 0.45 is an a
     assert model.predict(x) == labels
+
+
+def test_the_outlier_component_stops_a_loose_coordinate_from_deciding() -> None:
+    """x says a; y is far off for both states, and b is looser in y. Under tight Gaussians b
+    wins on y alone; with the broad component both are outliers and x decides."""
+    states, start = ["a", "b"], np.array([0.5, 0.5])
+    args = {
+        "transitions": np.full((2, 2), 0.5),
+        "means": np.array([[0.0, 0.0], [1.0, 0.0]]),
+        "variances": np.array([[1e-4, 1e-4], [1e-4, 1e-2]]),
+        "frequencies": start,
+        "features": ["x", "y"],
+    }
+    x = np.array([[0.05, 2.0]])
+    assert TransitionModel(states, start, outlier=0.0, **args).classify(x) == ["b"]
+    assert TransitionModel(states, start, outlier=0.01, **args).classify(x) == ["a"]
+    assert TransitionModel(states, start, outlier=0.01, **args).predict(x) == ["a"]
+    with pytest.raises(TaskrecError, match="outlier"):
+        TransitionModel(states, start, outlier=1.0, **args)
 
 
 def test_fit_recovers_means_variances_and_floors_the_variance() -> None:
@@ -132,7 +154,7 @@ def test_fit_refuses_inconsistent_input() -> None:
 
 
 def test_json_round_trip_and_bad_files(tmp_path: Path) -> None:
-    model = _toy_model()
+    model = _toy_model(outlier=0.02)
     path = save_model(model, tmp_path / "model.json")
     content = json.loads(path.read_text())  # plain JSON, no pickle
     assert content["states"] == ["a", "b", "c"] and isinstance(content["means"], list)
@@ -140,6 +162,7 @@ def test_json_round_trip_and_bad_files(tmp_path: Path) -> None:
     x = np.array([[0.1], [0.5], [1.9]])
     assert loaded.decode(x) == model.decode(x)
     np.testing.assert_array_equal(loaded.transitions, model.transitions)
+    assert (loaded.outlier, loaded.outlier_std) == (0.02, model.outlier_std)
     with pytest.raises(TaskrecError, match="exists"):
         save_model(model, path)
 

@@ -49,6 +49,7 @@ from taskrec.robots import Robot, load_robot, position_limits
 from taskrec.segmentation import Segment, segment
 from taskrec.stackfile import scenario_from_dict
 from taskrec.transitions import (
+    DEFAULT_OUTLIER,
     DEFAULT_PRIOR,
     TransitionModel,
     align_states,
@@ -382,11 +383,13 @@ def describe_sequence(sequence: BoxingSequence, noisy: bool = True) -> Described
 
 
 def train_model(
-    described: list[DescribedSequence], prior: float = DEFAULT_PRIOR
+    described: list[DescribedSequence],
+    prior: float = DEFAULT_PRIOR,
+    outlier: float = DEFAULT_OUTLIER,
 ) -> TransitionModel:
     """A :class:`taskrec.transitions.TransitionModel` over the states of ``described`` (its
     segments' aligned true states and their descriptors); ``prior``: pseudo-count of the start
-    and transition probabilities."""
+    and transition probabilities; ``outlier``: weight of each state's broad component."""
     if not described:
         raise TaskrecError("no training sequences (empty corpus)")
     return TransitionModel.fit(
@@ -394,6 +397,7 @@ def train_model(
         [d.states for d in described],
         FEATURES,
         prior,
+        outlier=outlier,
     )
 
 
@@ -403,6 +407,7 @@ def boxing_accuracy(
     sigma: float = 0.0,
     seed: int = 0,
     settings: BoxingSettings | None = None,
+    outlier: float = DEFAULT_OUTLIER,
 ) -> dict[str, Any]:
     """Train the transition model on generated sequences and label held-out ones.
 
@@ -416,6 +421,7 @@ def boxing_accuracy(
         sigma: Encoder noise [rad] (replaces ``settings.sigma``).
         seed: Corpus seed.
         settings: How sequences are drawn (:class:`BoxingSettings`).
+        outlier: Weight of each state's broad emission component (0: one Gaussian per state).
 
     Returns:
         ``accuracy`` (share of held-out segments whose Viterbi label is their true label),
@@ -439,7 +445,7 @@ def boxing_accuracy(
     corpus = boxing_corpus(n_train + n_test, seed, settings)
     described = [describe_sequence(s) for s in corpus]
     train, test = described[:n_train], described[n_train:]
-    model = train_model(train)
+    model = train_model(train, outlier=outlier)
     known = set(model.states)
     counts = {"hmm": [0, 0, 0.0], "alone": [0, 0, 0.0]}  # labels right, states right, time
     total_time = 0.0
@@ -493,6 +499,7 @@ def boxing_accuracy(
         "seed": seed,
         "punches": settings.punches,
         "dt": settings.dt,
+        "outlier": model.outlier,
         "seconds": time.perf_counter() - began,
         "mistakes": mistakes,
         "model": model.to_dict(),

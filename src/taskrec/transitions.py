@@ -7,14 +7,19 @@ stack, this module labels the segments with stack-instance **states** using
 
 * **emissions**: a descriptor of each segment computed from its recognized stack
   (:func:`segment_descriptors`: where the recognized stack takes each tracked frame over the
-  segment, found by re-executing it, :mod:`taskrec.replay`), modelled by one Gaussian per state
+  segment, found by re-executing it, :mod:`taskrec.replay`), modelled per state by a Gaussian
   with a diagonal covariance (a variance floor keeps a state seen once or a coordinate that never
-  varies from becoming a Dirac);
+  varies from becoming a Dirac) and, with a small weight ``outlier``, a broad Gaussian around the
+  same mean (standard deviation ``outlier_std``). Recognition sometimes adds a spurious task
+  whose replay throws a hand far off (an elbow target 0.7 m above the elbow, fitted on a short
+  segment); the broad component keeps such a segment from going to whichever state is least
+  improbable under tight Gaussians, and lets its neighbours, through the transitions, decide;
 * **transitions**: start and transition probabilities estimated from the training sequences'
   state sequences, by counts plus a small Dirichlet prior (:func:`estimate_transitions`);
 
-and Viterbi decoding (:meth:`TransitionModel.decode`, hmmlearn's ``GaussianHMM`` with these
-parameters set and nothing re-estimated). :meth:`TransitionModel.classify` labels each segment
+and Viterbi decoding (:meth:`TransitionModel.decode`: hmmlearn's ``GaussianHMM``, or its
+``GMMHMM`` with two components per state when ``outlier > 0``, with these parameters set and
+nothing re-estimated). :meth:`TransitionModel.classify` labels each segment
 alone (the most probable state given its descriptor and the states' frequencies), the baseline
 that shows what the transitions add.
 
@@ -49,6 +54,11 @@ DEFAULT_PRIOR = 0.01
 #: Variance floor [descriptor units², m² for hand displacements] of each Gaussian coordinate:
 #: a standard deviation of 1 cm.
 DEFAULT_MIN_VARIANCE = 1e-4
+#: Weight of each state's broad outlier component.
+DEFAULT_OUTLIER = 0.01
+#: Standard deviation [descriptor units, m for hand displacements] of the outlier component:
+#: about the reach of a punch.
+DEFAULT_OUTLIER_STD = 0.3
 #: Largest ``gain x dt`` a replayed task gets (:func:`segment_descriptors`).
 MAX_GAIN_STEP = 0.5
 #: Version of the JSON layout written by :meth:`TransitionModel.to_dict`.
@@ -114,6 +124,8 @@ class TransitionModel:
         frequencies: Share of each state among the training segments, shape ``(n,)`` (the prior
             of :meth:`classify`).
         features: Name of each descriptor coordinate, length ``d``.
+        outlier: Weight in ``[0, 1)`` of each state's broad component (0: one Gaussian).
+        outlier_std: Standard deviation of the broad component, every coordinate (> 0).
     """
 
     states: list[str]
@@ -123,6 +135,8 @@ class TransitionModel:
     variances: np.ndarray
     frequencies: np.ndarray
     features: list[str]
+    outlier: float = DEFAULT_OUTLIER
+    outlier_std: float = DEFAULT_OUTLIER_STD
 
     def __post_init__(self) -> None:
         n = len(self.states)
@@ -144,9 +158,20 @@ class TransitionModel:
                 raise TaskrecError(f"transition model: '{name}' has shape {shape}, not {expected}")
         if len(self.features) != d:
             raise TaskrecError(f"transition model: {len(self.features)} feature names for d={d}")
+        self.outlier, self.outlier_std = float(self.outlier), float(self.outlier_std)
+        if not (0 <= self.outlier < 1 and math.isfinite(self.outlier_std) and self.outlier_std > 0):
+            raise TaskrecError(
+                f"transition model: outlier weight must be in [0, 1) and its std > 0, got "
+                f"{self.outlier!r}, {self.outlier_std!r}"
+            )
         if np.any(self.variances <= 0) or not np.all(np.isfinite(self.means)):
             raise TaskrecError("transition model: variances must be > 0 and means finite")
-        for name, probs in (("start", self.start[None]), ("transitions", self.transitions)):
+        rows = (
+            ("start", self.start[None]),
+            ("transitions", self.transitions),
+            ("frequencies", self.frequencies[None]),
+        )
+        for name, probs in rows:
             if np.any(probs < 0) or not np.allclose(probs.sum(axis=1), 1.0):
                 raise TaskrecError(f"transition model: '{name}' rows must be probabilities")
 
@@ -158,6 +183,8 @@ class TransitionModel:
         features: Sequence[str] | None = None,
         prior: float = DEFAULT_PRIOR,
         min_variance: float = DEFAULT_MIN_VARIANCE,
+        outlier: float = DEFAULT_OUTLIER,
+        outlier_std: float = DEFAULT_OUTLIER_STD,
     ) -> TransitionModel:
         """Fit the model on training sequences.
 
@@ -167,6 +194,8 @@ class TransitionModel:
             features: Names of the ``d`` descriptor coordinates (``x0, x1, ...`` when None).
             prior: Pseudo-count of :func:`estimate_transitions`.
             min_variance: Floor of every variance [descriptor units²].
+            outlier: Weight of each state's broad component (0: a plain Gaussian per state).
+            outlier_std: Its standard deviation [descriptor units].
 
         Returns:
             The model over the states seen in training (sorted by name).
@@ -198,8 +227,17 @@ class TransitionModel:
             means[i] = rows.mean(axis=0)
             variances[i] = np.maximum(rows.var(axis=0), min_variance)
         feature_names = list(features) if features is not None else [f"x{i}" for i in range(d)]
+        frequencies = counts / counts.sum()
         return cls(
-            names, start, transitions, means, variances, counts / counts.sum(), feature_names
+            names,
+            start,
+            transitions,
+            means,
+            variances,
+            frequencies,
+            feature_names,
+            outlier,
+            outlier_std,
         )
 
     def _check(self, descriptors: np.ndarray) -> np.ndarray:
@@ -213,26 +251,40 @@ class TransitionModel:
         return x
 
     def log_likelihood(self, descriptors: np.ndarray) -> np.ndarray:
-        """Log density of each descriptor under each state's Gaussian, shape ``(n, n_states)``
-        (``descriptors``: shape ``(n, d)``)."""
+        """Log density of each descriptor under each state's emission (its Gaussian, mixed with
+        the broad component when ``outlier > 0``), shape ``(n, n_states)`` (``descriptors``:
+        shape ``(n, d)``)."""
         x = self._check(descriptors)
-        diff = x[:, None, :] - self.means[None, :, :]
-        return -0.5 * np.sum(
-            diff**2 / self.variances[None] + np.log(2 * np.pi * self.variances[None]), axis=2
-        )
+        tight = _log_gaussian(x, self.means, self.variances)
+        if self.outlier == 0:
+            return tight
+        broad = _log_gaussian(x, self.means, np.full_like(self.variances, self.outlier_std**2))
+        return np.logaddexp(np.log1p(-self.outlier) + tight, np.log(self.outlier) + broad)
 
     def hmm(self) -> Any:
-        """The hmmlearn ``GaussianHMM`` with these parameters (nothing left to initialize)."""
-        from hmmlearn.hmm import GaussianHMM
+        """The hmmlearn model with these parameters (nothing left to initialize or re-estimate):
+        a ``GaussianHMM`` (diagonal covariances), or with ``outlier > 0`` a ``GMMHMM`` whose
+        two components per state are the Gaussian and the broad one."""
+        from hmmlearn.hmm import GMMHMM, GaussianHMM
 
-        model = GaussianHMM(
-            n_components=len(self.states), covariance_type="diag", init_params="", params=""
-        )
-        model.n_features = self.means.shape[1]
+        n, d = self.means.shape
+        model: Any
+        if self.outlier == 0:
+            model = GaussianHMM(n_components=n, covariance_type="diag", init_params="", params="")
+            model.means_ = self.means.copy()
+            model.covars_ = self.variances.copy()
+        else:
+            model = GMMHMM(
+                n_components=n, n_mix=2, covariance_type="diag", init_params="", params=""
+            )
+            model.weights_ = np.tile([1.0 - self.outlier, self.outlier], (n, 1))
+            model.means_ = np.stack([self.means, self.means], axis=1)
+            model.covars_ = np.stack(
+                [self.variances, np.full_like(self.variances, self.outlier_std**2)], axis=1
+            )
+        model.n_features = d
         model.startprob_ = self.start.copy()
         model.transmat_ = self.transitions.copy()
-        model.means_ = self.means.copy()
-        model.covars_ = self.variances.copy()
         return model
 
     def decode(self, descriptors: np.ndarray) -> tuple[list[str], float]:
@@ -251,7 +303,7 @@ class TransitionModel:
 
     def classify(self, descriptors: np.ndarray) -> list[str]:
         """Each segment's most probable state on its own, ignoring transitions:
-        ``argmax_i log N(x; μ_i, Σ_i) + log frequency_i``."""
+        ``argmax_i log p_i(x) + log frequency_i`` (``p_i``: :meth:`log_likelihood`)."""
         scores = self.log_likelihood(descriptors) + np.log(self.frequencies)[None]
         return [self.states[int(i)] for i in np.argmax(scores, axis=1)]
 
@@ -266,12 +318,24 @@ class TransitionModel:
             "means": self.means.tolist(),
             "variances": self.variances.tolist(),
             "frequencies": self.frequencies.tolist(),
+            "outlier": self.outlier,
+            "outlier_std": self.outlier_std,
         }
 
     @classmethod
     def from_dict(cls, content: Any) -> TransitionModel:
         """Rebuild a model from :meth:`to_dict` output, or raise a one-line error."""
-        keys = {"states", "features", "start", "transitions", "means", "variances", "frequencies"}
+        keys = {
+            "states",
+            "features",
+            "start",
+            "transitions",
+            "means",
+            "variances",
+            "frequencies",
+            "outlier",
+            "outlier_std",
+        }
         if not isinstance(content, dict) or content.get("format") != MODEL_FORMAT:
             raise TaskrecError(f"not a transition model (needs 'format': '{MODEL_FORMAT}')")
         missing = keys - set(content)
@@ -286,11 +350,20 @@ class TransitionModel:
                 np.asarray(content["variances"], float),
                 np.asarray(content["frequencies"], float),
                 [str(f) for f in content["features"]],
+                float(content["outlier"]),
+                float(content["outlier_std"]),
             )
         except TaskrecError:
             raise
         except (TypeError, ValueError) as exc:
             raise TaskrecError(f"transition model: bad values ({exc})") from None
+
+
+def _log_gaussian(x: np.ndarray, means: np.ndarray, variances: np.ndarray) -> np.ndarray:
+    """``log N(x_k; μ_i, diag σ²_i)`` for every row ``k`` of ``x`` (shape ``(n, d)``) and
+    state ``i`` (``means``, ``variances``: shape ``(m, d)``); shape ``(n, m)``."""
+    diff = x[:, None, :] - means[None, :, :]
+    return -0.5 * np.sum(diff**2 / variances[None] + np.log(2 * np.pi * variances[None]), axis=2)
 
 
 def save_model(model: TransitionModel, path: str | Path, overwrite: bool = False) -> Path:
