@@ -251,3 +251,15 @@ def test_descriptors_replay_a_stack_whose_fitted_gain_the_loop_cannot_run(talos:
     motion = Motion(t, np.repeat(q0[None], len(t), axis=0), "talos", talos.joint_names)
     x = segment_descriptors(talos, motion, [Segment(0.0, 1.0, result, 0, 100)], ["right_hand"])
     np.testing.assert_allclose(x[0], [0.1, 0.0, 0.05], atol=2e-3)
+
+
+def test_chains_give_the_transitions_and_must_use_known_states() -> None:
+    x = [np.array([[0.0], [1.0], [1.1]])]
+    split = [["a", "b", "b"]]  # a segmentation that split b in two
+    model = TransitionModel.fit(x, split, prior=1e-9, chains=[["a", "b", "a"]])
+    np.testing.assert_allclose(model.transitions, [[0, 1], [1, 0]], atol=1e-8)
+    np.testing.assert_allclose(model.means[:, 0], [0.0, 1.05])  # emissions: the segments
+    default = TransitionModel.fit(x, split, prior=1e-9)
+    np.testing.assert_allclose(default.transitions[1], [0, 1], atol=1e-8)  # b→b
+    with pytest.raises(TaskrecError, match="unknown state 'c'"):
+        TransitionModel.fit(x, split, chains=[["a", "c"]])

@@ -32,7 +32,14 @@ Each phase has a **label** (``jab``, ``cross``, ``hook``, ``uppercut``, ``guard`
 **state**, the stack instance it is: a punch's state is its label; a return to the guard is
 ``guard:<punch>`` (the hand it moves back and where from depend on the punch) and the first
 phase, both hands going to the guard, is ``guard:start``. :func:`label_of` maps a state to its
-label.
+label. Keeping the returns apart keeps each state's emission unimodal, and lets the chain over
+states carry the punch-to-punch transitions (punch → its return → next punch).
+
+Labelling (:func:`boxing_accuracy`): each sequence is simulated, segmented
+(:func:`taskrec.segmentation.segment`), each segment described by where its recognized stack
+takes both hands (:func:`taskrec.transitions.segment_descriptors`, ``FEATURES``) and given the
+state of the true phase it overlaps most; a :class:`taskrec.transitions.TransitionModel` trained
+on some sequences labels the segments of the others by Viterbi decoding.
 """
 
 from __future__ import annotations
@@ -387,17 +394,26 @@ def train_model(
     prior: float = DEFAULT_PRIOR,
     outlier: float = DEFAULT_OUTLIER,
 ) -> TransitionModel:
-    """A :class:`taskrec.transitions.TransitionModel` over the states of ``described`` (its
-    segments' aligned true states and their descriptors); ``prior``: pseudo-count of the start
-    and transition probabilities; ``outlier``: weight of each state's broad component."""
+    """A :class:`taskrec.transitions.TransitionModel` over the states of ``described``.
+
+    Emissions are fitted on the segments' descriptors and aligned true states; start and
+    transition probabilities are counted on the true phase sequences (on a sequence's aligned
+    segment states instead when one of its phases has no segment of its own anywhere in the
+    training set, which happens only where the segmentation missed switches). ``prior``:
+    pseudo-count of the start and transition probabilities; ``outlier``: weight of each state's
+    broad component.
+    """
     if not described:
         raise TaskrecError("no training sequences (empty corpus)")
+    known = {state for d in described for state in d.states}
+    chains = [d.sequence.states if set(d.sequence.states) <= known else d.states for d in described]
     return TransitionModel.fit(
         [d.descriptors for d in described],
         [d.states for d in described],
         FEATURES,
         prior,
         outlier=outlier,
+        chains=chains,
     )
 
 

@@ -15,7 +15,8 @@ stack, this module labels the segments with stack-instance **states** using
   segment); the broad component keeps such a segment from going to whichever state is least
   improbable under tight Gaussians, and lets its neighbours, through the transitions, decide;
 * **transitions**: start and transition probabilities estimated from the training sequences'
-  state sequences, by counts plus a small Dirichlet prior (:func:`estimate_transitions`);
+  state sequences (their segments' states, or given chains such as the true phase sequences),
+  by counts plus a small Dirichlet prior (:func:`estimate_transitions`);
 
 and Viterbi decoding (:meth:`TransitionModel.decode`: hmmlearn's ``GaussianHMM``, or its
 ``GMMHMM`` with two components per state when ``outlier > 0``, with these parameters set and
@@ -185,6 +186,7 @@ class TransitionModel:
         min_variance: float = DEFAULT_MIN_VARIANCE,
         outlier: float = DEFAULT_OUTLIER,
         outlier_std: float = DEFAULT_OUTLIER_STD,
+        chains: Sequence[Sequence[str]] | None = None,
     ) -> TransitionModel:
         """Fit the model on training sequences.
 
@@ -196,6 +198,10 @@ class TransitionModel:
             min_variance: Floor of every variance [descriptor units²].
             outlier: Weight of each state's broad component (0: a plain Gaussian per state).
             outlier_std: Its standard deviation [descriptor units].
+            chains: State sequences the start and transition probabilities are counted on
+                (``states`` when None), e.g. the true phases of the training motions rather than
+                their segments' aligned states, which repeat or skip a state where the
+                segmentation split or missed a switch. Each state in them must be in ``states``.
 
         Returns:
             The model over the states seen in training (sorted by name).
@@ -214,7 +220,10 @@ class TransitionModel:
                 raise TaskrecError(f"{a.shape[0]} descriptors for {len(s)} states in a sequence")
         if not (math.isfinite(min_variance) and min_variance > 0):
             raise TaskrecError(f"min_variance must be > 0, got {min_variance!r}")
-        names, start, transitions = estimate_transitions(states, None, prior)
+        names = sorted({label for seq in states for label in seq})
+        names, start, transitions = estimate_transitions(
+            states if chains is None else chains, names, prior
+        )
         x = np.concatenate(arrays)
         labels = np.array([label for seq in states for label in seq])
         d = x.shape[1]
