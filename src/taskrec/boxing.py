@@ -106,8 +106,6 @@ PUNCH_TRANSITIONS: tuple[tuple[float, ...], ...] = (
 )
 #: Gazed point [m], world frame: the opponent's head.
 GAZE_POINT = (2.0, 0.0, 1.4)
-#: Task names in the generated stack files.
-HAND_TASK = {"left_hand": "left_hand", "right_hand": "right_hand"}
 
 
 @dataclass(frozen=True)
@@ -284,7 +282,7 @@ def boxing_sequence(
             {"name": "torso_upright", "kind": "orientation", "frames": ["torso"], "gain": 5.0},
             *(
                 {
-                    "name": HAND_TASK[hand],
+                    "name": hand,  # the task is named after its frame
                     "kind": "position",
                     "frames": [hand],
                     "gain": GUARD_GAIN,
@@ -337,7 +335,7 @@ def limit_margin(robot: Robot, motion: Motion, tol: float = 1e-9) -> float:
 
 
 def _set(time: float, hand: str, target: np.ndarray, gain: float) -> dict[str, Any]:
-    return {"at": time, "set": HAND_TASK[hand], "target": [float(v) for v in target], "gain": gain}
+    return {"at": time, "set": hand, "target": [float(v) for v in target], "gain": gain}
 
 
 def _point(value: np.ndarray) -> tuple[float, float, float]:
