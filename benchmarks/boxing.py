@@ -20,7 +20,7 @@ without (each segment alone):
 * segments found / true phases, and the wall time.
 
 Target (issue 5): labels of held-out sequences >= 95 % correct. The default run (20 + 10
-sequences of 4 punches, σ = 0 and 1e-3 rad, dt = 10 ms) takes about 4 minutes on one core.
+sequences of 4 punches, σ = 0 and 1e-3 rad, dt = 10 ms) takes about 3 minutes on one core.
 """
 
 from __future__ import annotations
