@@ -8,7 +8,10 @@ upright and CoM held, hands and gaze driven by 2–4 events 0.6–1.0 s apart), 
   switch matching no true one) as a share of the switches reported, median timing error;
 * stacks: precision and recall of each true segment's moving tasks against the segment that
   overlaps it most (tasks whose motion is ambiguous, 0.1–1 mm, count neither way);
-* seconds per motion.
+* seconds per motion;
+* the boxing corpus (:mod:`taskrec.boxing`): a transition model (HMM over recognized stacks)
+  trained on 20 generated sequences labels 10 held-out ones, at σ = 0 and 1e-3 (``--no-boxing``
+  skips it).
 
 ``python benchmarks/segmentation.py [--count 30] [--jobs 2] [--seed 0] [--failures]``
 """
@@ -158,6 +161,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     parser.add_argument("--failures", action="store_true", help="print each mismatch")
+    parser.add_argument("--no-boxing", action="store_true", help="skip the boxing corpus")
+    parser.add_argument("--boxing-train", type=int, default=20)
+    parser.add_argument("--boxing-test", type=int, default=10)
     args = parser.parse_args(argv)
     started = time.perf_counter()
     tasks = [(i, args.seed) for i in range(args.count)]
@@ -180,6 +186,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"{s['timing_ms']:>10.1f} / {s['timing_max_ms']:<7.1f} {s['precision']:>9.3f} "
             f"{s['recall']:>7.3f} {s['seconds']:>9.2f}"
         )
+    boxing = {}
+    if not args.no_boxing:
+        from taskrec.boxing import boxing_accuracy
+
+        print(f"\nBoxing corpus: train {args.boxing_train}, held out {args.boxing_test} sequences")
+        print(f"{'σ [rad]':>8} {'labels (HMM)':>13} {'labels (alone)':>15} {'segments/phases':>16}")
+        for sigma in (0.0, 1e-3):
+            out = boxing_accuracy(args.boxing_train, args.boxing_test, sigma, args.seed)
+            boxing[sigma] = out["accuracy"]
+            print(
+                f"{sigma:>8g} {out['accuracy']:>13.3f} {out['accuracy_no_transitions']:>15.3f} "
+                f"{out['segments']:>8d}/{out['phases']:<7d}"
+            )
     zero, noisy = summaries[0.0], summaries[1e-3]
     targets = [
         ("σ=0: every switch within ±50 ms", zero["found"] >= 1.0),
@@ -188,6 +207,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         ("σ=0: segment stacks recall ≥ 0.95", zero["recall"] >= 0.95),
         ("σ=1e-3: switches within ±100 ms", noisy["found"] >= 1.0),
         ("σ=1e-3: ≤ 5 % spurious switches", noisy["spurious"] <= 0.05),
+    ]
+    targets += [
+        (f"boxing σ={sigma:g}: held-out labels ≥ 95 % correct", accuracy >= 0.95)
+        for sigma, accuracy in boxing.items()
     ]
     print("\nTargets:")
     for name, met in targets:

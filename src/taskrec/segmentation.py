@@ -10,12 +10,13 @@ recognizes the stack of each segment, in three steps:
 2. **Recognition** of each piece between candidates (:func:`taskrec.recognize`), the first
    ``settle`` seconds after a switch left out: a continuous switch blends the old law into the
    new one there, and no single exponential describes it.
-3. **Keep or merge**, left to right: a candidate is a switch when, for one of the tasks
+3. **Keep or drop**, by backward elimination (weakest candidate first, each tested between
+   its neighbours still standing): a candidate is a switch when, for one of the tasks
    recognized on either side, one control law ``ṡ = -λ(s - s*)`` on both sides fits
    significantly worse than one per side (:mod:`taskrec.law_break`, a Chow test with the noise
    and the residuals' correlation accounted for). A push, a removal, a new target or a new gain
    changes some task's law; a peak that only reflects how the motion curves changes none, and
-   the two pieces are merged and recognized again as one.
+   is dropped. Each final segment is then recognized as a whole.
 
 This is a greedy, penalized search: each step is a likelihood-ratio decision, the thresholds
 are significance levels (not durations), and the only durations are the shortest segment and
@@ -24,6 +25,7 @@ the settling time of a switch, both properties of the controller, not of a scena
 
 from __future__ import annotations
 
+import itertools
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -245,11 +247,6 @@ class _Segmenter:
         peaks = peaks[(peaks >= gap) & (peaks <= last - gap)]
         return peaks, np.append(stat, 0.0)  # one value per sample
 
-    def too_short(self, first: int, last: int) -> bool:
-        """True when samples ``first .. last`` span less than the shortest segment once the
-        settling time after the switch at ``first`` is left out."""
-        return (last - first - self.settle) * self.dt < self.settings.min_segment
-
     def recognize(self, first: int, last: int) -> RecognitionResult:
         """The stack of samples ``first .. last``, without the settling time after a switch."""
         start = first + self.settle if first > 0 else first
@@ -371,34 +368,32 @@ def segment(
     run = _Segmenter(robot, motion, contacts, candidates, model, settings)
     peaks, stat = run.statistic()
     last = len(motion) - 1
-    bounds = [0, *peaks.tolist(), last]
-    pieces = [(bounds[i], bounds[i + 1]) for i in range(len(bounds) - 1)]
+    alive = [0, *peaks.tolist(), last]
     decisions: list[SwitchDecision] = []
-    segments: list[Segment] = []
-    first, end = pieces[0]
-    current = run.recognize(first, end)
-    for index, (split, end_next) in enumerate(pieces[1:], start=1):
-        # A piece too short to show a stack (still, over less than the shortest segment once
-        # settled) cannot test the switch: extend it to the next candidates until it shows one.
-        later = iter(bounds[index + 1 :])
-        horizon = end_next
-        following = run.recognize(split, horizon)
-        while not following.tasks and horizon < last and run.too_short(split, horizon):
-            horizon = next(later)
-            following = run.recognize(split, horizon)
+    cache: dict[tuple[int, int], RecognitionResult] = {}
+
+    def stack(a: int, b: int) -> RecognitionResult:
+        if (a, b) not in cache:
+            cache[(a, b)] = run.recognize(a, b)
+        return cache[(a, b)]
+
+    # Backward elimination, weakest candidate first, each tested between its neighbours still
+    # standing: spurious candidates are weak and go first, so a real switch is tested against
+    # real neighbours (not against a whole motion that holds other switches of the same task).
+    for split in sorted(peaks.tolist(), key=lambda c: stat[c]):
+        index = alive.index(split)
+        before, after = alive[index - 1], alive[index + 1]
+        current, following = stack(before, split), stack(split, after)
         tasks = _union(current.tasks, following.tasks)
-        name, p_value = run.law_break(tasks, first, split, horizon)
+        name, p_value = run.law_break(tasks, before, split, after)
         kept = p_value < settings.significance and not same_stack(current, following)
         decisions.append(
             SwitchDecision(float(motion.t[split]), float(stat[split]), kept, name, p_value)
         )
-        if kept:
-            segments.append(_segment(motion, first, split, current))
-            first = split
-            current = following if horizon == end_next else run.recognize(split, end_next)
-        else:
-            current = run.recognize(first, end_next)
-    segments.append(_segment(motion, first, last, current))
+        if not kept:
+            alive.remove(split)
+    decisions.sort(key=lambda d: d.time)
+    segments = [_segment(motion, a, b, stack(a, b)) for a, b in itertools.pairwise(alive)]
     info = {
         "samples": len(motion),
         "dt": motion.dt,
