@@ -187,6 +187,48 @@ def test_com_hold_below_a_torso_task_is_a_hold(talos: taskrec.Robot) -> None:
     assert result.task("com[xy]").gain is None
 
 
+def test_a_damped_task_deep_in_the_stack_is_found_below_the_tasks_truly_above_it(
+    talos: taskrec.Robot,
+) -> None:
+    # The torso's position, below the hands and the held postures, keeps singular values of
+    # J P near 0.01 (both feet fixed): the controller damps it, so it is no exponential and it
+    # follows the law only below the tasks truly above it, not below the gaze, which is lower
+    # in the stack but explained by its own model and selected first. Dragged candidates
+    # (an elbow, the head's position) explain the same joint motion without following the law.
+    stack = [
+        {
+            "kind": "pose",
+            "frames": ["left_hand"],
+            "gain": 8.8,
+            "offset": {"translation": [-0.01, 0.11, -0.11], "rotation": [-0.04, 0.21, 0.0]},
+        },
+        {
+            "name": "torso",
+            "kind": "posture",
+            "joints": ["torso_1_joint", "torso_2_joint"],
+            "gain": 0.7,
+        },
+        {
+            "name": "neck",
+            "kind": "posture",
+            "joints": ["head_1_joint", "head_2_joint"],
+            "gain": 3.8,
+        },
+        {"kind": "orientation", "frames": ["right_hand"], "gain": 3.9, "offset": [-0.05, 0, -0.3]},
+        {"kind": "position", "frames": ["torso"], "gain": 9.5, "offset": [0.022, 0.019, 0.017]},
+        {"kind": "gaze", "frames": ["head"], "gain": 1.0, "point": [1.36, 0.14, 1.71]},
+    ]
+    result = taskrec.recognize(talos, simulate_tasks(talos, stack, noise=1e-4))
+    assert moving_names(result) == {
+        "pose:left_hand",
+        "orientation:right_hand",
+        "position:torso",
+        "gaze:head",
+    }
+    assert {t.name for t in result.tasks if not t.moving} == {"posture:torso", "posture:neck"}
+    assert result.task("position:torso").gain == pytest.approx(9.5, rel=0.02)
+
+
 def test_result_json_has_the_documented_fields_and_round_trips(
     talos: taskrec.Robot, look_alike: dict[str, Motion]
 ) -> None:

@@ -14,8 +14,12 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
 3. **Selection** (the loop of section III.A). While the remaining motion ``E = ∫‖P q̇‖² dt`` is
    significant, every candidate is scored by the remaining motion it would explain,
    ``E_c = E - ∫‖P' q̇‖² dt`` with ``P'`` the projector once it is added. Candidates that explain
-   a significant part are eligible. Among them, the acceptable ones are holds and moving
-   candidates that their model explains down to the noise; the simplest acceptable candidate
+   a significant part are eligible. Among them, the acceptable ones are holds, moving
+   candidates that their model explains down to the noise, and, after those, moving candidates
+   that follow the controller's law below some of the tasks selected so far (a task the
+   controller damps low in the stack is no exponential; it follows the law below the tasks
+   truly above it, which may leave out one that its own model explains, since such a task's
+   place in the order is free and it may be lower); the simplest acceptable candidate
    that explains the most remaining motion is pushed (:func:`best_candidate`), or, when none is
    acceptable, the moving candidate best explained by its model (smallest ``1 - R²``, the
    paper's rule). Then ``P`` is updated (recursive projector, eq. 4).

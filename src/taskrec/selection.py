@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,6 +16,7 @@ from taskrec.evidence import (
     Problem,
     consistency,
     evidence_rank,
+    fit_full,
     fully_explained,
 )
 
@@ -30,36 +32,42 @@ class Selection:
 
 
 def best_candidate(
-    problem: Problem, bases: list[np.ndarray], eligible: list[tuple[Candidate, float, Any]]
+    problem: Problem,
+    bases: list[np.ndarray],
+    eligible: list[tuple[Candidate, float, Any]],
+    more_bases: Callable[[], list[np.ndarray]] | None = None,
 ) -> tuple[Candidate, float, Any]:
     """The candidate to push among the eligible ``(candidate, explained, row space)``.
 
     Acceptable candidates are holds, moving candidates fully explained by their model, and
     moving candidates that follow the controller's law directly below some of the tasks selected
     so far (``bases``: below all of them, or below the holds and the tasks that follow the law
-    at the top; a lower-priority task in conflict with them). Among them the simplest (a single
-    feature before a pose or a relative position: Occam), then the one explaining the most
-    remaining motion: a candidate dragged along by another task's motion may fit an exponential
-    nearly as well, but it explains less of the motion. Without an acceptable candidate, the
-    best-fitted moving one (the paper's rule)."""
+    at the top; a lower-priority task in conflict with them; ``more_bases``, computed only when
+    needed: below all of them but one that its own model explains, which may be lower than the
+    candidate, :func:`exclusion_bases`). Holds and candidates explained by their model come
+    first; among the others or among them, the simplest (a single feature before a pose or a
+    relative position: Occam), then the one explaining the most remaining motion: a candidate
+    dragged along by another task's motion may fit an exponential nearly as well, but it
+    explains less of the motion. Without an acceptable candidate, the best-fitted moving one
+    (the paper's rule). The law is tested in that order and only until a candidate passes."""
 
-    def acceptable(cand: Candidate) -> bool:
-        if not cand.moving or fully_explained(cand):
-            return True
-        return any(
-            b is not problem.basis0 and consistency(problem, cand, b).consistent for b in bases
-        )
+    def key(item: tuple[Candidate, float, Any]) -> tuple[int, float]:
+        return COMPLEXITY.get(item[0].series.kind, 1), -item[1]
 
-    acceptable = [item for item in eligible if acceptable(item[0])]
-    if acceptable:
-        return min(
-            acceptable,
-            key=lambda item: (
-                evidence_rank(item[0]),
-                COMPLEXITY.get(item[0].series.kind, 1),
-                -item[1],
-            ),
-        )
+    first = [item for item in eligible if evidence_rank(item[0]) == 0]
+    if first:
+        return min(first, key=key)
+    extra: list[np.ndarray] | None = None
+    for item in sorted(eligible, key=key):
+        cand = item[0]
+        if fully_explained(cand):
+            return item
+        if any(b is not problem.basis0 and consistency(problem, cand, b).consistent for b in bases):
+            return item
+        if more_bases is not None:
+            extra = more_bases() if extra is None else extra
+            if any(consistency(problem, cand, b).consistent for b in extra):
+                return item
     moving = [item for item in eligible if item[0].moving]
     if moving:
         return min(moving, key=lambda item: (item[0].score, -item[1]))
@@ -94,13 +102,28 @@ def select(problem: Problem, pool: list[Candidate]) -> Selection:
         bases = [basis]
         if 0 < len(top) < len(selection.tasks):
             bases.append(problem.remaining(top)[2])
-        best = best_candidate(problem, bases, eligible)
+        best = best_candidate(
+            problem, bases, eligible, lambda: exclusion_bases(problem, selection.tasks)
+        )
         cand, gain, space = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
         cand.selected = len(selection.tasks)
         chosen.add(cand.name)
         basis = proj.reduce(basis, space)
+
+
+def exclusion_bases(problem: Problem, tasks: list[Candidate]) -> list[np.ndarray]:
+    """Null-space bases of ``tasks`` without one of those explained by their own model.
+
+    Such a task's place in the order cannot be read from its fit: it may be below the candidate
+    being tested (a damped task low in the stack, which barely disturbs it), and then the
+    candidate's free directions include its rows. One basis per such task, shape
+    ``(T, nv, nv)`` each."""
+    if len(tasks) < 2:
+        return []  # without its only task, the basis is the top one, tested already
+    free = [c for c in tasks if fit_full(c)]
+    return [problem.remaining([c for c in tasks if c is not out])[2] for out in free]
 
 
 def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) -> list[Candidate]:
