@@ -229,6 +229,32 @@ def test_a_damped_task_deep_in_the_stack_is_found_below_the_tasks_truly_above_it
     assert result.task("position:torso").gain == pytest.approx(9.5, rel=0.02)
 
 
+def test_the_gaze_point_depth_follows_the_law_and_the_gaze_is_told_from_the_head_orientation(
+    talos: taskrec.Robot,
+) -> None:
+    # At σ = 1e-3 the image-plane fit puts this gazed point (2.2 m away) at about 0.35 m, where
+    # its Jacobian explains the head's motion so badly that the head's orientation wins; the
+    # controller law's residual rejects such a near point.
+    stack = [
+        {
+            "kind": "posture",
+            "joints": ["torso_1_joint", "torso_2_joint"],
+            "gain": 2.7,
+            "offset": [0.18, -0.19],
+        },
+        {"kind": "gaze", "frames": ["head"], "gain": 5.7, "point": [2.14, -0.45, 1.74]},
+        {"kind": "com", "dims": [0, 1], "gain": 1.0},
+        {"kind": "orientation", "frames": ["torso"], "gain": 3.1, "offset": [0.015, -0.13, 0]},
+    ]
+    motion = simulate_tasks(talos, stack, duration=4.0)
+    motion = taskrec.add_encoder_noise(talos, motion, taskrec.EncoderNoise(1e-3, seed=0))
+    result = taskrec.recognize(talos, motion)
+    assert moving_names(result) == {"posture:torso", "gaze:head", "orientation:torso"}
+    data = talos.compute_kinematics(motion.q[-1], talos.model.createData())
+    head = data.oMf[talos.frame_id("head")].translation
+    assert np.linalg.norm(np.asarray(result.task("gaze:head").point) - head) > 1.0
+
+
 def test_result_json_has_the_documented_fields_and_round_trips(
     talos: taskrec.Robot, look_alike: dict[str, Motion]
 ) -> None:

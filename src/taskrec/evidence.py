@@ -8,11 +8,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.signal import savgol_filter
 
 from taskrec import projection as proj
 from taskrec.controller import SolverSettings, damped_inverse_singular_values
 from taskrec.features import FeatureSeries
 from taskrec.models.base import Fit
+from taskrec.velocity import SMOOTHING_ORDER
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,7 @@ class Problem:
     total: float
     settings: RecognitionSettings
     noise_total: float = 0.0
+    window: int = 1
 
     def threshold(self, noise: float) -> float:
         return self.settings.significance * noise + self.settings.floor * self.total
@@ -121,16 +124,27 @@ class Consistency:
         allowance: What noise and the Lie-group nonlinearity may leave of it.
         gain: The least-squares ``λ`` [1/s].
         final: ``x3 = c / λ``, the feature value the task drives to, shape ``(m,)``.
+        noise: What velocity noise alone puts into ``Σ w ‖y‖²``.
     """
 
     residual: float
     allowance: float
     gain: float
     final: np.ndarray
+    noise: float = 0.0
 
     @property
     def consistent(self) -> bool:
         return self.residual <= self.allowance
+
+
+def smoothed(values: np.ndarray, window: int) -> np.ndarray:
+    """``values`` ``(T, m)`` through the Savitzky–Golay filter of the velocities
+    (:mod:`taskrec.velocity`), so that the law ``J q̇ = -λ f + c`` holds between the smoothed
+    velocity and the equally smoothed feature (the filter is linear and keeps constants)."""
+    if window <= 1 or len(values) < window:
+        return values
+    return savgol_filter(values, window, SMOOTHING_ORDER, axis=0, mode="interp")
 
 
 def consistency(problem: Problem, cand: Candidate, basis: np.ndarray) -> Consistency:
@@ -154,7 +168,7 @@ def consistency(problem: Problem, cand: Candidate, basis: np.ndarray) -> Consist
     through = (jac @ basis) @ basis.transpose(0, 2, 1)  # J P, (T, m, nv)
     gain_matrix = through + realized @ (jac - through)  # y = G q̇
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
-    f = series.values
+    f = smoothed(series.values, problem.window)
     m = f.shape[1]
     design = np.concatenate([-(realized @ f[:, :, None]), realized], axis=2)  # (T, m, 1 + m)
     sw = np.sqrt(w)[:, None]
@@ -168,4 +182,4 @@ def consistency(problem: Problem, cand: Candidate, basis: np.ndarray) -> Consist
     allowance = settings.significance * noise + settings.feasibility * float(np.sum(b**2))
     lam = float(theta[0])
     final = theta[1:] / lam if abs(lam) > 1e-9 else np.zeros(m)
-    return Consistency(residual, allowance, lam, final)
+    return Consistency(residual, allowance, lam, final, noise)

@@ -9,15 +9,23 @@ must be once the task has converged) at several depths.
 The depth of ``p`` along that axis is observable only through the frame's translation (parallax);
 for a head that mostly turns, points along the final axis explain the motion almost equally well.
 The point's direction from the frame is what recognition is sure of, and what replay needs.
+
+The depth matters for recognition all the same: the gaze's Jacobian, and so the joint motion it
+explains, depend on it through the frame's translation. Under noise the image-plane fit leaves
+it loose (its costs at different depths differ by less than the noise), while the controller's
+law ``J q̇ = -λ s + c`` between the joint velocities and the feature pins it down much better.
+:func:`refine_depth` therefore moves the point along its line of sight from the frame's final
+position to the depth where that law's least-squares residual is smallest.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import least_squares
+from scipy.optimize import least_squares, minimize_scalar
 
 from taskrec.features import FeatureSeries, FramePath
 
@@ -25,6 +33,8 @@ from taskrec.features import FeatureSeries, FramePath
 START_DEPTHS = (0.5, 1.0, 2.0, 4.0)
 #: A point closer than this [m] in front of the frame is not a gaze point.
 MIN_DEPTH = 0.05
+#: Depths [m] along the line of sight :func:`refine_depth` searches between.
+DEPTH_RANGE = (0.2, 20.0)
 
 
 @dataclass
@@ -93,3 +103,33 @@ def gaze_series(entry: dict, path: FramePath, point: np.ndarray) -> FeatureSerie
 def default_point(path: FramePath, depth: float = 1.0) -> np.ndarray:
     """A point on the frame's initial optical axis (for a gaze that does not move)."""
     return path.translations[0] + depth * path.rotations[0][:, 0]
+
+
+def refine_depth(
+    entry: dict,
+    path: FramePath,
+    point: np.ndarray,
+    residual: Callable[[FeatureSeries], tuple[float, float]],
+) -> np.ndarray:
+    """The point on the line from the frame's final position through ``point`` (shape ``(3,)``,
+    world [m]) whose gaze series has the smallest controller-law residual, searched over the
+    log-depth in :data:`DEPTH_RANGE`. ``residual(series)`` gives ``(residual, noise)``: the
+    law's least-squares residual and what velocity noise alone puts in it. ``point`` is kept
+    unless the best depth lowers the residual by more than that noise: otherwise the depth is
+    within what noise lets the law tell apart, and the image-plane fit is as good."""
+    origin = path.translations[-1]
+    offset = np.asarray(point, dtype=float) - origin
+    distance = float(np.linalg.norm(offset))
+    if distance < MIN_DEPTH:
+        return np.asarray(point, dtype=float)
+    direction = offset / distance
+
+    def cost(log_depth: float) -> float:
+        return residual(gaze_series(entry, path, origin + np.exp(log_depth) * direction))[0]
+
+    low, high = np.log(DEPTH_RANGE[0]), np.log(DEPTH_RANGE[1])
+    found = minimize_scalar(cost, bounds=(low, high), method="bounded", options={"xatol": 0.05})
+    fitted, noise = residual(gaze_series(entry, path, np.asarray(point, dtype=float)))
+    if fitted - float(found.fun) <= noise:
+        return np.asarray(point, dtype=float)
+    return origin + float(np.exp(found.x)) * direction

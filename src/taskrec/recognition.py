@@ -60,7 +60,7 @@ from taskrec.contacts import FrameMotion, frame_motion
 from taskrec.errors import MotionError, TaskrecError
 from taskrec.evidence import Candidate, Problem, RecognitionSettings, consistency
 from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
-from taskrec.gaze_fit import default_point, fit_gaze_point, gaze_series
+from taskrec.gaze_fit import default_point, fit_gaze_point, gaze_series, refine_depth
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
@@ -116,17 +116,17 @@ def recognize(
     found = _contacts(robot, contacts, frame_names, paths, velocity)
     contact_set = {robot.frame_name(f) for f in found}
     t = motion.t - motion.t[0]
+    constraints, saturated = prior_constraints(robot, motion, velocity, found, paths)
+    problem = _problem(robot, velocity, constraints, settings)
     pool: list[Candidate] = []
     for entry in entries:
         if _on_contacts(robot, entry, contact_set):
             continue
         if entry["kind"] == "gaze":
-            s = _gaze_candidate(entry, t, paths[entry["frames"][0]], velocity, settings)
+            s = _gaze_candidate(entry, t, paths[entry["frames"][0]], problem, velocity)
         else:
             s = next(x for x in series if x.name == entry["name"])
         pool.append(_fit(s, t, velocity, model, settings))
-    constraints, saturated = prior_constraints(robot, motion, velocity, found, paths)
-    problem = _problem(robot, velocity, constraints, settings)
     for cand in pool:
         cand.top = consistency(problem, cand, problem.basis0)
     selection = select(problem, pool)
@@ -200,17 +200,26 @@ def _gaze_candidate(
     entry: dict[str, Any],
     t: np.ndarray,
     path: Any,
+    problem: Problem,
     velocity: JointVelocity,
-    settings: RecognitionSettings,
 ) -> FeatureSeries:
-    """The gaze candidate's series, its point fitted when the frame turns."""
+    """The gaze candidate's series, its point fitted when the frame turns (image-plane fit,
+    then the depth that best follows the controller's law below the prior constraints,
+    :func:`taskrec.gaze_fit.refine_depth`)."""
+    settings = problem.settings
     rotation = feature_noise(path.jacobians[:, 3:], velocity.sigma_q)
     angles = np.array([np.linalg.norm(r[:, 0] - path.rotations[0][:, 0]) for r in path.rotations])
     if float(angles.max()) <= settings.moving_snr * float(np.linalg.norm(rotation)) + (
         settings.resolution
     ):
         return gaze_series(entry, path, default_point(path))
-    return gaze_series(entry, path, fit_gaze_point(t, path).point)
+
+    def law_residual(series: FeatureSeries) -> tuple[float, float]:
+        test = consistency(problem, Candidate(series, None, True), problem.basis0)
+        return test.residual, test.noise
+
+    point = refine_depth(entry, path, fit_gaze_point(t, path).point, law_residual)
+    return gaze_series(entry, path, point)
 
 
 def _fit(
@@ -282,7 +291,9 @@ def _problem(
         raise MotionError(
             "the motion does not move: its joint-velocity energy is within the encoder noise"
         )
-    return Problem(v, weights, velocity.sigma_v, basis0, total, settings, noise_total)
+    return Problem(
+        v, weights, velocity.sigma_v, basis0, total, settings, noise_total, velocity.window
+    )
 
 
 def _recognized(cand: Candidate, estimate: Estimate, dt: float) -> RecognizedTask:
