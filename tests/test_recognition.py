@@ -14,6 +14,7 @@ from taskrec.cli import example_stack
 from taskrec.errors import MotionError, RobotError, TaskrecError, TaskSpecError
 from taskrec.motion import Motion
 from taskrec.result import RecognitionResult
+from taskrec.scenarios import random_scenario, scenario_rng
 from taskrec.stackfile import scenario_from_dict
 
 FEET = ["left_foot", "right_foot"]
@@ -253,6 +254,21 @@ def test_the_gaze_point_depth_follows_the_law_and_the_gaze_is_told_from_the_head
     data = talos.compute_kinematics(motion.q[-1], talos.model.createData())
     head = data.oMf[talos.frame_id("head")].translation
     assert np.linalg.norm(np.asarray(result.task("gaze:head").point) - head) > 1.0
+
+
+@pytest.mark.parametrize(("index", "level"), [(11, 1), (45, 2)])
+def test_another_gaze_depth_lets_simplification_drop_a_head_look_alike(
+    talos: taskrec.Robot, index: int, level: int
+) -> None:
+    # Benchmark scenarios (seed 0) with the benchmark's noise: a gaze, and with it the head's
+    # orientation, which explains what the gaze's loosely fitted depth leaves of the head's
+    # motion. With the gaze's point at another depth on its line of sight (a variant), the
+    # orientation is redundant and goes.
+    scenario = random_scenario(talos, scenario_rng(0, index))
+    seed = int(np.random.SeedSequence([0, index, level]).generate_state(1)[0])
+    noise = taskrec.EncoderNoise(joints=(0.0, 1e-4, 1e-3)[level], seed=seed)
+    result = taskrec.recognize(talos, taskrec.add_encoder_noise(talos, scenario.motion, noise))
+    assert moving_names(result) == {entry["name"] for entry in scenario.moving_entries}
 
 
 def test_result_json_has_the_documented_fields_and_round_trips(

@@ -35,6 +35,11 @@ START_DEPTHS = (0.5, 1.0, 2.0, 4.0)
 MIN_DEPTH = 0.05
 #: Depths [m] along the line of sight :func:`refine_depth` searches between.
 DEPTH_RANGE = (0.2, 20.0)
+#: Depths [m] of the variants of a fitted point (:func:`depth_variants`): an octave apart
+#: over room scale, from arm's length to across a room.
+VARIANT_DEPTHS = (0.5, 1.0, 2.0, 4.0, 8.0)
+#: A variant closer than this share of the fitted depth to it is left out.
+VARIANT_SEPARATION = 0.25
 
 
 @dataclass
@@ -133,3 +138,21 @@ def refine_depth(
     if fitted - float(found.fun) <= noise:
         return np.asarray(point, dtype=float)
     return origin + float(np.exp(found.x)) * direction
+
+
+def depth_variants(path: FramePath, point: np.ndarray) -> list[np.ndarray]:
+    """Points [m] on the line from the frame's final position through ``point`` (shape
+    ``(3,)``) at the depths of :data:`VARIANT_DEPTHS`, leaving out those within
+    :data:`VARIANT_SEPARATION` of the point's own depth: the alternatives that the image-plane
+    fit and the law cannot rule out under noise, tried when the whole stack is simplified."""
+    origin = path.translations[-1]
+    offset = np.asarray(point, dtype=float) - origin
+    distance = float(np.linalg.norm(offset))
+    if distance < MIN_DEPTH:
+        return []
+    direction = offset / distance
+    return [
+        origin + depth * direction
+        for depth in VARIANT_DEPTHS
+        if abs(depth - distance) > VARIANT_SEPARATION * distance
+    ]

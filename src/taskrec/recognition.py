@@ -49,7 +49,7 @@ kinematics does not model exactly: curvature over a sampling period, contact dri
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -60,7 +60,13 @@ from taskrec.contacts import FrameMotion, frame_motion
 from taskrec.errors import MotionError, TaskrecError
 from taskrec.evidence import Candidate, Problem, RecognitionSettings, consistency
 from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
-from taskrec.gaze_fit import default_point, fit_gaze_point, gaze_series, refine_depth
+from taskrec.gaze_fit import (
+    default_point,
+    depth_variants,
+    fit_gaze_point,
+    gaze_series,
+    refine_depth,
+)
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
@@ -130,7 +136,8 @@ def recognize(
     for cand in pool:
         cand.top = consistency(problem, cand, problem.basis0)
     selection = select(problem, pool)
-    tasks = simplify(problem, pool, selection.tasks)
+    variants = _gaze_variants(paths, t, problem, velocity, model)
+    tasks = simplify(problem, pool, selection.tasks, variants)
     ordered, estimates = order(problem, tasks)
     result_tasks = [_recognized(c, estimates[c.name], motion.dt) for c in ordered]
     shares = _remaining_history(problem, ordered)
@@ -220,6 +227,37 @@ def _gaze_candidate(
 
     point = refine_depth(entry, path, fit_gaze_point(t, path).point, law_residual)
     return gaze_series(entry, path, point)
+
+
+def _gaze_variants(
+    paths: dict[str, Any],
+    t: np.ndarray,
+    problem: Problem,
+    velocity: JointVelocity,
+    model: TemporalModel,
+) -> Callable[[Candidate], list[Candidate]]:
+    """For :func:`taskrec.selection.simplify`: a moving gaze candidate with its point moved
+    along its line of sight to the depths of :data:`taskrec.gaze_fit.VARIANT_DEPTHS` (the
+    depth is what the fits leave loose), each fitted and tested like the candidate; no
+    variants for other candidates. Cached per candidate."""
+    cache: dict[str, list[Candidate]] = {}
+
+    def variants(cand: Candidate) -> list[Candidate]:
+        if cand.series.kind != "gaze" or not cand.moving or "point" not in cand.series.extra:
+            return []
+        if cand.name not in cache:
+            entry = cand.series.entry
+            path = paths[entry["frames"][0]]
+            out = []
+            for point in depth_variants(path, cand.series.extra["point"]):
+                other = _fit(gaze_series(entry, path, point), t, velocity, model, problem.settings)
+                if other.moving:  # a variant of a moving candidate moves too
+                    other.top = consistency(problem, other, problem.basis0)
+                    out.append(other)
+            cache[cand.name] = out
+        return cache[cand.name]
+
+    return variants
 
 
 def _fit(

@@ -126,14 +126,24 @@ def exclusion_bases(problem: Problem, tasks: list[Candidate]) -> list[np.ndarray
     return [problem.remaining([c for c in tasks if c is not out])[2] for out in free]
 
 
-def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) -> list[Candidate]:
+def simplify(
+    problem: Problem,
+    pool: list[Candidate],
+    tasks: list[Candidate],
+    variants: Callable[[Candidate], list[Candidate]] | None = None,
+) -> list[Candidate]:
     """Make the selected set minimal and simple (module doc, step 4): drop what is redundant,
     merge two tasks into one candidate that explains them (a position and an orientation of a
     frame into its pose, two hand positions into their relative position), and replace a task
     by a smaller candidate on the same feature (a pose by a position, ``com`` by ``com[xy]``,
     a head orientation by a gaze). Every change must leave the motion explained, and a
-    candidate brought in must be a hold or be explained down to the noise."""
+    candidate brought in must be a hold or be explained down to the noise.
+
+    ``variants(c)`` gives the same candidate with other values of a parameter its fit leaves
+    loose (a gaze point's depth, :mod:`taskrec.gaze_fit`): a task may be dropped, or replaced
+    by a smaller one, with a variant put in place of the candidate it names."""
     tasks = list(tasks)
+    alternatives = variants or (lambda cand: [])
 
     def redundant(cand: Candidate, rest: list[Candidate]) -> bool:
         """True when ``cand`` explains nothing significant once ``rest`` is in place."""
@@ -144,12 +154,40 @@ def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) ->
         return gain <= problem.threshold(gain_noise)
 
     def acceptable(cand: Candidate) -> bool:
-        return cand not in tasks and (not cand.moving or fully_explained(cand))
+        return all(c.name != cand.name for c in tasks) and (
+            not cand.moving or fully_explained(cand)
+        )
+
+    def explains_nothing(cand: Candidate, basis: np.ndarray) -> bool:
+        u = proj.coordinates(basis, problem.v)
+        space = proj.row_space(cand.series.jacobians, basis)
+        gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
+        return gain <= problem.threshold(gain_noise)
+
+    def swap_making_redundant(cand: Candidate, rest: list[Candidate]) -> list[Candidate] | None:
+        """``rest`` with a member swapped for a variant so that ``cand`` becomes redundant."""
+        for k, member in enumerate(rest):
+            versions = [v for v in alternatives(member) if fully_explained(v)]
+            if not versions:
+                continue
+            base = problem.remaining(rest[:k] + rest[k + 1 :])[2]
+            for version in versions:
+                basis = proj.reduce(base, proj.row_space(version.series.jacobians, base))
+                if explains_nothing(cand, basis):
+                    return [*rest[:k], version, *rest[k + 1 :]]
+        return None
 
     for cand in sorted(tasks, key=lambda c: (c.moving, -c.score, c.explained)):
+        if not any(c is cand for c in tasks):
+            continue
         rest = [c for c in tasks if c is not cand]
-        if rest and redundant(cand, rest):
+        if not rest:
+            continue
+        if redundant(cand, rest):
             tasks = rest
+        elif cand.moving and (swapped := swap_making_redundant(cand, rest)) is not None:
+            _carry(rest, swapped)
+            tasks = swapped
     merged = True
     while merged:
         merged = False
@@ -160,7 +198,7 @@ def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) ->
                     continue
                 if other.series.dim > first.series.dim + second.series.dim:
                     continue
-                trial = [c for c in tasks if c not in (first, second)] + [other]
+                trial = [c for c in tasks if c is not first and c is not second] + [other]
                 if redundant(first, trial) and redundant(second, trial):
                     other.explained = first.explained + second.explained
                     other.selected = min(first.selected, second.selected)
@@ -170,16 +208,29 @@ def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) ->
                 break
     for i, cand in enumerate(list(tasks)):
         for smaller in sorted(pool, key=lambda c: c.series.dim):
-            if smaller.series.dim >= cand.series.dim or not acceptable(smaller):
+            if smaller.series.dim >= cand.series.dim or any(c.name == smaller.name for c in tasks):
                 continue
             if not anchors(smaller) & anchors(cand):
                 continue
-            trial = [*tasks[:i], smaller, *tasks[i + 1 :]]
-            if redundant(cand, trial):
-                smaller.explained, smaller.selected = cand.explained, cand.selected
-                tasks = trial
+            done = False
+            for version in [smaller, *alternatives(smaller)]:
+                if version.moving and not fully_explained(version):
+                    continue
+                trial = [*tasks[:i], version, *tasks[i + 1 :]]
+                if redundant(cand, trial):
+                    version.explained, version.selected = cand.explained, cand.selected
+                    tasks, done = trial, True
+                    break
+            if done:
                 break
     return tasks
+
+
+def _carry(before: list[Candidate], after: list[Candidate]) -> None:
+    """Give a variant swapped in the bookkeeping of the candidate it replaces."""
+    for old, new in zip(before, after, strict=True):
+        if new is not old:
+            new.explained, new.selected = old.explained, old.selected
 
 
 def anchors(cand: Candidate) -> set[str]:
