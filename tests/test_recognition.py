@@ -271,6 +271,19 @@ def test_another_gaze_depth_lets_simplification_drop_a_head_look_alike(
     assert moving_names(result) == {entry["name"] for entry in scenario.moving_entries}
 
 
+def test_a_hold_below_a_damped_task_is_a_hold_though_it_moves_a_little(
+    talos: taskrec.Robot,
+) -> None:
+    # Benchmark scenario 15 (seed 0, no noise): the head's position holds its value below the
+    # hand orientations, but the controller damps it (σ(J P) down to 0.09), so it drifts by a
+    # fraction of a millimetre and comes back; the law's target is its initial value: a hold.
+    scenario = random_scenario(talos, scenario_rng(0, 15))
+    result = taskrec.recognize(talos, scenario.motion)
+    assert moving_names(result) == {entry["name"] for entry in scenario.moving_entries}
+    head = result.task("position:head")
+    assert not head.moving and head.gain is None
+
+
 def test_result_json_has_the_documented_fields_and_round_trips(
     talos: taskrec.Robot, look_alike: dict[str, Motion]
 ) -> None:

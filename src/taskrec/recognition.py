@@ -37,7 +37,10 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
    is smallest, and their gain and target are estimated from it by linear least squares
    (``Π(J q̇ + λ f - c) = 0`` with ``c = λ x3``), since their trajectory departs from a pure
    exponential where the higher tasks block it. Holds are realized exactly while they constrain
-   the moving tasks, so they come first in the top group.
+   the moving tasks, so they come first in the top group. A moving task whose estimated target
+   is its initial value (offset within ``moving_snr`` noise σ plus ``resolution``, the test of a
+   moving feature) is a hold that higher tasks or the controller's damping keep from holding
+   exactly, and is reported as one.
 
 Significance, derived from the data: with ``N`` the energy that the estimated velocity noise
 alone would give to the same quantity, a remaining motion is insignificant when
@@ -139,6 +142,10 @@ def recognize(
     variants = _gaze_variants(paths, t, problem, velocity, model)
     tasks = simplify(problem, pool, selection.tasks, variants)
     ordered, estimates = order(problem, tasks)
+    for cand in ordered:
+        if cand.moving and _holds_its_value(cand, estimates[cand.name], settings):
+            cand.moving = False
+            estimates[cand.name] = Estimate(estimates[cand.name].priority, None, None, "hold")
     result_tasks = [_recognized(c, estimates[c.name], motion.dt) for c in ordered]
     shares = _remaining_history(problem, ordered)
     final = shares[-1]
@@ -258,6 +265,19 @@ def _gaze_variants(
         return cache[cand.name]
 
     return variants
+
+
+def _holds_its_value(cand: Candidate, estimate: Estimate, settings: RecognitionSettings) -> bool:
+    """True for a task whose estimated target is its initial value: it moves a little only
+    because the tasks above it (or the controller's damping) keep it from holding exactly, so it
+    is a hold. The test is the one for a feature that moves (:func:`_fit`), applied to the
+    target's offset from the initial value instead of the travel: RMS over components within
+    ``moving_snr`` noise σ plus ``resolution``."""
+    if estimate.final is None or cand.series.sigma.size == 0:
+        return False
+    offset = float(np.sqrt(np.mean(np.asarray(estimate.final, dtype=float) ** 2)))
+    noise = float(np.sqrt(np.mean(cand.series.sigma**2)))
+    return offset <= settings.moving_snr * noise + settings.resolution
 
 
 def _fit(
