@@ -4,7 +4,7 @@ Run: ``python benchmarks/recognition.py`` (``--scenarios N``, ``--seed S``, ``--
 10-scenario smoke run, ``--failures`` to print every misrecognized or inaccurate scenario with
 hints of the recurring patterns, ``--jobs J`` worker processes, ``--undamped`` to draw only
 scenarios where the controller damps no moving task). The full run (50 scenarios) takes about
-2.5 minutes on 2 cores. Each scenario (:func:`taskrec.scenarios.random_scenario`: a
+4 minutes on 2 shared cores. Each scenario (:func:`taskrec.scenarios.random_scenario`: a
 random stack of 2–6 tasks below both feet, dt = 5 ms, 4 s) is observed with encoder noise
 σ ∈ {0, 1e-4, 1e-3} rad (:func:`taskrec.add_encoder_noise`), recognized with the default
 candidates and detected contacts (:func:`taskrec.recognize`), and replayed
