@@ -14,6 +14,7 @@ from taskrec.cli import example_stack
 from taskrec.errors import MotionError, RobotError, TaskrecError, TaskSpecError
 from taskrec.motion import Motion
 from taskrec.result import RecognitionResult
+from taskrec.scenarios import random_scenario, scenario_rng
 from taskrec.stackfile import scenario_from_dict
 
 FEET = ["left_foot", "right_foot"]
@@ -185,6 +186,102 @@ def test_com_hold_below_a_torso_task_is_a_hold(talos: taskrec.Robot) -> None:
         ("orientation:torso", True),
     ]
     assert result.task("com[xy]").gain is None
+
+
+def test_a_damped_task_deep_in_the_stack_is_found_below_the_tasks_truly_above_it(
+    talos: taskrec.Robot,
+) -> None:
+    # The torso's position, below the hands and the held postures, keeps singular values of
+    # J P near 0.01 (both feet fixed): the controller damps it, so it is no exponential and it
+    # follows the law only below the tasks truly above it, not below the gaze, which is lower
+    # in the stack but explained by its own model and selected first. Dragged candidates
+    # (an elbow, the head's position) explain the same joint motion without following the law.
+    stack = [
+        {
+            "kind": "pose",
+            "frames": ["left_hand"],
+            "gain": 8.8,
+            "offset": {"translation": [-0.01, 0.11, -0.11], "rotation": [-0.04, 0.21, 0.0]},
+        },
+        {
+            "name": "torso",
+            "kind": "posture",
+            "joints": ["torso_1_joint", "torso_2_joint"],
+            "gain": 0.7,
+        },
+        {
+            "name": "neck",
+            "kind": "posture",
+            "joints": ["head_1_joint", "head_2_joint"],
+            "gain": 3.8,
+        },
+        {"kind": "orientation", "frames": ["right_hand"], "gain": 3.9, "offset": [-0.05, 0, -0.3]},
+        {"kind": "position", "frames": ["torso"], "gain": 9.5, "offset": [0.022, 0.019, 0.017]},
+        {"kind": "gaze", "frames": ["head"], "gain": 1.0, "point": [1.36, 0.14, 1.71]},
+    ]
+    result = taskrec.recognize(talos, simulate_tasks(talos, stack, noise=1e-4))
+    assert moving_names(result) == {
+        "pose:left_hand",
+        "orientation:right_hand",
+        "position:torso",
+        "gaze:head",
+    }
+    assert {t.name for t in result.tasks if not t.moving} == {"posture:torso", "posture:neck"}
+    assert result.task("position:torso").gain == pytest.approx(9.5, rel=0.02)
+
+
+def test_the_gaze_point_depth_follows_the_law_and_the_gaze_is_told_from_the_head_orientation(
+    talos: taskrec.Robot,
+) -> None:
+    # At σ = 1e-3 the image-plane fit puts this gazed point (2.2 m away) at about 0.35 m, where
+    # its Jacobian explains the head's motion so badly that the head's orientation wins; the
+    # controller law's residual rejects such a near point.
+    stack = [
+        {
+            "kind": "posture",
+            "joints": ["torso_1_joint", "torso_2_joint"],
+            "gain": 2.7,
+            "offset": [0.18, -0.19],
+        },
+        {"kind": "gaze", "frames": ["head"], "gain": 5.7, "point": [2.14, -0.45, 1.74]},
+        {"kind": "com", "dims": [0, 1], "gain": 1.0},
+        {"kind": "orientation", "frames": ["torso"], "gain": 3.1, "offset": [0.015, -0.13, 0]},
+    ]
+    motion = simulate_tasks(talos, stack, duration=4.0)
+    motion = taskrec.add_encoder_noise(talos, motion, taskrec.EncoderNoise(1e-3, seed=0))
+    result = taskrec.recognize(talos, motion)
+    assert moving_names(result) == {"posture:torso", "gaze:head", "orientation:torso"}
+    data = talos.compute_kinematics(motion.q[-1], talos.model.createData())
+    head = data.oMf[talos.frame_id("head")].translation
+    assert np.linalg.norm(np.asarray(result.task("gaze:head").point) - head) > 1.0
+
+
+@pytest.mark.parametrize(("index", "level"), [(11, 1), (45, 2)])
+def test_another_gaze_depth_lets_simplification_drop_a_head_look_alike(
+    talos: taskrec.Robot, index: int, level: int
+) -> None:
+    # Benchmark scenarios (seed 0) with the benchmark's noise: a gaze, and with it the head's
+    # orientation, which explains what the gaze's loosely fitted depth leaves of the head's
+    # motion. With the gaze's point at another depth on its line of sight (a variant), the
+    # orientation is redundant and goes.
+    scenario = random_scenario(talos, scenario_rng(0, index))
+    seed = int(np.random.SeedSequence([0, index, level]).generate_state(1)[0])
+    noise = taskrec.EncoderNoise(joints=(0.0, 1e-4, 1e-3)[level], seed=seed)
+    result = taskrec.recognize(talos, taskrec.add_encoder_noise(talos, scenario.motion, noise))
+    assert moving_names(result) == {entry["name"] for entry in scenario.moving_entries}
+
+
+def test_a_hold_below_a_damped_task_is_a_hold_though_it_moves_a_little(
+    talos: taskrec.Robot,
+) -> None:
+    # Benchmark scenario 15 (seed 0, no noise): the head's position holds its value below the
+    # hand orientations, but the controller damps it (σ(J P) down to 0.09), so it drifts by a
+    # fraction of a millimetre and comes back; the law's target is its initial value: a hold.
+    scenario = random_scenario(talos, scenario_rng(0, 15))
+    result = taskrec.recognize(talos, scenario.motion)
+    assert moving_names(result) == {entry["name"] for entry in scenario.moving_entries}
+    head = result.task("position:head")
+    assert not head.moving and head.gain is None
 
 
 def test_result_json_has_the_documented_fields_and_round_trips(

@@ -14,8 +14,12 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
 3. **Selection** (the loop of section III.A). While the remaining motion ``E = ∫‖P q̇‖² dt`` is
    significant, every candidate is scored by the remaining motion it would explain,
    ``E_c = E - ∫‖P' q̇‖² dt`` with ``P'`` the projector once it is added. Candidates that explain
-   a significant part are eligible. Among them, the acceptable ones are holds and moving
-   candidates that their model explains down to the noise; the simplest acceptable candidate
+   a significant part are eligible. Among them, the acceptable ones are holds, moving
+   candidates that their model explains down to the noise, and, after those, moving candidates
+   that follow the controller's law below some of the tasks selected so far (a task the
+   controller damps low in the stack is no exponential; it follows the law below the tasks
+   truly above it, which may leave out one that its own model explains, since such a task's
+   place in the order is free and it may be lower); the simplest acceptable candidate
    that explains the most remaining motion is pushed (:func:`best_candidate`), or, when none is
    acceptable, the moving candidate best explained by its model (smallest ``1 - R²``, the
    paper's rule). Then ``P`` is updated (recursive projector, eq. 4).
@@ -33,7 +37,10 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
    is smallest, and their gain and target are estimated from it by linear least squares
    (``Π(J q̇ + λ f - c) = 0`` with ``c = λ x3``), since their trajectory departs from a pure
    exponential where the higher tasks block it. Holds are realized exactly while they constrain
-   the moving tasks, so they come first in the top group.
+   the moving tasks, so they come first in the top group. A moving task whose estimated target
+   is its initial value (offset within ``moving_snr`` noise σ plus ``resolution``, the test of a
+   moving feature) is a hold that higher tasks or the controller's damping keep from holding
+   exactly, and is reported as one.
 
 Significance, derived from the data: with ``N`` the energy that the estimated velocity noise
 alone would give to the same quantity, a remaining motion is insignificant when
@@ -45,7 +52,7 @@ kinematics does not model exactly: curvature over a sampling period, contact dri
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -56,7 +63,13 @@ from taskrec.contacts import FrameMotion, frame_motion
 from taskrec.errors import MotionError, TaskrecError
 from taskrec.evidence import Candidate, Problem, RecognitionSettings, consistency
 from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
-from taskrec.gaze_fit import default_point, fit_gaze_point, gaze_series
+from taskrec.gaze_fit import (
+    default_point,
+    depth_variants,
+    fit_gaze_point,
+    gaze_series,
+    refine_depth,
+)
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
@@ -112,22 +125,27 @@ def recognize(
     found = _contacts(robot, contacts, frame_names, paths, velocity)
     contact_set = {robot.frame_name(f) for f in found}
     t = motion.t - motion.t[0]
+    constraints, saturated = prior_constraints(robot, motion, velocity, found, paths)
+    problem = _problem(robot, velocity, constraints, settings)
     pool: list[Candidate] = []
     for entry in entries:
         if _on_contacts(robot, entry, contact_set):
             continue
         if entry["kind"] == "gaze":
-            s = _gaze_candidate(entry, t, paths[entry["frames"][0]], velocity, settings)
+            s = _gaze_candidate(entry, t, paths[entry["frames"][0]], problem, velocity)
         else:
             s = next(x for x in series if x.name == entry["name"])
         pool.append(_fit(s, t, velocity, model, settings))
-    constraints, saturated = prior_constraints(robot, motion, velocity, found, paths)
-    problem = _problem(robot, velocity, constraints, settings)
     for cand in pool:
         cand.top = consistency(problem, cand, problem.basis0)
     selection = select(problem, pool)
-    tasks = simplify(problem, pool, selection.tasks)
+    variants = _gaze_variants(paths, t, problem, velocity, model)
+    tasks = simplify(problem, pool, selection.tasks, variants)
     ordered, estimates = order(problem, tasks)
+    for cand in ordered:
+        if cand.moving and _holds_its_value(cand, estimates[cand.name], settings):
+            cand.moving = False
+            estimates[cand.name] = Estimate(estimates[cand.name].priority, None, None, "hold")
     result_tasks = [_recognized(c, estimates[c.name], motion.dt) for c in ordered]
     shares = _remaining_history(problem, ordered)
     final = shares[-1]
@@ -196,17 +214,70 @@ def _gaze_candidate(
     entry: dict[str, Any],
     t: np.ndarray,
     path: Any,
+    problem: Problem,
     velocity: JointVelocity,
-    settings: RecognitionSettings,
 ) -> FeatureSeries:
-    """The gaze candidate's series, its point fitted when the frame turns."""
+    """The gaze candidate's series, its point fitted when the frame turns (image-plane fit,
+    then the depth that best follows the controller's law below the prior constraints,
+    :func:`taskrec.gaze_fit.refine_depth`)."""
+    settings = problem.settings
     rotation = feature_noise(path.jacobians[:, 3:], velocity.sigma_q)
     angles = np.array([np.linalg.norm(r[:, 0] - path.rotations[0][:, 0]) for r in path.rotations])
     if float(angles.max()) <= settings.moving_snr * float(np.linalg.norm(rotation)) + (
         settings.resolution
     ):
         return gaze_series(entry, path, default_point(path))
-    return gaze_series(entry, path, fit_gaze_point(t, path).point)
+
+    def law_residual(series: FeatureSeries) -> tuple[float, float]:
+        test = consistency(problem, Candidate(series, None, True), problem.basis0)
+        return test.residual, test.noise
+
+    point = refine_depth(entry, path, fit_gaze_point(t, path).point, law_residual)
+    return gaze_series(entry, path, point)
+
+
+def _gaze_variants(
+    paths: dict[str, Any],
+    t: np.ndarray,
+    problem: Problem,
+    velocity: JointVelocity,
+    model: TemporalModel,
+) -> Callable[[Candidate], list[Candidate]]:
+    """For :func:`taskrec.selection.simplify`: a moving gaze candidate with its point moved
+    along its line of sight to the depths of :data:`taskrec.gaze_fit.VARIANT_DEPTHS` (the
+    depth is what the fits leave loose), each fitted and tested like the candidate; no
+    variants for other candidates. Cached per candidate."""
+    cache: dict[str, list[Candidate]] = {}
+
+    def variants(cand: Candidate) -> list[Candidate]:
+        if cand.series.kind != "gaze" or not cand.moving or "point" not in cand.series.extra:
+            return []
+        if cand.name not in cache:
+            entry = cand.series.entry
+            path = paths[entry["frames"][0]]
+            out = []
+            for point in depth_variants(path, cand.series.extra["point"]):
+                other = _fit(gaze_series(entry, path, point), t, velocity, model, problem.settings)
+                if other.moving:  # a variant of a moving candidate moves too
+                    other.top = consistency(problem, other, problem.basis0)
+                    out.append(other)
+            cache[cand.name] = out
+        return cache[cand.name]
+
+    return variants
+
+
+def _holds_its_value(cand: Candidate, estimate: Estimate, settings: RecognitionSettings) -> bool:
+    """True for a task whose estimated target is its initial value: it moves a little only
+    because the tasks above it (or the controller's damping) keep it from holding exactly, so it
+    is a hold. The test is the one for a feature that moves (:func:`_fit`), applied to the
+    target's offset from the initial value instead of the travel: RMS over components within
+    ``moving_snr`` noise σ plus ``resolution``."""
+    if estimate.final is None or cand.series.sigma.size == 0:
+        return False
+    offset = float(np.sqrt(np.mean(np.asarray(estimate.final, dtype=float) ** 2)))
+    noise = float(np.sqrt(np.mean(cand.series.sigma**2)))
+    return offset <= settings.moving_snr * noise + settings.resolution
 
 
 def _fit(
@@ -278,7 +349,9 @@ def _problem(
         raise MotionError(
             "the motion does not move: its joint-velocity energy is within the encoder noise"
         )
-    return Problem(v, weights, velocity.sigma_v, basis0, total, settings, noise_total)
+    return Problem(
+        v, weights, velocity.sigma_v, basis0, total, settings, noise_total, velocity.window
+    )
 
 
 def _recognized(cand: Candidate, estimate: Estimate, dt: float) -> RecognizedTask:

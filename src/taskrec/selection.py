@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,6 +16,7 @@ from taskrec.evidence import (
     Problem,
     consistency,
     evidence_rank,
+    fit_full,
     fully_explained,
 )
 
@@ -30,36 +32,42 @@ class Selection:
 
 
 def best_candidate(
-    problem: Problem, bases: list[np.ndarray], eligible: list[tuple[Candidate, float, Any]]
+    problem: Problem,
+    bases: list[np.ndarray],
+    eligible: list[tuple[Candidate, float, Any]],
+    more_bases: Callable[[], list[np.ndarray]] | None = None,
 ) -> tuple[Candidate, float, Any]:
     """The candidate to push among the eligible ``(candidate, explained, row space)``.
 
     Acceptable candidates are holds, moving candidates fully explained by their model, and
     moving candidates that follow the controller's law directly below some of the tasks selected
     so far (``bases``: below all of them, or below the holds and the tasks that follow the law
-    at the top; a lower-priority task in conflict with them). Among them the simplest (a single
-    feature before a pose or a relative position: Occam), then the one explaining the most
-    remaining motion: a candidate dragged along by another task's motion may fit an exponential
-    nearly as well, but it explains less of the motion. Without an acceptable candidate, the
-    best-fitted moving one (the paper's rule)."""
+    at the top; a lower-priority task in conflict with them; ``more_bases``, computed only when
+    needed: below all of them but one that its own model explains, which may be lower than the
+    candidate, :func:`exclusion_bases`). Holds and candidates explained by their model come
+    first; among the others or among them, the simplest (a single feature before a pose or a
+    relative position: Occam), then the one explaining the most remaining motion: a candidate
+    dragged along by another task's motion may fit an exponential nearly as well, but it
+    explains less of the motion. Without an acceptable candidate, the best-fitted moving one
+    (the paper's rule). The law is tested in that order and only until a candidate passes."""
 
-    def acceptable(cand: Candidate) -> bool:
-        if not cand.moving or fully_explained(cand):
-            return True
-        return any(
-            b is not problem.basis0 and consistency(problem, cand, b).consistent for b in bases
-        )
+    def key(item: tuple[Candidate, float, Any]) -> tuple[int, float]:
+        return COMPLEXITY.get(item[0].series.kind, 1), -item[1]
 
-    acceptable = [item for item in eligible if acceptable(item[0])]
-    if acceptable:
-        return min(
-            acceptable,
-            key=lambda item: (
-                evidence_rank(item[0]),
-                COMPLEXITY.get(item[0].series.kind, 1),
-                -item[1],
-            ),
-        )
+    first = [item for item in eligible if evidence_rank(item[0]) == 0]
+    if first:
+        return min(first, key=key)
+    extra: list[np.ndarray] | None = None
+    for item in sorted(eligible, key=key):
+        cand = item[0]
+        if fully_explained(cand):
+            return item
+        if any(b is not problem.basis0 and consistency(problem, cand, b).consistent for b in bases):
+            return item
+        if more_bases is not None:
+            extra = more_bases() if extra is None else extra
+            if any(consistency(problem, cand, b).consistent for b in extra):
+                return item
     moving = [item for item in eligible if item[0].moving]
     if moving:
         return min(moving, key=lambda item: (item[0].score, -item[1]))
@@ -94,7 +102,9 @@ def select(problem: Problem, pool: list[Candidate]) -> Selection:
         bases = [basis]
         if 0 < len(top) < len(selection.tasks):
             bases.append(problem.remaining(top)[2])
-        best = best_candidate(problem, bases, eligible)
+        best = best_candidate(
+            problem, bases, eligible, lambda: exclusion_bases(problem, selection.tasks)
+        )
         cand, gain, space = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
@@ -103,14 +113,37 @@ def select(problem: Problem, pool: list[Candidate]) -> Selection:
         basis = proj.reduce(basis, space)
 
 
-def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) -> list[Candidate]:
+def exclusion_bases(problem: Problem, tasks: list[Candidate]) -> list[np.ndarray]:
+    """Null-space bases of ``tasks`` without one of those explained by their own model.
+
+    Such a task's place in the order cannot be read from its fit: it may be below the candidate
+    being tested (a damped task low in the stack, which barely disturbs it), and then the
+    candidate's free directions include its rows. One basis per such task, shape
+    ``(T, nv, nv)`` each."""
+    if len(tasks) < 2:
+        return []  # without its only task, the basis is the top one, tested already
+    free = [c for c in tasks if fit_full(c)]
+    return [problem.remaining([c for c in tasks if c is not out])[2] for out in free]
+
+
+def simplify(
+    problem: Problem,
+    pool: list[Candidate],
+    tasks: list[Candidate],
+    variants: Callable[[Candidate], list[Candidate]] | None = None,
+) -> list[Candidate]:
     """Make the selected set minimal and simple (module doc, step 4): drop what is redundant,
     merge two tasks into one candidate that explains them (a position and an orientation of a
     frame into its pose, two hand positions into their relative position), and replace a task
     by a smaller candidate on the same feature (a pose by a position, ``com`` by ``com[xy]``,
     a head orientation by a gaze). Every change must leave the motion explained, and a
-    candidate brought in must be a hold or be explained down to the noise."""
+    candidate brought in must be a hold or be explained down to the noise.
+
+    ``variants(c)`` gives the same candidate with other values of a parameter its fit leaves
+    loose (a gaze point's depth, :mod:`taskrec.gaze_fit`): a task may be dropped, or replaced
+    by a smaller one, with a variant put in place of the candidate it names."""
     tasks = list(tasks)
+    alternatives = variants or (lambda cand: [])
 
     def redundant(cand: Candidate, rest: list[Candidate]) -> bool:
         """True when ``cand`` explains nothing significant once ``rest`` is in place."""
@@ -121,12 +154,40 @@ def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) ->
         return gain <= problem.threshold(gain_noise)
 
     def acceptable(cand: Candidate) -> bool:
-        return cand not in tasks and (not cand.moving or fully_explained(cand))
+        return all(c.name != cand.name for c in tasks) and (
+            not cand.moving or fully_explained(cand)
+        )
+
+    def explains_nothing(cand: Candidate, basis: np.ndarray) -> bool:
+        u = proj.coordinates(basis, problem.v)
+        space = proj.row_space(cand.series.jacobians, basis)
+        gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
+        return gain <= problem.threshold(gain_noise)
+
+    def swap_making_redundant(cand: Candidate, rest: list[Candidate]) -> list[Candidate] | None:
+        """``rest`` with a member swapped for a variant so that ``cand`` becomes redundant."""
+        for k, member in enumerate(rest):
+            versions = [v for v in alternatives(member) if fully_explained(v)]
+            if not versions:
+                continue
+            base = problem.remaining(rest[:k] + rest[k + 1 :])[2]
+            for version in versions:
+                basis = proj.reduce(base, proj.row_space(version.series.jacobians, base))
+                if explains_nothing(cand, basis):
+                    return [*rest[:k], version, *rest[k + 1 :]]
+        return None
 
     for cand in sorted(tasks, key=lambda c: (c.moving, -c.score, c.explained)):
+        if not any(c is cand for c in tasks):
+            continue
         rest = [c for c in tasks if c is not cand]
-        if rest and redundant(cand, rest):
+        if not rest:
+            continue
+        if redundant(cand, rest):
             tasks = rest
+        elif cand.moving and (swapped := swap_making_redundant(cand, rest)) is not None:
+            _carry(rest, swapped)
+            tasks = swapped
     merged = True
     while merged:
         merged = False
@@ -137,7 +198,7 @@ def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) ->
                     continue
                 if other.series.dim > first.series.dim + second.series.dim:
                     continue
-                trial = [c for c in tasks if c not in (first, second)] + [other]
+                trial = [c for c in tasks if c is not first and c is not second] + [other]
                 if redundant(first, trial) and redundant(second, trial):
                     other.explained = first.explained + second.explained
                     other.selected = min(first.selected, second.selected)
@@ -147,16 +208,29 @@ def simplify(problem: Problem, pool: list[Candidate], tasks: list[Candidate]) ->
                 break
     for i, cand in enumerate(list(tasks)):
         for smaller in sorted(pool, key=lambda c: c.series.dim):
-            if smaller.series.dim >= cand.series.dim or not acceptable(smaller):
+            if smaller.series.dim >= cand.series.dim or any(c.name == smaller.name for c in tasks):
                 continue
             if not anchors(smaller) & anchors(cand):
                 continue
-            trial = [*tasks[:i], smaller, *tasks[i + 1 :]]
-            if redundant(cand, trial):
-                smaller.explained, smaller.selected = cand.explained, cand.selected
-                tasks = trial
+            done = False
+            for version in [smaller, *alternatives(smaller)]:
+                if version.moving and not fully_explained(version):
+                    continue
+                trial = [*tasks[:i], version, *tasks[i + 1 :]]
+                if redundant(cand, trial):
+                    version.explained, version.selected = cand.explained, cand.selected
+                    tasks, done = trial, True
+                    break
+            if done:
                 break
     return tasks
+
+
+def _carry(before: list[Candidate], after: list[Candidate]) -> None:
+    """Give a variant swapped in the bookkeeping of the candidate it replaces."""
+    for old, new in zip(before, after, strict=True):
+        if new is not old:
+            new.explained, new.selected = old.explained, old.selected
 
 
 def anchors(cand: Candidate) -> set[str]:
