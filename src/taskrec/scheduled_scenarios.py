@@ -10,7 +10,8 @@ principle. Draws that come within 1 cm of a joint limit (a limit is a constraint
 which makes a switch no task made) or let a foot drift by more than 1 mm are rejected.
 
 The truth of a segment is its stack: the tasks in the controller then. A task *moves* in a
-segment when its error's RMS variation after the switch's settling time exceeds
+segment when its error's RMS distance from its value at the start of the segment (after the
+switch's settling time) exceeds
 :data:`MOVING`; one that varies by less than :data:`STILL` is still; in between, it is counted
 neither way (a judge cannot ask a recognizer to see or not see a 0.3 mm drift).
 """
@@ -237,7 +238,8 @@ def truth(
         moving, still, ambiguous = [], [], []
         for task in timeline.stack.tasks[timeline.contacts :]:
             error = errors[task.name]
-            variation = float(np.sqrt(np.mean(np.sum((error - error.mean(0)) ** 2, axis=1))))
+            # As the recognizer measures a feature's travel: RMS distance from its first value.
+            variation = float(np.sqrt(np.mean(np.sum((error - error[0]) ** 2, axis=1))))
             key = task_key(task.spec())
             if variation > MOVING:
                 moving.append(key)
