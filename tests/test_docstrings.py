@@ -11,13 +11,10 @@ import numpy as np
 
 import taskrec
 
-#: Modules being reworked elsewhere (recognition internals); checked once that lands.
-PENDING = {"taskrec.evidence", "taskrec.priority"}
-
 
 def public_members():
     for info in pkgutil.walk_packages(taskrec.__path__, "taskrec."):
-        if info.name.endswith("__main__") or info.name in PENDING:
+        if info.name.endswith("__main__"):
             continue
         module = importlib.import_module(info.name)
         for name, obj in vars(module).items():

@@ -57,10 +57,12 @@ class Candidate:
 
     @property
     def name(self) -> str:
+        """The candidate's name (``kind:frames``, as in the candidate library)."""
         return self.series.name
 
     @property
     def score(self) -> float:
+        """Its fit's normalized residual ``1 - R²`` (dimensionless; infinite when not fitted)."""
         return self.fit.score if self.fit is not None else np.inf
 
 
@@ -78,6 +80,8 @@ class Problem:
     window: int = 1
 
     def threshold(self, noise: float) -> float:
+        """Energy [rad²/s] a share must exceed to be significant, given the energy ``noise``
+        alone would give it: ``κ · noise + ε · total``."""
         return self.settings.significance * noise + self.settings.floor * self.total
 
     def remaining(self, tasks: Sequence[Candidate]) -> tuple[float, float, np.ndarray]:
@@ -135,6 +139,7 @@ class Consistency:
 
     @property
     def consistent(self) -> bool:
+        """True when the controller-law residual is within what noise and kinematics allow."""
         return self.residual <= self.allowance
 
 

@@ -58,6 +58,8 @@ def top_estimate(cand: Candidate) -> Estimate:
 
 
 def fit_estimate(cand: Candidate, priority: int = 1) -> Estimate:
+    """Estimate of a task at ``priority`` from its own temporal fit: gain [1/s] and final value
+    from the model (source ``fit``, or the model's name), or a hold when it does not move."""
     if not cand.moving or cand.fit is None:
         return Estimate(priority, None, None, "hold")
     if cand.fit.model != "exponential":
