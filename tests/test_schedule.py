@@ -31,10 +31,11 @@ BASE = {
 }
 
 
-def hand_positions(scenario, motion) -> np.ndarray:
+def hand_positions(scenario, motion, frame: str = "right_hand") -> np.ndarray:
+    """The world position of ``frame`` along ``motion``, shape ``(T, 3)``."""
     robot = scenario.robot
     data = robot.model.createData()
-    fid = robot.frame_id("right_hand")
+    fid = robot.frame_id(frame)
     out = []
     for q in motion.q:
         robot.compute_kinematics(q, data)
@@ -97,15 +98,7 @@ def test_push_and_remove_change_the_stack_at_their_instant() -> None:
         ],
     }
     sc = scenario_from_dict(content)
-    motion = sc.simulate()
-    robot = sc.robot
-    data = robot.model.createData()
-    fid = robot.frame_id("left_hand")
-    left = []
-    for q in motion.q:
-        robot.compute_kinematics(q, data)
-        left.append(data.oMf[fid].translation.copy())
-    left = np.array(left)
+    left = hand_positions(sc, sc.simulate(), "left_hand")
     k_push, k_remove = round(0.4 / sc.dt), round(0.8 / sc.dt)
     rise = np.linalg.norm(left[k_remove] - left[k_push])
     assert rise > 0.05  # pushed: the left hand reaches

@@ -379,6 +379,17 @@ def _write_report_option(
     print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
 
 
+def _add_recognition_inputs(parser: argparse.ArgumentParser) -> None:
+    """The motion, robot, contacts and candidates arguments of recognize and segment."""
+    parser.add_argument("motion", help="motion file (.npz or .csv)")
+    parser.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
+    parser.add_argument(
+        "--contacts",
+        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
+    )
+    parser.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+
+
 def _add_quiet_option(
     parser: argparse.ArgumentParser, help: str = "no progress bar and no closing summary line"
 ) -> None:
@@ -562,13 +573,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_cmd_simulate)
 
     rec = sub.add_parser("recognize", help="recognize the stack of tasks behind a motion")
-    rec.add_argument("motion", help="motion file (.npz or .csv)")
-    rec.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
-    rec.add_argument(
-        "--contacts",
-        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
-    )
-    rec.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+    _add_recognition_inputs(rec)
     rec.add_argument("--json", help="write the result as JSON to this file")
     rec.add_argument("--overwrite", action="store_true", help="replace existing output files")
     _add_report_option(rec)
@@ -576,13 +581,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.set_defaults(func=_cmd_recognize)
 
     seg = sub.add_parser("segment", help="cut a motion where its stack changes, recognize each")
-    seg.add_argument("motion", help="motion file (.npz or .csv)")
-    seg.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
-    seg.add_argument(
-        "--contacts",
-        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
-    )
-    seg.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+    _add_recognition_inputs(seg)
     seg.add_argument("--json", help="write the segments as JSON to this file")
     seg.add_argument("--plot", help="write the timeline figure to this PNG file")
     seg.add_argument("--overwrite", action="store_true", help="replace existing output files")
