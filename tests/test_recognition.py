@@ -372,3 +372,21 @@ def test_a_contact_that_moves_is_refused(
 ) -> None:
     with pytest.raises(MotionError, match="contact 'right_hand' moves"):
         taskrec.recognize(talos, look_alike["task"], contacts=["right_hand"])
+
+
+def test_a_gaze_is_not_taken_for_the_neck_posture_it_moves(talos) -> None:
+    # With the torso held upright a gaze moves only the neck joints, so the neck posture
+    # explains the same motion (more of it, before the torso hold is selected); noise-free
+    # only the gaze decays exactly as an exponential. A gaze pushed mid-sequence:
+    from taskrec.scheduled_scenarios import random_scheduled
+
+    drawn = random_scheduled(talos, np.random.default_rng([0, 3]))
+    gaze_push, next_switch = drawn.switches[0], drawn.switches[1]
+    assert drawn.content["events"][0]["push"]["kind"] == "gaze"
+    m = drawn.motion
+    i, j = round((gaze_push + 0.15) / m.dt), round(next_switch / m.dt)
+    piece = Motion(m.t[i : j + 1], m.q[i : j + 1], m.robot, list(m.joint_names))
+    result = taskrec.recognize(talos, piece, ["left_foot", "right_foot"])
+    moving = [t.name for t in result.moving]
+    assert "gaze:head" in moving
+    assert "posture:neck" not in moving

@@ -20,6 +20,10 @@ from taskrec.evidence import (
     fully_explained,
 )
 
+#: A look-alike that explains the same motion with a fit this many times better (1 - R²)
+#: replaces a selected task: noise-free, a gaze decays as an exponential and the neck joints
+#: it moves do not, quite; under noise both scores are the noise's and nothing is swapped.
+BETTER_FIT = 100.0
 #: Candidates that combine two features rank after single features fitted as well.
 COMPLEXITY = {"pose": 2, "relative_position": 2}
 
@@ -136,8 +140,10 @@ def simplify(
     merge two tasks into one candidate that explains them (a position and an orientation of a
     frame into its pose, two hand positions into their relative position), and replace a task
     by a smaller candidate on the same feature (a pose by a position, ``com`` by ``com[xy]``,
-    a head orientation by a gaze). Every change must leave the motion explained, and a
-    candidate brought in must be a hold or be explained down to the noise.
+    a head orientation by a gaze), and replace a task by a look-alike of the same size, and no
+    more complex, whose model fits far better (:data:`BETTER_FIT`). Every change must leave the
+    motion explained, and a candidate brought in must be a hold or be explained down to the
+    noise.
 
     ``variants(c)`` gives the same candidate with other values of a parameter its fit leaves
     loose (a gaze point's depth, :mod:`taskrec.gaze_fit`): a task may be dropped, or replaced
@@ -222,6 +228,21 @@ def simplify(
                     tasks, done = trial, True
                     break
             if done:
+                break
+    for i, cand in enumerate(list(tasks)):
+        if not cand.moving:
+            continue
+        for other in pool:
+            if other.series.dim != cand.series.dim or not acceptable(other) or not other.moving:
+                continue
+            if COMPLEXITY.get(other.series.kind, 1) > COMPLEXITY.get(cand.series.kind, 1):
+                continue  # never a combined feature for a single one (Occam)
+            if other.score * BETTER_FIT >= cand.score:
+                continue
+            trial = [*tasks[:i], other, *tasks[i + 1 :]]
+            if redundant(cand, trial):
+                other.explained, other.selected = cand.explained, cand.selected
+                tasks = trial
                 break
     return tasks
 
