@@ -24,7 +24,7 @@ from taskrec.plots import plot_task_errors
 from taskrec.recognition import recognize
 from taskrec.replay import replay
 from taskrec.result import RecognitionResult, RecognizedTask, load_result, save_result
-from taskrec.robots import load_robot
+from taskrec.robots import Robot, load_robot
 from taskrec.segmentation import SegmentationResult
 from taskrec.simulate import add_encoder_noise, task_errors
 from taskrec.stackfile import Scenario, load_stack_file
@@ -169,9 +169,7 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     if json_out is not None:
         check_output(json_out, (".json",), args.overwrite)
     _check_report_option(args)
-    robot = load_robot(args.robot) if args.robot else None
-    motion = load_motion(args.motion, robot)
-    robot = robot or load_robot(motion.robot)
+    robot, motion = _motion_and_robot(args)
     candidates = load_candidates(args.candidates, robot) if args.candidates else None
     result = _recognize_with_feedback(args, robot, motion, candidates)
     print_result(result)
@@ -211,9 +209,7 @@ def _cmd_segment(args: argparse.Namespace) -> int:
         check_output(json_out, (".json",), args.overwrite)
     if plot_out is not None:
         check_output(plot_out, (".png",), args.overwrite)
-    robot = load_robot(args.robot) if args.robot else None
-    motion = load_motion(args.motion, robot)
-    robot = robot or load_robot(motion.robot)
+    robot, motion = _motion_and_robot(args)
     candidates = load_candidates(args.candidates, robot) if args.candidates else None
     label = f"segmenting {Path(args.motion).name}"
     contacts = _contacts_argument(args.contacts)
@@ -241,9 +237,7 @@ def _cmd_segment(args: argparse.Namespace) -> int:
 def _cmd_replay(args: argparse.Namespace) -> int:
     out = Path(args.out)
     check_output(out, (".npz", ".csv"), args.overwrite)
-    result = load_result(args.result)
-    robot = load_robot(args.robot or result.robot)
-    motion = load_motion(args.motion, robot)
+    result, robot, motion = _result_inputs(args)
     report = _with_indicator(
         args, f"replaying {Path(args.result).name}", replay, robot, result, motion
     )
@@ -379,6 +373,20 @@ def _write_report_option(
     print(f"wrote {out} ({out.stat().st_size / 1e3:.0f} kB)")
 
 
+def _motion_and_robot(args: argparse.Namespace) -> tuple[Robot, Motion]:
+    """The robot (``--robot``, else the one the motion file names) and the motion, checked."""
+    robot = load_robot(args.robot) if args.robot else None
+    motion = load_motion(args.motion, robot)
+    return robot or load_robot(motion.robot), motion
+
+
+def _result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, Motion]:
+    """A saved result, its robot (``--robot``, else the result's) and the ``--motion``."""
+    result = load_result(args.result)
+    robot = load_robot(args.robot or result.robot)
+    return result, robot, load_motion(args.motion, robot)
+
+
 def _add_recognition_inputs(parser: argparse.ArgumentParser) -> None:
     """The motion, robot, contacts and candidates arguments of recognize and segment."""
     parser.add_argument("motion", help="motion file (.npz or .csv)")
@@ -405,9 +413,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     check_output(out, (".html", ".htm"), args.overwrite)
-    result = load_result(args.result)
-    robot = load_robot(args.robot or result.robot)
-    motion = load_motion(args.motion, robot)
+    result, robot, motion = _result_inputs(args)
     sources = {"result": args.result, "motion": args.motion}
     label = f"writing {out.name}"
     _with_indicator(
@@ -437,9 +443,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     html_out = Path(args.html) if args.html else None
     if html_out is not None:
         check_output(html_out, (".html", ".htm"), args.overwrite)
-    robot = load_robot(args.robot) if args.robot else None
-    motion = load_motion(args.motion, robot)
-    robot = robot or load_robot(motion.robot)
+    robot, motion = _motion_and_robot(args)
     compare = load_motion(args.compare, robot) if args.compare else None
     markers = []
     if args.result:
