@@ -21,12 +21,11 @@ from taskrec.boxing import (
     boxing_sequence,
     guard_points,
     label_of,
-    limit_margin,
     train_model,
 )
 from taskrec.errors import TaskrecError
 from taskrec.motion import Motion
-from taskrec.robots import Robot, position_limits
+from taskrec.robots import Robot, limit_margin, position_limits
 from taskrec.stackfile import scenario_from_dict
 from taskrec.transitions import estimate_transitions
 
@@ -106,7 +105,7 @@ def test_every_punch_at_its_largest_jitter_stays_off_the_joint_limits(
     for event, corner in zip(seq.stack["events"][::2], CORNERS, strict=True):
         event["target"] = (nominal + settings.jitter * np.asarray(corner)).tolist()
     robot, motion, _ = seq.simulate()
-    assert limit_margin(robot, motion) > 0.02
+    assert limit_margin(robot.model, motion.q) > 0.02
 
 
 def test_limit_margin_sees_a_joint_on_its_limit(talos: Robot) -> None:
@@ -116,9 +115,11 @@ def test_limit_margin_sees_a_joint_on_its_limit(talos: Robot) -> None:
     q = np.repeat(q0[None], 3, axis=0)
     q[2, i] = lo[i]
     motion = Motion(np.array([0.0, 0.01, 0.02]), q, talos.name, talos.joint_names)
-    assert limit_margin(talos, motion) == 0.0
+    assert limit_margin(talos.model, motion.q) == 0.0
     still = Motion(motion.t, np.repeat(q0[None], 3, axis=0), talos.name, motion.joint_names)
-    assert 0.0 < limit_margin(talos, still) < np.inf  # grippers (closed on a limit) left out
+    assert (
+        0.0 < limit_margin(talos.model, still.q) < np.inf
+    )  # grippers (closed on a limit) left out
 
 
 @pytest.mark.parametrize(

@@ -19,9 +19,10 @@ x points forward (towards the opponent), y to the robot's left, z up, in the wor
 guard is each hand at ``GUARD_OFFSET`` from its position in the half-sitting posture; a return
 to the guard re-targets the punching hand to its guard point (an absolute target, so that
 nothing drifts along a sequence) with gain ``GUARD_GAIN``. The offsets keep Talos inside its
-joint limits with every jitter (see :func:`limit_margin`): the torso pitch saturates first, as the
-hips flex to keep the CoM over the feet while the torso stays upright, and most for a straight
-punch aimed low and outward (a jab at (0.2, 0.08, 0.0) from the guard reaches it).
+joint limits with every jitter (see :func:`taskrec.robots.limit_margin`): the torso pitch
+saturates first, as the hips flex to keep the CoM over the feet while the torso stays
+upright, and most for a straight punch aimed low and outward (a jab at (0.2, 0.08, 0.0) from
+the guard reaches it).
 
 Punch types follow a Markov chain (``PUNCH_START``, ``PUNCH_TRANSITIONS``); each phase lasts a
 random time in ``phase_range`` seconds, and each punch's target is its nominal offset plus a
@@ -52,7 +53,7 @@ import numpy as np
 
 from taskrec.errors import TaskrecError
 from taskrec.motion import Motion
-from taskrec.robots import Robot, load_robot, position_limits
+from taskrec.robots import Robot, load_robot
 from taskrec.segmentation import Segment, segment
 from taskrec.stackfile import scenario_from_dict
 from taskrec.transitions import (
@@ -316,22 +317,6 @@ def boxing_corpus(
     robot = load_robot("talos")
     seeds = np.random.SeedSequence(seed).spawn(count)
     return [boxing_sequence(int(s.generate_state(1)[0]), settings, robot) for s in seeds]
-
-
-def limit_margin(robot: Robot, motion: Motion, tol: float = 1e-9) -> float:
-    """Smallest distance [rad or m] of a joint to its position limit over the motion.
-
-    Joints that start on a limit (Talos's grippers, closed in the half-sitting posture, which
-    no task moves on purpose) are left out; ``inf`` when no other joint is bounded.
-    """
-    lo, hi = position_limits(robot.model)
-    q = motion.q
-    q0 = q[0]
-    kept = np.isfinite(lo) & (q0 - lo > tol) & (hi - q0 > tol)
-    if not np.any(kept):
-        return float("inf")
-    margin = np.minimum(q[:, kept] - lo[kept], hi[kept] - q[:, kept])
-    return float(margin.min())
 
 
 def _set(time: float, hand: str, target: np.ndarray, gain: float) -> dict[str, Any]:

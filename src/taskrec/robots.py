@@ -318,6 +318,19 @@ def position_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+def limit_margin(model: pin.Model, q: np.ndarray, tol: float = 1e-9) -> float:
+    """Smallest distance [rad or m] of a joint to its position limit over configurations ``q``
+    (shape ``(T, nq)``). Joints that start on a limit (Talos's grippers, closed in the
+    half-sitting posture, which no task moves on purpose) are left out; ``inf`` when no other
+    joint is bounded."""
+    lo, hi = position_limits(model)
+    q0 = q[0]
+    kept = np.isfinite(lo) & (q0 - lo > tol) & (hi - q0 > tol)
+    if not np.any(kept):
+        return float("inf")
+    return float(np.minimum(q[:, kept] - lo[kept], hi[kept] - q[:, kept]).min())
+
+
 @cache
 def robots_directory() -> Path:
     """The ``robots`` folder of the installed example-robot-data distribution."""

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from taskrec.motion import Motion
-from taskrec.robots import Robot, position_limits
+from taskrec.robots import Robot, limit_margin
 from taskrec.scenarios import LIMIT_MARGIN, contact_drift
 from taskrec.schedule import Timeline
 from taskrec.simulate import task_errors
@@ -115,13 +115,9 @@ def random_scheduled(robot: Robot, rng: np.random.Generator) -> ScheduledScenari
 
 
 def approaches_limit(robot: Robot, motion: Motion, margin: float = LIMIT_MARGIN) -> bool:
-    """True when a joint that starts away from its limits comes within ``margin`` [rad, m] of
-    one (a joint resting on a limit at the start, like Talos's grippers, may leave it)."""
-    lower, upper = position_limits(robot.model)
-    bounded = np.isfinite(lower)
-    q = motion.q[:, bounded]
-    distance = np.minimum(q - lower[bounded], upper[bounded] - q)
-    return bool(np.any(distance[:, distance[0] >= margin] < margin))
+    """True when a joint that does not start on a limit comes within ``margin`` [rad, m] of one
+    (a joint resting on a limit at the start, like Talos's grippers, may leave it)."""
+    return limit_margin(robot.model, motion.q) < margin
 
 
 def _offset(rng: np.random.Generator, hand: str) -> np.ndarray:
