@@ -50,6 +50,7 @@ from taskrec.velocity import (
     estimate_noise,
     forward_differences,
     joint_velocities,
+    smoothing_window,
     tangent_trajectory,
 )
 
@@ -227,9 +228,10 @@ class _Segmenter:
         # Raw forward differences: exact for a discrete controller, and unbiased (a smoothing
         # filter would bend each task's law by an amount that depends on its rate).
         self.raw = forward_differences(robot, motion.t, motion.q)
-        sigma_q = np.maximum(estimate_noise(tangent_trajectory(robot, motion.q)), SIGMA_FLOOR)
-        self.sigma_raw = np.sqrt(2.0) * sigma_q / self.dt  # forward difference of white noise
-        smoothing = joint_velocities(robot, motion, settings.recognition.window).window
+        sigma_q = estimate_noise(tangent_trajectory(robot, motion.q))
+        # forward difference of white noise
+        self.sigma_raw = np.sqrt(2.0) * np.maximum(sigma_q, SIGMA_FLOOR) / self.dt
+        smoothing = settings.recognition.window or smoothing_window(self.raw, sigma_q, self.dt)
         self.law_window = max(1, min(smoothing, round(settings.law_window / self.dt)))
 
     def statistic(self) -> tuple[np.ndarray, np.ndarray]:

@@ -118,14 +118,21 @@ def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) ->
     dt = float(np.median(np.diff(t)))
     v = forward_differences(robot, t, q)
     sigma_q = estimate_noise(tangent_trajectory(robot, q))
-    energy = float(np.mean(np.sum(v**2, axis=1)))
     if window is None:
-        window = _choose_window(sigma_q, energy, dt, len(t))
+        window = smoothing_window(v, sigma_q, dt)
     if window > 1:
         v = savgol_filter(v, window, SMOOTHING_ORDER, axis=0, mode="interp")
     sigma_v = noise_gains(window, dt, len(t))[:, None] * sigma_q[None, :]
     weights = np.diff(t, append=t[-1] + (t[-1] - t[-2]))
     return JointVelocity(v, sigma_q, sigma_v, int(window), weights)
+
+
+def smoothing_window(v: np.ndarray, sigma_q: np.ndarray, dt: float) -> int:
+    """The Savitzky–Golay window [samples] for raw forward-difference velocities ``v``
+    (``(T, nv)``) of encoder noise ``sigma_q`` (``(nv,)``) at period ``dt`` [s]: the shortest
+    whose predicted noise energy is under :data:`NOISE_ENERGY_SHARE` of the motion's."""
+    energy = float(np.mean(np.sum(v**2, axis=1)))
+    return _choose_window(sigma_q, energy, dt, len(v))
 
 
 def _choose_window(sigma_q: np.ndarray, energy: float, dt: float, samples: int) -> int:
