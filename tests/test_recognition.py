@@ -11,7 +11,7 @@ import pytest
 
 import taskrec
 from taskrec.cli import example_stack
-from taskrec.errors import MotionError, RobotError, TaskrecError, TaskSpecError
+from taskrec.errors import MotionError, RobotError, StillMotionError, TaskrecError, TaskSpecError
 from taskrec.motion import Motion
 from taskrec.result import RecognitionResult
 from taskrec.scenarios import random_scenario, scenario_rng
@@ -333,7 +333,7 @@ def test_replay_of_a_wrong_stack_does_not_reproduce_the_motion(
 
 def test_a_motion_that_does_not_move_is_refused(talos: taskrec.Robot) -> None:
     q = np.tile(talos.posture(), (50, 1))
-    with pytest.raises(MotionError, match="does not move"):
+    with pytest.raises(StillMotionError, match="does not move"):
         taskrec.recognize(talos, Motion(np.arange(50) * 0.01, q, "talos", talos.joint_names))
 
 

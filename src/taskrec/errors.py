@@ -24,5 +24,9 @@ class MotionError(TaskrecError):
     """A motion (in memory or in a file) that is malformed or does not fit the robot."""
 
 
+class StillMotionError(MotionError):
+    """A motion whose joint-velocity energy is within its encoder noise: nothing to recognize."""
+
+
 class StackFileError(TaskrecError):
     """A stack file (YAML/JSON) that is malformed or describes an impossible scenario."""

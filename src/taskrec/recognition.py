@@ -60,7 +60,7 @@ import numpy as np
 from taskrec import projection as proj
 from taskrec.candidates import check_candidates, default_candidates
 from taskrec.contacts import FrameMotion, frame_motion
-from taskrec.errors import MotionError, TaskrecError
+from taskrec.errors import MotionError, StillMotionError, TaskrecError
 from taskrec.evidence import Candidate, Problem, RecognitionSettings, consistency
 from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
 from taskrec.gaze_fit import (
@@ -346,7 +346,7 @@ def _problem(
     eye = np.broadcast_to(np.eye(robot.nv), basis0.shape)
     noise_total = proj.noise_energy(weights, eye, velocity.sigma_v)
     if total <= settings.significance * noise_total or total < 1e-20:
-        raise MotionError(
+        raise StillMotionError(
             "the motion does not move: its joint-velocity energy is within the encoder noise"
         )
     return Problem(

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from taskrec.errors import MotionError, TaskrecError
+from taskrec.errors import MotionError, StillMotionError, TaskrecError
 from taskrec.evidence import RecognitionSettings
 from taskrec.law_break import LAW_PRECISION, chow_test
 from taskrec.models.base import TemporalModel
@@ -269,9 +269,7 @@ class _Segmenter:
                 self.model,
                 self.settings.recognition,
             )
-        except MotionError as exc:
-            if "does not move" not in str(exc):
-                raise
+        except StillMotionError:
             contacts = list(self.contacts or [])
             return RecognitionResult(self.robot.name, contacts, [], [], {"criterion": "still"})
 
