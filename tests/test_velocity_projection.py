@@ -76,7 +76,8 @@ def test_recursive_projector_matches_the_literal_formula() -> None:
         for jac in (constraints[k], jac1[k], jac2[k]):
             jp = jac @ projector
             projector = projector - np.linalg.pinv(jp) @ jp
-        np.testing.assert_allclose(basis[k] @ basis[k].T, projector, atol=1e-10)
+        z = basis.matrix()[k]
+        np.testing.assert_allclose(z @ z.T, projector, atol=1e-10)
 
 
 def test_explained_energy_is_what_the_projection_removes() -> None:
@@ -99,5 +100,48 @@ def test_a_rank_deficient_row_space_keeps_the_null_space() -> None:
     nv = 5
     row = rng.normal(size=(1, 1, nv))
     jac = np.concatenate([row, 2 * row], axis=1)  # two identical directions
-    basis = proj.reduce(proj.initial_basis(None, nv, 1), proj.row_space(jac, np.eye(nv)[None]))
-    assert np.linalg.matrix_rank(basis[0], tol=1e-9) == nv - 1
+    start = proj.initial_basis(None, nv, 1)
+    basis = proj.reduce(start, proj.row_space(jac, start))
+    assert np.linalg.matrix_rank(basis.matrix()[0], tol=1e-9) == nv - 1
+
+
+def test_row_space_from_the_gram_matrix_matches_the_svd() -> None:
+    """The eigendecomposition path (and its SVD fallback for ill-conditioned samples) gives the
+    SVD's singular values and the same row-space projector, rank-deficient samples included."""
+    rng = np.random.default_rng(3)
+    samples, m, nv = 60, 3, 8
+    jac = rng.normal(size=(samples, m, nv))
+    jac[:20, 2] = 2.0 * jac[:20, 0]  # rank 2
+    jac[20:40, 2] = jac[20:40, 0] + 1e-5 * rng.normal(size=(20, nv))  # ill-conditioned
+    basis = proj.initial_basis(rng.normal(size=(samples, 2, nv)), nv, samples)
+    space = proj.row_space(jac, basis)
+    u, s, vt = np.linalg.svd(jac @ basis.matrix(), full_matrices=False)
+    keep = s > proj.RANK_TOLERANCE * np.maximum(1.0, s[:, :1])
+    np.testing.assert_allclose(space.values[keep], s[keep], rtol=1e-9)
+    scale = np.broadcast_to(np.maximum(1.0, s[:, :1]), s.shape)
+    assert np.all(space.values[~keep] <= proj.RANK_TOLERANCE * scale[~keep])
+    for k in range(samples):
+        rows = vt[k][keep[k]]
+        np.testing.assert_allclose(space.rows[k].T @ space.rows[k], rows.T @ rows, atol=1e-9)
+        left = u[k][:, keep[k]]
+        got = space.left[k]
+        np.testing.assert_allclose(got @ got.T, left @ left.T, atol=1e-9)
+    assert np.all(np.linalg.norm(space.rows[:20, 2], axis=1) == 0.0)
+
+
+def test_deciding_on_a_subsample_gives_the_full_rate_result(talos: taskrec.Robot) -> None:
+    """The decision grid (every 25 ms) against every sample, on a noisy two-task reach."""
+    from taskrec.evidence import RecognitionSettings
+    from taskrec.simulate import EncoderNoise, add_encoder_noise
+
+    scenario = taskrec.load_stack_file(example_stack("paper_reach_task.yaml"))
+    clean = taskrec.simulate(talos, scenario.q0, scenario.stack, scenario.dt, 3.0)
+    motion = add_encoder_noise(talos, clean, EncoderNoise(joints=1e-4, free_flyer=0.0, seed=4))
+    feet = ["left_foot", "right_foot"]
+    grid = taskrec.recognize(talos, motion, feet)
+    full = taskrec.recognize(talos, motion, feet, settings=RecognitionSettings(decision_step=0))
+    assert grid.info["decision_samples"] < full.info["decision_samples"] == len(motion)
+    assert [t.name for t in grid.tasks] == [t.name for t in full.tasks]
+    for a, b in zip(grid.moving, full.moving, strict=True):
+        assert a.gain == pytest.approx(b.gain, rel=5e-3)
+        np.testing.assert_allclose(a.target, b.target, atol=2e-4)

@@ -30,6 +30,10 @@ class RecognitionSettings:
         feasibility: Share of a task's own velocity its controller-law residual may reach for
             the task to count as following the law (nonlinearity of Lie-group errors).
         window: Savitzky–Golay window for the velocities (None: chosen from the noise).
+        decision_step: Recognition decides on samples this far apart [s] (the velocities are
+            estimated from every sample first). Task errors decay with time constants of a
+            tenth of a second or more, and the smoothed velocity keeps nothing faster than its
+            filter window, so 25 ms loses nothing a decision needs; 0 decides on every sample.
         controller: Damping law of the controller that produced the motion (taskrec's own by
             default); a motion of an undamped controller is the same with ``damping=0``.
     """
@@ -40,6 +44,7 @@ class RecognitionSettings:
     resolution: float = 1e-4
     feasibility: float = 1e-5
     window: int | None = None
+    decision_step: float = 0.025
     controller: SolverSettings = field(default_factory=SolverSettings)
 
 
@@ -73,7 +78,7 @@ class Problem:
     v: np.ndarray
     weights: np.ndarray
     sigma_v: np.ndarray
-    basis0: np.ndarray
+    basis0: proj.NullSpace
     total: float
     settings: RecognitionSettings
     noise_total: float = 0.0
@@ -84,7 +89,7 @@ class Problem:
         alone would give it: ``κ · noise + ε · total``."""
         return self.settings.significance * noise + self.settings.floor * self.total
 
-    def remaining(self, tasks: Sequence[Candidate]) -> tuple[float, float, np.ndarray]:
+    def remaining(self, tasks: Sequence[Candidate]) -> tuple[float, float, proj.NullSpace]:
         """``(E, threshold, Z)`` once ``tasks`` are added to the prior constraints."""
         basis = self.basis0
         for task in tasks:
@@ -152,7 +157,7 @@ def smoothed(values: np.ndarray, window: int) -> np.ndarray:
     return savgol_filter(values, window, SMOOTHING_ORDER, axis=0, mode="interp")
 
 
-def consistency(problem: Problem, cand: Candidate, basis: np.ndarray) -> Consistency:
+def consistency(problem: Problem, cand: Candidate, basis: proj.NullSpace) -> Consistency:
     """Test the task against the controller's law at the level below the tasks of ``basis``.
 
     At level ``i`` the controller gives ``J q̇ = (I - R) h + R ė*`` with ``h = J (I - P) q̇`` the
@@ -170,7 +175,7 @@ def consistency(problem: Problem, cand: Candidate, basis: np.ndarray) -> Consist
     )
     left = space.left * rho[:, None, :]
     realized = left @ space.left.transpose(0, 2, 1)  # R, (T, m, m)
-    through = (jac @ basis) @ basis.transpose(0, 2, 1)  # J P, (T, m, nv)
+    through = basis.ambient(basis.project(jac))  # J P, (T, m, nv)
     gain_matrix = through + realized @ (jac - through)  # y = G q̇
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
     f = smoothed(series.values, problem.window)

@@ -46,7 +46,7 @@ from taskrec.models.base import Fit
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
 from taskrec.outputs import figure_png, write_file
-from taskrec.recognition import prior_constraints, recognize
+from taskrec.recognition import limit_samples, prior_constraints, recognize
 from taskrec.result import RecognitionResult, RecognizedTask
 from taskrec.robots import Robot, position_limits
 from taskrec.simulate import EncoderNoise, add_encoder_noise, simulate
@@ -316,7 +316,8 @@ def project_successively(
     and ``P_i`` that of ``P_{i-1}`` and ``series[i-1]``'s Jacobian (eq. 4)."""
     velocity = joint_velocities(robot, motion)
     _, paths = collect(robot, motion, [], list(contacts))
-    constraints, _ = prior_constraints(robot, motion, velocity, list(contacts), paths)
+    limits = limit_samples(robot, motion, velocity)
+    constraints, _ = prior_constraints(robot, len(motion), limits, list(contacts), paths)
     basis = proj.initial_basis(constraints, robot.nv, len(motion))
     bases = [basis]
     for item in series:

@@ -77,7 +77,7 @@ from taskrec.priority import Estimate, order
 from taskrec.result import RecognitionResult, RecognizedTask
 from taskrec.robots import Robot, position_limits
 from taskrec.selection import select, simplify
-from taskrec.velocity import JointVelocity, joint_velocities
+from taskrec.velocity import JointVelocity, decision_grid, joint_velocities, on_grid
 
 #: Fewest samples a motion needs for recognition.
 MIN_SAMPLES = 10
@@ -117,7 +117,11 @@ def recognize(
     entries = (
         default_candidates(robot) if candidates is None else check_candidates(robot, candidates)
     )
-    velocity = joint_velocities(robot, motion, settings.window)
+    full_rate = joint_velocities(robot, motion, settings.window)
+    grid = decision_grid(len(motion), motion.dt, settings.decision_step)
+    velocity = on_grid(full_rate, grid)
+    at_limit = limit_samples(robot, motion, full_rate)
+    motion = Motion(motion.t[grid], motion.q[grid], motion.robot, motion.joint_names)
     frame_names = _contact_frames(robot, contacts)
     gaze_frames = [e["frames"][0] for e in entries if e["kind"] == "gaze"]
     path_frames = list(dict.fromkeys([*frame_names, *gaze_frames]))
@@ -125,7 +129,8 @@ def recognize(
     found = _contacts(robot, contacts, frame_names, paths, velocity)
     contact_set = {robot.frame_name(f) for f in found}
     t = motion.t - motion.t[0]
-    constraints, saturated = prior_constraints(robot, motion, velocity, found, paths)
+    on_decisions = {name: flags[grid] for name, flags in at_limit.items()}
+    constraints, saturated = prior_constraints(robot, len(grid), on_decisions, found, paths)
     problem = _problem(robot, velocity, constraints, settings)
     pool: list[Candidate] = []
     for entry in entries:
@@ -153,10 +158,11 @@ def recognize(
     stop.update(value=final, threshold=problem.remaining(ordered)[1] / problem.total)
     complete = final <= stop["threshold"]
     info = {
-        "samples": len(motion),
-        "dt": motion.dt,
+        "samples": len(full_rate.v),
+        "decision_samples": len(grid),
+        "dt": full_rate.period,
         "noise_sigma_median": float(np.median(velocity.sigma_q)),
-        "smoothing_window": velocity.window,
+        "smoothing_window": full_rate.window,
         "contacts_given": contacts is not None,
         "saturated_joints": saturated,
         "candidates": len(pool),
@@ -297,25 +303,16 @@ def _fit(
     variation = float(np.sqrt(np.mean((values - values.mean(axis=0)) ** 2)))
     # 1 - R² that noise alone leaves to a perfect model: Σσ² T / Σ‖y - ȳ‖².
     noise_score = float(np.sum(series.sigma**2) / (variation**2 * values.shape[1]))
-    return Candidate(series, model.fit(t, values), True, noise_score=noise_score)
+    fit = model.fit(t, values, period=velocity.period)
+    return Candidate(series, fit, True, noise_score=noise_score)
 
 
-def prior_constraints(
-    robot: Robot,
-    motion: Motion,
-    velocity: JointVelocity,
-    contacts: list[str],
-    paths: dict[str, Any],
-) -> tuple[np.ndarray, list[str]]:
-    """Rows of the prior constraints at every sample, shape ``(T, c, nv)``, and the names of the
-    joints that reach a limit: the contacts' local Jacobians (from ``paths``), and a unit row for
-    each joint at a position limit (within 3 σ of its noise) at that sample or the next one, since
-    the forward difference ``v_k`` of the step that reaches the limit is the clamped velocity."""
-    n, nv = len(motion), robot.nv
-    blocks = [paths[name].jacobians for name in contacts]
+def limit_samples(robot: Robot, motion: Motion, velocity: JointVelocity) -> dict[str, np.ndarray]:
+    """For each 1-DoF joint that reaches a position limit (within 3 σ of its noise), the samples
+    whose velocity it constrains, shape ``(T,)`` (bool): those at the limit and the ones just
+    before, since the forward difference ``v_k`` of the step that reaches it is clamped."""
     lower, upper = position_limits(robot.model)
-    saturated: list[str] = []
-    rows = []
+    out: dict[str, np.ndarray] = {}
     for jid in range(1, robot.model.njoints):
         joint = robot.model.joints[jid]
         if joint.nq != 1:
@@ -326,12 +323,32 @@ def prior_constraints(
         at_limit = (q <= lower[iq] + tol) | (q >= upper[iq] - tol)
         at_limit[:-1] |= at_limit[1:]
         if np.any(at_limit):
-            row = np.zeros((n, 1, nv))
-            row[at_limit, 0, iv] = 1.0
-            rows.append(row)
-            saturated.append(robot.model.names[jid])
+            out[robot.model.names[jid]] = at_limit
+    return out
+
+
+def prior_constraints(
+    robot: Robot,
+    samples: int,
+    at_limit: dict[str, np.ndarray],
+    contacts: list[str],
+    paths: dict[str, Any],
+) -> tuple[np.ndarray, list[str]]:
+    """Rows of the prior constraints at every sample, shape ``(T, c, nv)``, and the names of the
+    joints that reach a limit: the contacts' local Jacobians (from ``paths``), and a unit row for
+    each joint of ``at_limit`` (:func:`limit_samples`, at the same ``samples``) where flagged."""
+    n, nv = samples, robot.nv
+    blocks = [paths[name].jacobians for name in contacts]
+    rows = []
+    for name, flags in at_limit.items():
+        if not np.any(flags):
+            continue
+        row = np.zeros((n, 1, nv))
+        row[flags, 0, robot.model.joints[robot.model.getJointId(name)].idx_v] = 1.0
+        rows.append(row)
     if rows:
         blocks.append(np.concatenate(rows, axis=1))
+    saturated = [name for name, flags in at_limit.items() if np.any(flags)]
     if not blocks:
         return np.zeros((n, 0, nv)), saturated
     return np.concatenate(blocks, axis=1), saturated
@@ -343,8 +360,8 @@ def _problem(
     v, weights = velocity.v, velocity.weights
     basis0 = proj.initial_basis(constraints, robot.nv, len(v))
     total = proj.energy(weights, v)
-    eye = np.broadcast_to(np.eye(robot.nv), basis0.shape)
-    noise_total = proj.noise_energy(weights, eye, velocity.sigma_v)
+    variance = np.broadcast_to(velocity.sigma_v**2, v.shape)
+    noise_total = float(np.sum(weights * np.sum(variance, axis=1)))
     if total <= settings.significance * noise_total or total < 1e-20:
         raise StillMotionError(
             "the motion does not move: its joint-velocity energy is within the encoder noise"

@@ -8,8 +8,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from taskrec import projection as proj
 from taskrec.evidence import (
     Candidate,
@@ -37,9 +35,9 @@ class Selection:
 
 def best_candidate(
     problem: Problem,
-    bases: list[np.ndarray],
+    bases: list[proj.NullSpace],
     eligible: list[tuple[Candidate, float, Any]],
-    more_bases: Callable[[], list[np.ndarray]] | None = None,
+    more_bases: Callable[[], list[proj.NullSpace]] | None = None,
 ) -> tuple[Candidate, float, Any]:
     """The candidate to push among the eligible ``(candidate, explained, row space)``.
 
@@ -61,7 +59,7 @@ def best_candidate(
     first = [item for item in eligible if evidence_rank(item[0]) == 0]
     if first:
         return min(first, key=key)
-    extra: list[np.ndarray] | None = None
+    extra: list[proj.NullSpace] | None = None
     for item in sorted(eligible, key=key):
         cand = item[0]
         if fully_explained(cand):
@@ -117,13 +115,12 @@ def select(problem: Problem, pool: list[Candidate]) -> Selection:
         basis = proj.reduce(basis, space)
 
 
-def exclusion_bases(problem: Problem, tasks: list[Candidate]) -> list[np.ndarray]:
+def exclusion_bases(problem: Problem, tasks: list[Candidate]) -> list[proj.NullSpace]:
     """Null-space bases of ``tasks`` without one of those explained by their own model.
 
     Such a task's place in the order cannot be read from its fit: it may be below the candidate
     being tested (a damped task low in the stack, which barely disturbs it), and then the
-    candidate's free directions include its rows. One basis per such task, shape
-    ``(T, nv, nv)`` each."""
+    candidate's free directions include its rows. One null space per such task."""
     if len(tasks) < 2:
         return []  # without its only task, the basis is the top one, tested already
     free = [c for c in tasks if fit_full(c)]
@@ -164,7 +161,7 @@ def simplify(
             not cand.moving or fully_explained(cand)
         )
 
-    def explains_nothing(cand: Candidate, basis: np.ndarray) -> bool:
+    def explains_nothing(cand: Candidate, basis: proj.NullSpace) -> bool:
         u = proj.coordinates(basis, problem.v)
         space = proj.row_space(cand.series.jacobians, basis)
         gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)

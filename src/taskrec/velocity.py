@@ -20,6 +20,7 @@ twist, then one entry per joint). It is read from the configuration samples:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +50,8 @@ class JointVelocity:
             (larger in the first and last half-window, where the filter extrapolates).
         window: Savitzky–Golay window in samples (1: no smoothing).
         weights: Integration weights ``Δt_k`` [s], shape ``(T,)``, so ``∫ f dt ≈ Σ w_k f_k``.
+        period: The motion's sampling period [s] (median), also when the rows are a subsample
+            (:func:`on_grid`).
     """
 
     v: np.ndarray
@@ -56,6 +59,7 @@ class JointVelocity:
     sigma_v: np.ndarray
     window: int
     weights: np.ndarray
+    period: float
 
 
 def tangent_trajectory(robot: Robot, q: np.ndarray) -> np.ndarray:
@@ -81,6 +85,7 @@ def estimate_noise(x: np.ndarray) -> np.ndarray:
     return _MAD_TO_SIGMA * np.median(np.abs(fourth - np.median(fourth, axis=0)), axis=0)
 
 
+@functools.lru_cache(maxsize=4096)
 def velocity_noise_gain(window: int, dt: float, pos: int | None = None) -> float:
     """Standard deviation of the smoothed forward-difference velocity per unit encoder noise
     [1/s]: the norm of the combined filter ``savgol ∗ [1, -1] / Δt``, for the sample at
@@ -124,7 +129,7 @@ def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) ->
         v = savgol_filter(v, window, SMOOTHING_ORDER, axis=0, mode="interp")
     sigma_v = noise_gains(window, dt, len(t))[:, None] * sigma_q[None, :]
     weights = np.diff(t, append=t[-1] + (t[-1] - t[-2]))
-    return JointVelocity(v, sigma_q, sigma_v, int(window), weights)
+    return JointVelocity(v, sigma_q, sigma_v, int(window), weights, dt)
 
 
 def smoothing_window(v: np.ndarray, sigma_q: np.ndarray, dt: float) -> int:
@@ -148,3 +153,29 @@ def _choose_window(sigma_q: np.ndarray, energy: float, dt: float, samples: int) 
             return window
         window = window + 2 if window > 1 else SMOOTHING_ORDER + 3
     return largest if largest % 2 else largest - 1
+
+
+#: Fewest samples a decision grid keeps (when the motion has them): enough for the fits.
+MIN_DECISION_SAMPLES = 40
+
+
+def decision_grid(samples: int, dt: float, step: float) -> np.ndarray:
+    """Indices of the samples recognition decides on: every ``round(step / dt)``-th of
+    ``samples`` taken every ``dt`` seconds, from the first (all of them when ``step <= dt``),
+    keeping at least :data:`MIN_DECISION_SAMPLES`."""
+    stride = max(1, round(step / dt)) if step > 0 else 1
+    stride = max(1, min(stride, samples // MIN_DECISION_SAMPLES))
+    return np.arange(0, samples, stride)
+
+
+def on_grid(velocity: JointVelocity, grid: np.ndarray) -> JointVelocity:
+    """``velocity`` at the samples ``grid`` (increasing indices, the first one 0): each grid
+    sample stands for the samples up to the next one, so its weight is their summed ``Δt`` and
+    energies stay time integrals; the smoothing window is counted in grid samples (odd)."""
+    weights = np.add.reduceat(velocity.weights, grid)
+    stride = int(grid[1] - grid[0]) if len(grid) > 1 else 1
+    window = max(1, round(velocity.window / stride))
+    window = window if window % 2 else window + 1
+    return JointVelocity(
+        velocity.v[grid], velocity.sigma_q, velocity.sigma_v[grid], window, weights, velocity.period
+    )

@@ -51,8 +51,10 @@ class TemporalModel(ABC):
     name: str
 
     @abstractmethod
-    def fit(self, t: np.ndarray, y: np.ndarray) -> Fit:
-        """Fit the model to ``y`` (shape ``(T, m)`` or ``(T,)``) sampled at times ``t`` [s]."""
+    def fit(self, t: np.ndarray, y: np.ndarray, period: float | None = None) -> Fit:
+        """Fit the model to ``y`` (shape ``(T, m)`` or ``(T,)``) sampled at times ``t`` [s];
+        ``period`` is the sampling period of the controller that produced it [s] (the median
+        spacing of ``t`` when None; ``t`` may be a subsample of the controller's instants)."""
 
 
 def check_trajectory(

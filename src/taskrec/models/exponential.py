@@ -128,7 +128,8 @@ class ExponentialModel(TemporalModel):
 
     The fit's ``params``: ``rate`` (x2, 1/s), ``amplitude`` (x1, shape ``(m,)``), ``target``
     (x3, shape ``(m,)``), ``gain`` (the discrete controller gain at the motion's period, 1/s),
-    ``dt`` (the median sample period, s) and ``first_guess`` (the analytic rate).
+    ``dt`` (the controller's period, s: by default the median sample spacing) and
+    ``first_guess`` (the analytic rate).
     """
 
     name = "exponential"
@@ -139,11 +140,12 @@ class ExponentialModel(TemporalModel):
         self.method = method
         self.max_rate = max_rate
 
-    def fit(self, t: np.ndarray, y: np.ndarray) -> Fit:
+    def fit(self, t: np.ndarray, y: np.ndarray, period: float | None = None) -> Fit:
         t, y = check_trajectory(t, y, MIN_SAMPLES)
-        dt = float(np.median(np.diff(t)))
-        max_rate = self.max_rate if self.max_rate is not None else 1.0 / dt
-        min_rate = 1e-3 / max(t[-1], dt)
+        spacing = float(np.median(np.diff(t)))
+        dt = spacing if period is None else float(period)
+        max_rate = self.max_rate if self.max_rate is not None else 1.0 / spacing
+        min_rate = 1e-3 / max(t[-1], spacing)
         guess, amplitude0, offset0 = first_guess(t, y)
         guess = float(np.clip(guess, min_rate * 10, max_rate / 10))
         if self.method == "varpro":

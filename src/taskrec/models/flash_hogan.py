@@ -79,7 +79,7 @@ class FlashHoganModel(TemporalModel):
 
     name = "flash_hogan"
 
-    def fit(self, t: np.ndarray, y: np.ndarray) -> Fit:
+    def fit(self, t: np.ndarray, y: np.ndarray, period: float | None = None) -> Fit:
         t, y = check_reach(t, y)
         guess = estimate_reach(t, y)
         onset, duration, evaluations = self._search_timing(t, y, guess.onset, guess.duration)

@@ -337,7 +337,7 @@ class JerkStagesModel(TemporalModel):
         self.mode = mode
         self.regularization = regularization
 
-    def fit(self, t: np.ndarray, y: np.ndarray) -> Fit:
+    def fit(self, t: np.ndarray, y: np.ndarray, period: float | None = None) -> Fit:
         t, y = check_reach(t, y)
         guess = estimate_reach(t, y)
         if self.mode == "direction":
