@@ -215,7 +215,10 @@ class _Segmenter:
         candidates: Sequence[dict[str, Any]] | None,
         model: TemporalModel | None,
         settings: SegmentationSettings,
+        raw: np.ndarray | None = None,
     ) -> None:
+        """``raw``: the motion's forward-difference velocities when already known (last row
+        repeated, as :func:`taskrec.velocity.forward_differences` gives them)."""
         self.robot = robot
         self.motion = motion
         self.contacts = contacts
@@ -227,15 +230,23 @@ class _Segmenter:
         self.half = max(MIN_HALF_WINDOW, round(settings.window / self.dt))
         # Raw forward differences: exact for a discrete controller, and unbiased (a smoothing
         # filter would bend each task's law by an amount that depends on its rate).
-        self.raw = forward_differences(robot, motion.t, motion.q)
-        sigma_q = estimate_noise(tangent_trajectory(robot, motion.q))
+        if raw is None:
+            self.raw = forward_differences(robot, motion.t, motion.q)
+            sigma_q = estimate_noise(tangent_trajectory(robot, motion.q))
+        else:
+            self.raw = raw
+            # A fourth difference of the trajectory is a third one of the velocity times Δt.
+            steps = raw[:-1] * np.diff(motion.t)[:, None]
+            sigma_q = estimate_noise(np.vstack([np.zeros((1, raw.shape[1])), steps.cumsum(0)]))
         # forward difference of white noise
         self.sigma_raw = np.sqrt(2.0) * np.maximum(sigma_q, SIGMA_FLOOR) / self.dt
         smoothing = settings.recognition.window or smoothing_window(self.raw, sigma_q, self.dt)
         self.law_window = max(1, min(smoothing, round(settings.law_window / self.dt)))
 
-    def statistic(self) -> tuple[np.ndarray, np.ndarray]:
-        """Candidate switch indices and the break statistic at every sample."""
+    def statistic(self, tail: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate switch indices and the break statistic at every sample; candidates are
+        at least ``min_segment`` from the start and ``tail`` samples from the end (also
+        ``min_segment`` when None)."""
         motion = self.motion
         raw, sigma_v = self.raw[:-1], self.sigma_raw
         coarse = break_statistic(raw, sigma_v, self.half)
@@ -246,7 +257,7 @@ class _Segmenter:
         )
         stat = exceedance(coarse, self.settings.false_alarm, self.settings.contrast)
         last = len(motion) - 1
-        peaks = peaks[(peaks >= gap) & (peaks <= last - gap)]
+        peaks = peaks[(peaks >= gap) & (peaks <= last - (gap if tail is None else tail))]
         return peaks, np.append(stat, 0.0)  # one value per sample
 
     def recognize(self, first: int, last: int) -> RecognitionResult:

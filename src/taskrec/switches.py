@@ -23,10 +23,11 @@ only candidates, which
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks, oaconvolve
+from scipy.signal import find_peaks
 from scipy.stats import chi2
 
 #: Shortest half-window [samples] of the two-sided test.
@@ -80,24 +81,28 @@ def break_statistic(
         return BreakStatistic(per.sum(axis=1), half, 2 * coordinates, per)
     basis = change_basis(half)
     scaled = v / sigma_v[None, :]
-    inner = np.zeros((n_samples - 2 * half + 1, coordinates))
-    for column in basis.T:
-        gain = 1.0 + 2.0 * lag_one * float(np.dot(column[1:], column[:-1]))
-        # Correlation with the filter: window starting at i covers samples i .. i+2h-1.
-        response = oaconvolve(scaled, column[::-1, None], mode="valid", axes=0)
-        inner += response**2 / gain
+    gains = 1.0 + 2.0 * lag_one * np.sum(basis[1:] * basis[:-1], axis=0)
+    # The window starting at i covers samples i .. i+2h-1: (T - 2h + 1, nv, 2h) views.
+    windows = np.lib.stride_tricks.sliding_window_view(scaled, 2 * half, axis=0)
+    inner = np.sum((windows @ basis) ** 2 / gains, axis=2)
     # A window starting at i tests a break between samples i+h-1 and i+h: sample i+h starts
     # the new trend.
     per[half : half + len(inner)] = inner
     return BreakStatistic(per.sum(axis=1), half, 2 * coordinates, per)
 
 
+@functools.lru_cache(maxsize=256)
+def _noise_quantiles(dof: int, false_alarm: float) -> tuple[float, float]:
+    """The χ² median and ``1 - false_alarm`` quantile for ``dof`` degrees of freedom."""
+    return float(chi2.median(dof)), float(chi2.isf(false_alarm, dof))
+
+
 def _level(values: np.ndarray, dof: int, false_alarm: float, contrast: float) -> float:
     """The ``1 - false_alarm`` χ² quantile of noise alone, plus ``contrast`` times what the
     median of ``values`` has above the noise's (the smooth motion's own departure from a line)."""
     median = float(np.median(values)) if values.size else 0.0
-    excess = max(median - chi2.median(dof), 0.0)
-    return float(chi2.isf(false_alarm, dof)) + contrast * excess
+    noise_median, quantile = _noise_quantiles(dof, false_alarm)
+    return quantile + contrast * max(median - noise_median, 0.0)
 
 
 def threshold(stat: BreakStatistic, false_alarm: float = 1e-6, contrast: float = 10.0) -> float:
@@ -115,11 +120,13 @@ def exceedance(
     (Bonferroni). Above 1 is a detection; shape ``(T,)``."""
     inner = slice(stat.half, len(stat.value) - stat.half)
     ratio = stat.value / threshold(stat, false_alarm, contrast)
-    share = false_alarm / stat.per_coordinate.shape[1]
-    for j in range(stat.per_coordinate.shape[1]):
-        column = stat.per_coordinate[:, j]
-        ratio = np.maximum(ratio, column / _level(column[inner], 2, share, contrast))
-    return ratio
+    columns = stat.per_coordinate
+    if columns[inner].size == 0:
+        return ratio
+    medians = np.median(columns[inner], axis=0)
+    noise_median, quantile = _noise_quantiles(2, false_alarm / columns.shape[1])
+    levels = quantile + contrast * np.maximum(medians - noise_median, 0.0)
+    return np.maximum(ratio, np.max(columns / levels[None, :], axis=1))
 
 
 def candidate_switches(
