@@ -7,6 +7,7 @@ code 2; no traceback. Output files are never overwritten unless ``--overwrite`` 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from collections.abc import Sequence
@@ -19,7 +20,7 @@ import numpy as np
 from taskrec.candidates import load_candidates
 from taskrec.errors import TaskrecError
 from taskrec.motion import Motion, load_motion, save_motion
-from taskrec.outputs import check_output
+from taskrec.outputs import check_output, write_file
 from taskrec.plots import plot_task_errors
 from taskrec.recognition import recognize
 from taskrec.replay import replay
@@ -165,6 +166,10 @@ def print_result(result: RecognitionResult) -> None:
 
 
 def _cmd_recognize(args: argparse.Namespace) -> int:
+    if args.follow:
+        return _cmd_follow(args)
+    if args.motion is None:
+        raise TaskrecError("recognize needs a motion file (or --follow to read samples from stdin)")
     json_out = Path(args.json) if args.json else None
     if json_out is not None:
         check_output(json_out, (".json",), args.overwrite)
@@ -178,6 +183,40 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
         print(f"wrote {json_out}")
     _write_report_option(args, robot, result, motion)
     _recognize_summary(args, result)
+    return 0
+
+
+def _cmd_follow(args: argparse.Namespace) -> int:
+    """``recognize --follow``: samples from a CSV stream (stdin, or the motion file given),
+    events printed as they happen, the segments at the end (and in ``--json``)."""
+    from taskrec.stream import Recognizer, csv_samples, segments_json
+
+    json_out = Path(args.json) if args.json else None
+    if json_out is not None:
+        check_output(json_out, (".json",), args.overwrite)
+    if args.report:
+        raise TaskrecError("--report needs a whole motion; it does not combine with --follow")
+    robot = load_robot(args.robot) if args.robot else None
+    source = sys.stdin if args.motion in (None, "-") else open(args.motion, encoding="utf-8")
+    with source:
+        robot, samples = csv_samples(source, robot, load_robot)
+        candidates = load_candidates(args.candidates, robot) if args.candidates else None
+        recognizer = Recognizer(robot, candidates, _contacts_argument(args.contacts))
+        for t, q in samples:
+            for event in recognizer.push(t, q):
+                print(event.line(), flush=True)
+    if recognizer.samples == 0:
+        raise TaskrecError("the stream has no samples")
+    for event in recognizer.flush():
+        print(event.line(), flush=True)
+    if not args.quiet:
+        for seg in recognizer.segments:
+            moving = ", ".join(t.name for t in seg.result.moving) or "(still)"
+            print(f"segment {seg.start:.3f}-{seg.end:.3f} s: {moving}")
+    if json_out is not None:
+        text = json.dumps(segments_json(robot.name, recognizer.segments), indent=2)
+        write_file(json_out, text.encode("utf-8"), args.overwrite)
+        print(f"wrote {json_out}")
     return 0
 
 
@@ -387,9 +426,14 @@ def _result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, 
     return result, robot, load_motion(args.motion, robot)
 
 
-def _add_recognition_inputs(parser: argparse.ArgumentParser) -> None:
+def _add_recognition_inputs(parser: argparse.ArgumentParser, motion_optional: bool = False) -> None:
     """The motion, robot, contacts and candidates arguments of recognize and segment."""
-    parser.add_argument("motion", help="motion file (.npz or .csv)")
+    if motion_optional:
+        parser.add_argument(
+            "motion", nargs="?", help="motion file (.npz or .csv; with --follow: CSV, '-' stdin)"
+        )
+    else:
+        parser.add_argument("motion", help="motion file (.npz or .csv)")
     parser.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
     parser.add_argument(
         "--contacts",
@@ -577,7 +621,13 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_cmd_simulate)
 
     rec = sub.add_parser("recognize", help="recognize the stack of tasks behind a motion")
-    _add_recognition_inputs(rec)
+    _add_recognition_inputs(rec, motion_optional=True)
+    rec.add_argument(
+        "--follow",
+        action="store_true",
+        help="read samples as CSV lines (stdin, or the motion file) and print events as they "
+        "happen",
+    )
     rec.add_argument("--json", help="write the result as JSON to this file")
     rec.add_argument("--overwrite", action="store_true", help="replace existing output files")
     _add_report_option(rec)
