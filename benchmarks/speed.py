@@ -12,22 +12,34 @@ length it prints, measured in the same run (median of ``--repeat`` runs):
 * their ratio, and how much faster than real time recognition runs;
 * the peak memory recognition allocates (``tracemalloc``: NumPy's arrays included).
 
-``python benchmarks/speed.py [--lengths 10 60] [--repeat 3]`` (600 s motions need far more
-memory than the targets allow today: per-sample Jacobians of every candidate are kept).
+Then the streaming recognizer (:class:`taskrec.stream.Recognizer`, one sample pushed at a time):
+
+* on the standard case, the time per pushed sample (amortized) and how long after the motion
+  starts each of its moving tasks is first reported;
+* on long motions (``--stream-lengths``, 10 s to 600 s: the standard stack with its hand
+  targets moved every 5 s, so the motion never settles), the time per sample, how the cost
+  grows with the length, and the peak resident memory of a process that simulates the motion
+  and streams it (one process per length, so each peak is its own).
+
+``python benchmarks/speed.py [--lengths 10 60] [--repeat 3] [--stream-lengths 10 60 600]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
+import resource
 import statistics
 import sys
 import time
 import tracemalloc
 from collections.abc import Sequence
 
+import numpy as np
 import pinocchio as pin
 
 import taskrec
+import taskrec.stream
 from taskrec.candidates import default_candidates
 from taskrec.motion import Motion
 from taskrec.robots import Robot
@@ -48,6 +60,26 @@ STACK = {
         {"kind": "com", "dims": [0, 1], "gain": 3.0},
     ],
 }
+
+
+def moving_stack(duration: float) -> dict:
+    """The standard stack over ``duration`` seconds with hand targets moved every 5 s: one hand
+    (alternately forward and back), the other 2.5 s later."""
+    tasks = [dict(task) for task in STACK["tasks"]]
+    names = ["torso", "right_hand", "left_hand", "gaze", "balance"]
+    for task, name in zip(tasks, names, strict=True):
+        task["name"] = name
+    events = []
+    k = 1
+    while 5.0 * k < duration:
+        sign = 1.0 if k % 2 else -1.0
+        events.append({"at": 5.0 * k, "set": "right_hand", "offset": [0.08 * sign, 0.0, 0.04]})
+        if 5.0 * k + 2.5 < duration:
+            events.append(
+                {"at": 5.0 * k + 2.5, "set": "left_hand", "offset": [0.06 * sign, 0.0, -0.03]}
+            )
+        k += 1
+    return {**STACK, "tasks": tasks, "events": events, "transition": 0.02, "duration": duration}
 
 
 def standard_motion(robot: Robot, duration: float) -> Motion:
@@ -75,20 +107,100 @@ def kinematic_floor(robot: Robot, motion: Motion) -> float:
 
 
 def recognition(robot: Robot, motion: Motion) -> tuple[float, float]:
-    """Seconds and peak traced memory [bytes] of one recognition."""
-    tracemalloc.start()
+    """Seconds of one recognition, and the peak traced memory [bytes] of another (tracing
+    slows Python down, so the two are separate runs)."""
     started = time.perf_counter()
     taskrec.recognize(robot, motion)
     seconds = time.perf_counter() - started
+    tracemalloc.start()
+    taskrec.recognize(robot, motion)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return seconds, float(peak)
+
+
+def streamed(robot: Robot, motion: Motion) -> tuple[float, list[taskrec.stream.StreamEvent]]:
+    """Seconds to push every sample of ``motion`` (and flush), and the events."""
+    recognizer = taskrec.stream.Recognizer(robot)
+    events = []
+    started = time.perf_counter()
+    for t, q in zip(motion.t, motion.q, strict=True):
+        events += recognizer.push(t, q)
+    events += recognizer.flush()
+    return time.perf_counter() - started, events
+
+
+def _stream_child(duration: float, out: multiprocessing.Queue) -> None:
+    robot = taskrec.load_robot("talos")
+    scenario = scenario_from_dict(moving_stack(duration))
+    noise = EncoderNoise(joints=SIGMA, free_flyer=0.0, seed=1)
+    motion = add_encoder_noise(robot, scenario.simulate(noisy=False), noise)
+    seconds, events = streamed(robot, motion)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB on Linux
+    out.put((len(motion), seconds, peak, len(events)))
+
+
+def stream_long(duration: float) -> tuple[int, float, float, int]:
+    """``(samples, seconds, peak RSS [bytes], events)`` of a fresh process that simulates the
+    long motion of ``duration`` seconds and streams it."""
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    child = context.Process(target=_stream_child, args=(duration, queue))
+    child.start()
+    result = queue.get()
+    child.join()
+    return result
+
+
+def report_stream(robot: Robot, lengths: Sequence[float]) -> None:
+    """The streaming recognizer's numbers and targets (module doc)."""
+    motion = standard_motion(robot, 10.0)
+    seconds, events = streamed(robot, motion)
+    per_sample = seconds / len(motion) * 1e3
+    truth = taskrec.recognize(robot, motion).moving
+    first: dict[str, float] = {}
+    for event in events:
+        if event.kind == "started" and event.task.moving:
+            first.setdefault(event.task.name, event.time - float(motion.t[0]))
+    print("\nStreaming (taskrec.stream.Recognizer), standard case:")
+    print(f"  {per_sample:.3f} ms per pushed sample ({len(motion)} samples, {seconds:.2f} s)")
+    latency = [first.get(t.name, np.inf) for t in truth]
+    for task, delay in zip(truth, latency, strict=True):
+        print(f"  {task.name:<24} first reported {delay:.3f} s after the motion starts")
+    rows = []
+    if lengths:
+        print(
+            f"\n{'length [s]':>10} {'samples':>8} {'stream [s]':>11} {'ms/sample':>10} "
+            f"{'× real time':>12} {'peak RSS':>10} {'events':>7}"
+        )
+    for length in lengths:
+        samples, took, peak, count = stream_long(length)
+        rows.append((length, took, peak))
+        print(
+            f"{length:>10g} {samples:>8d} {took:>11.2f} {took / samples * 1e3:>10.3f} "
+            f"{length / took:>12.1f} {peak / 2**20:>7.0f} MiB {count:>7d}"
+        )
+    print("\nTargets (streaming):")
+    print(f"  {'PASS' if per_sample <= 1.0 else 'FAIL'}  ≤ 1 ms per pushed sample")
+    worst = max(latency) if latency else np.inf
+    verdict = "PASS" if worst <= 0.3 else "FAIL"
+    print(f"  {verdict}  every moving task reported ≤ 0.3 s after it starts (worst {worst:.3f} s)")
+    if rows and min(r[0] for r in rows) == 10.0 and max(r[0] for r in rows) > 10.0:
+        ten = next(r[1] for r in rows if r[0] == 10.0)
+        longest, took, peak = max(rows)
+        verdict = "PASS" if took <= 1.17 * longest / 10.0 * ten else "FAIL"
+        print(f"  {verdict}  cost grows linearly ({longest:g} s costs {took / ten:.1f} × 10 s)")
+        verdict = "PASS" if peak <= 2 * 2**30 else "FAIL"
+        print(f"  {verdict}  {longest:g} s streamed within 2 GB (peak RSS {peak / 2**20:.0f} MiB)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--lengths", type=float, nargs="+", default=[10.0], help="seconds")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--stream-lengths", type=float, nargs="*", default=[10.0, 60.0, 600.0], help="seconds"
+    )
     args = parser.parse_args(argv)
     robot = taskrec.load_robot("talos")
     print(
@@ -128,6 +240,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"  {'PASS' if ok else 'FAIL'}  cost grows linearly ({longest:g} s costs "
                 f"{growth:.1f} × the 10 s case, length ratio {longest / 10:g})"
             )
+    report_stream(robot, args.stream_lengths)
     return 0
 
 
