@@ -9,6 +9,10 @@ upright and CoM held, hands and gaze driven by 2–4 events 0.6–1.0 s apart), 
 * stacks: precision and recall of each true segment's moving tasks against the segment that
   overlaps it most (tasks whose motion is ambiguous, 0.1–1 mm, count neither way);
 * seconds per motion;
+* the streaming recognizer (:class:`taskrec.stream.Recognizer`, ``--no-stream`` skips it)
+  against batch segmentation on the same motions: the share of batch segments the stream ends
+  with the same boundaries (±20 ms) and the same moving tasks, how long after each true switch
+  the stream first reports a moving task of the new segment, and its cost per sample;
 * the boxing corpus (:mod:`taskrec.boxing`): a transition model (HMM over recognized stacks)
   trained on 20 generated sequences labels 10 held-out ones, at σ = 0 and 1e-3 (``--no-boxing``
   skips it).
@@ -33,6 +37,7 @@ import taskrec
 from taskrec.scheduled_scenarios import ScheduledScenario, random_scheduled, task_key
 from taskrec.segmentation import SegmentationResult, segment
 from taskrec.simulate import EncoderNoise, add_encoder_noise
+from taskrec.stream import Recognizer
 
 SIGMAS = (0.0, 1e-4, 1e-3)
 TOLERANCE = {0.0: 0.05, 1e-4: 0.1, 1e-3: 0.1}
@@ -54,6 +59,7 @@ class Trial:
     fn: int
     seconds: float
     mismatches: list[str] = field(default_factory=list)
+    stream: dict[str, Any] = field(default_factory=dict)
 
 
 def recognized_key(task: Any) -> str:
@@ -118,9 +124,52 @@ def evaluate(
     )
 
 
-def run_one(task: tuple[int, int]) -> list[Trial]:
-    """Draw motion ``index`` of series ``seed`` and segment it at every noise level."""
-    index, seed = task
+def compare_stream(
+    robot: taskrec.Robot,
+    motion: taskrec.Motion,
+    drawn: ScheduledScenario,
+    batch: SegmentationResult,
+) -> dict[str, Any]:
+    """The streaming recognizer on ``motion`` against the batch segmentation ``batch``."""
+    recognizer = Recognizer(robot, contacts=["left_foot", "right_foot"])
+    events = []
+    started = time.perf_counter()
+    for t, q in zip(motion.t, motion.q, strict=True):
+        events += recognizer.push(t, q)
+    events += recognizer.flush()
+    seconds = time.perf_counter() - started
+    agree = 0
+    for seg in batch.segments:
+        names = {t.name for t in seg.result.moving}
+        for other in recognizer.segments:
+            close = abs(other.start - seg.start) <= 0.02 and abs(other.end - seg.end) <= 0.02
+            if close and {t.name for t in other.result.moving} == names:
+                agree += 1
+                break
+    delays = []
+    for truth in drawn.segments[1:]:
+        moving = set(truth.moving)
+        reports = [
+            e.time - truth.start
+            for e in events
+            if e.kind in ("started", "refined")
+            and e.task.moving
+            and recognized_key(e.task) in moving
+            and truth.start - 0.05 <= e.segment_start <= truth.start + 0.05
+        ]
+        delays.append(min(reports) if reports else np.inf)
+    return {
+        "agree": agree,
+        "segments": len(batch.segments),
+        "delays": delays,
+        "ms_per_sample": 1e3 * seconds / len(motion),
+    }
+
+
+def run_one(task: tuple[int, int, bool]) -> list[Trial]:
+    """Draw motion ``index`` of series ``seed`` and segment it at every noise level (and
+    stream it when ``streaming``)."""
+    index, seed, streaming = task
     robot = taskrec.load_robot("talos")
     drawn = random_scheduled(robot, np.random.default_rng([seed, index]))
     trials = []
@@ -132,7 +181,10 @@ def run_one(task: tuple[int, int]) -> list[Trial]:
         started = time.perf_counter()
         result = segment(robot, motion, contacts=["left_foot", "right_foot"])
         seconds = time.perf_counter() - started
-        trials.append(evaluate(drawn, result, index, sigma, seconds))
+        trial = evaluate(drawn, result, index, sigma, seconds)
+        if streaming:
+            trial.stream = compare_stream(robot, motion, drawn, result)
+        trials.append(trial)
     return trials
 
 
@@ -162,11 +214,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     parser.add_argument("--failures", action="store_true", help="print each mismatch")
     parser.add_argument("--no-boxing", action="store_true", help="skip the boxing corpus")
+    parser.add_argument("--no-stream", action="store_true", help="skip the streaming comparison")
     parser.add_argument("--boxing-train", type=int, default=20)
     parser.add_argument("--boxing-test", type=int, default=10)
     args = parser.parse_args(argv)
     started = time.perf_counter()
-    tasks = [(i, args.seed) for i in range(args.count)]
+    tasks = [(i, args.seed, not args.no_stream) for i in range(args.count)]
     if args.jobs <= 1:
         runs = [run_one(t) for t in tasks]
     else:
@@ -186,6 +239,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"{s['timing_ms']:>10.1f} / {s['timing_max_ms']:<7.1f} {s['precision']:>9.3f} "
             f"{s['recall']:>7.3f} {s['seconds']:>9.2f}"
         )
+    if not args.no_stream:
+        print(
+            f"\nStreaming against batch: {'σ [rad]':>8} {'same segments':>14} "
+            f"{'report delay med/max [s]':>25} {'≤ 0.3 s':>8} {'ms/sample':>10}"
+        )
+        for level, sigma in enumerate(SIGMAS):
+            streams = [r[level].stream for r in runs]
+            agree = sum(x["agree"] for x in streams) / max(sum(x["segments"] for x in streams), 1)
+            delays = np.array([d for x in streams for d in x["delays"]])
+            cost = float(np.mean([x["ms_per_sample"] for x in streams]))
+            print(
+                f"{'':>25}{sigma:>8g} {agree:>14.3f} {np.median(delays):>12.3f} / "
+                f"{np.max(delays):<10.3f} {np.mean(delays <= 0.3):>8.3f} {cost:>10.3f}"
+            )
     boxing = {}
     if not args.no_boxing:
         from taskrec.boxing import boxing_accuracy

@@ -19,9 +19,16 @@ or cuts a long motion into a sequence of stacks::
 
     segments = taskrec.segment(robot, motion)        # segments.segments[i].result
 
+or follows a motion as it arrives, one sample at a time::
+
+    recognizer = taskrec.stream.Recognizer(robot)
+    for event in recognizer.push(t, q):              # started / finished / refined
+        print(event.line())
+
 and scales to many files (``taskrec.run_batch``) or shows them in 3-D (``taskrec.viewer``).
 """
 
+from taskrec import stream
 from taskrec.batch import BatchOptions, BatchSummary, run_batch
 from taskrec.candidates import default_candidates, load_candidates
 from taskrec.controller import SolverSettings, StackOfTasks, solve_hierarchy
@@ -88,6 +95,7 @@ __all__ = [
     "segment",
     "simulate",
     "solve_hierarchy",
+    "stream",
     "task_errors",
     "write_report",
 ]

@@ -6,14 +6,18 @@ batch segmentation of :mod:`taskrec.segmentation` run on a bounded buffer, decid
 the data allow:
 
 * **Switches.** Every ``hop`` seconds the joint-velocity break statistic
-  (:mod:`taskrec.switches`) is computed over the buffer. A candidate switch whose long window is
-  complete, at least ``min_segment`` after the current segment's start, is tested as batch
-  segmentation tests it once ``settle + first_report`` seconds of data follow it: the stacks
-  recognized before and after must differ, and some recognized task's control law must break
-  there (the Chow test of :mod:`taskrec.law_break`). Kept, it ends the current segment, whose
-  final stack is recognized on exactly the samples batch segmentation uses (the segment without
-  its settling time), and starts the next one. Dropped, it is tested again each time the data
-  after it grow by ``growth``, until ``min_segment`` of them follow it.
+  (:mod:`taskrec.switches`) is computed over the last ``detection`` seconds. A candidate switch
+  whose long window is complete, at least ``min_segment`` after the current segment's start, is
+  first looked at once ``settle + first_report`` seconds follow it: the stack recognized after
+  it is reported at once if it differs from the current one (a *provisional* report, so that a
+  new task is known within a few tenths of a second). It is then tested as batch segmentation
+  tests it, as soon as the law-break test has its data (its rate windows and guards: about
+  0.1 s more): the stacks before and after must differ, and some recognized task's control
+  law must break there (the Chow test of :mod:`taskrec.law_break`). Kept, it ends the current
+  segment, whose final stack is recognized on exactly the samples batch segmentation uses (the
+  segment without its settling time), and starts the next one. Dropped, its provisional report
+  is taken back (events back to the stack before), and it is tested again each time the data
+  after it grow by ``growth``, until ``confirm`` seconds of them follow it.
 * **Refinement.** Within a segment the stack is recognized again each time the segment's data
   grow by ``growth`` (from ``first_report`` seconds on), so each sample is recognized a bounded
   number of times on average, ``growth / (growth - 1)``. While a candidate switch waits for its
@@ -69,6 +73,8 @@ class StreamSettings:
             and a candidate switch before its first test [s].
         growth: A segment's stack is recognized again, and a dropped candidate tested again,
             each time their data grow by this factor.
+        confirm: A dropped candidate is tested again until this much data follows it [s]
+            (at least ``min_segment``).
         segmentation: The batch segmentation's settings (switch detection, settling time,
             law-break test, each segment's recognition).
     """
@@ -78,6 +84,7 @@ class StreamSettings:
     detection: float = 1.0
     first_report: float = 0.1
     growth: float = 2.0
+    confirm: float = 0.75
     segmentation: SegmentationSettings = field(default_factory=SegmentationSettings)
 
 
@@ -170,6 +177,8 @@ class Recognizer:
         self._rejected: dict[int, float] = {}  # dropped candidate -> data after it when tested
         self._last_examined = -np.inf
         self._dt: float | None = None
+        self._pending: int | None = None  # candidate whose provisional stack is reported
+        self._before: RecognitionResult | None = None  # the stack before that report
 
     @property
     def stack(self) -> list[RecognizedTask]:
@@ -211,14 +220,19 @@ class Recognizer:
         :attr:`segments` then holds every segment, the last one included."""
         if len(self._t) < MIN_SAMPLES:
             return []
+        old = self._before if self._pending is not None else self._stack
         events: list[StreamEvent] = []
-        result = self._stack
+        result = old
         if not self._complete:
             run = self._segmenter()
             result = run.recognize(max(self._open - self._offset, 0), len(self._t) - 1)
-            events = self._report(result, self._t[-1])
+        elif self._pending is not None:
+            events = self._revert(self._t[-1])
         if result is not None:
-            self.segments.append(StreamSegment(self._open_time, self._t[-1], self._final(result)))
+            final = self._final(result, old)
+            events += self._report(final, self._t[-1])
+            self.segments.append(StreamSegment(self._open_time, self._t[-1], final))
+        self._pending = self._before = None
         return events
 
     # -- internals ---------------------------------------------------------------------------
@@ -275,6 +289,9 @@ class Recognizer:
         peaks, _ = detector.statistic(tail=half)
         gap = max(MIN_SAMPLES, round(settings.segmentation.min_segment / dt))
         need = max(MIN_SAMPLES, round(settings.first_report / dt))
+        # The law-break test reads rates ``law_window`` ahead and keeps ``half`` off each end.
+        testable = settle + need + detector.law_window + half
+        confirm = max(settings.segmentation.min_segment, settings.confirm)
         run: _Segmenter | None = None
         for local in (since + int(p) for p in peaks):
             split = base + local
@@ -282,43 +299,73 @@ class Recognizer:
                 continue
             after = (last - local) * dt
             tested = self._rejection(split, half)
-            if tested is not None and (
-                tested >= settings.segmentation.min_segment or after < tested * settings.growth
-            ):
-                continue
+            if tested is not None and tested >= confirm:
+                continue  # dropped for good
+            if tested is not None and after < tested * settings.growth:
+                return []  # dropped for now; the stack may not be recognized across it
             if last - local < settle + need:
-                return []  # wait for the test: recognizing across a switch mixes two stacks
+                return []  # too early to say anything of the new segment
             run = run or self._segmenter()
+            if last - local < testable:
+                return self._provisional_report(run, split, local, last, now)
             kept, current, following = self._test(run, first, local, last)
             if not kept:
                 self._rejected[split] = after
-                continue
-            events = [] if self._complete else self._report(current, now)
-            final = self._final(current)
+                return self._revert(now)
+            provisional = self._pending is not None
+            old = self._before if provisional else self._stack
+            events = [] if self._complete or provisional else self._report(current, now)
+            final = self._final(current, old)
             switch = float(self._t[local])
             self.segments.append(StreamSegment(self._open_time, switch, final))
             self._open, self._open_time, self._complete = split, switch, False
+            self._before, self._pending = None, None
             self._rejected = {k: v for k, v in self._rejected.items() if k > split}
-            events += self._report(following, now, switched=True)
+            events += self._report(following, now, switched=not provisional)
             self._recognized_span = (last - local - settle) * dt
             return events
+        events = self._revert(now)  # a candidate that is no longer one
         start = first + settle if self._open > 0 and first == self._open - base else first
         span = (last - start) * dt
         full = span >= settings.window - settle * dt - settings.hop
         if self._complete or span < settings.first_report:
-            return []
+            return events
         if self._stack is not None and span < self._recognized_span * settings.growth and not full:
-            return []
+            return events
         self._recognized_span, self._complete = span, full
         run = run or self._segmenter()
-        return self._report(run.recognize(first, last), now)
+        return events + self._report(run.recognize(first, last), now)
 
-    def _final(self, result: RecognitionResult) -> RecognitionResult:
-        """The stack a segment ends with: recognized on its first ``window`` seconds when it is
-        longer (its tail has lost the transients that tell tasks apart), and a still stretch
-        keeps the stack before it."""
-        if self._stack is not None and (self._complete or not result.tasks):
-            return self._stack
+    def _provisional_report(
+        self, run: _Segmenter, split: int, local: int, last: int, now: float
+    ) -> list[StreamEvent]:
+        """Before a candidate switch can be tested, the stack recognized after it, reported
+        when it differs from the current one (once per candidate); :meth:`_revert` takes it
+        back if the test drops the switch."""
+        if self._pending is not None and abs(self._pending - split) <= run.half:
+            return []
+        following = run.recognize(local, last)
+        if not following.tasks or (self._stack is not None and same_stack(self._stack, following)):
+            return []
+        self._pending, self._before = split, self._stack
+        return self._report(following, now, switched=True, start=self._t[local])
+
+    def _revert(self, now: float) -> list[StreamEvent]:
+        """Take back a provisional stack whose switch was dropped (or vanished)."""
+        if self._pending is None:
+            return []
+        before, self._pending, self._before = self._before, None, None
+        if before is None:
+            self._stack = None
+            return []
+        return self._report(before, now)
+
+    def _final(self, result: RecognitionResult, old: RecognitionResult | None) -> RecognitionResult:
+        """The stack a segment ends with, from its last recognition ``result`` and the stack
+        ``old`` it had: recognized on its first ``window`` seconds when it is longer (its tail
+        has lost the transients that tell tasks apart), and a still stretch keeps ``old``."""
+        if old is not None and (self._complete or not result.tasks):
+            return old
         return result
 
     def _rejection(self, split: int, tolerance: int) -> float | None:
@@ -339,14 +386,19 @@ class Recognizer:
         return kept, current, following
 
     def _report(
-        self, result: RecognitionResult, now: float, switched: bool = False
+        self,
+        result: RecognitionResult,
+        now: float,
+        switched: bool = False,
+        start: float | None = None,
     ) -> list[StreamEvent]:
         """Events from the current stack to ``result``, which becomes the current stack; a
         still stretch (no tasks recognized) leaves the stack as it is. Across a switch, a task
-        whose estimate changed is a new instance (``started``), one that did not is silent."""
+        whose estimate changed is a new instance (``started``), one that did not is silent.
+        ``start``: the segment the events belong to (the current one by default)."""
         if not result.tasks:
             return []
-        start = self._open_time
+        start = self._open_time if start is None else start
         before = {t.name: t for t in (self._stack.tasks if self._stack else [])}
         after = {t.name: t for t in result.tasks}
         events = [
