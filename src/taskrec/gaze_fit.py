@@ -75,6 +75,40 @@ def _residual(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
     return np.concatenate([residual.ravel() / spread, 10.0 * behind])
 
 
+def _jacobian(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
+    """∂ :func:`_residual` / ∂x, shape ``(3T, 4)``, for ``x = (point, log rate)``.
+
+    With ``local = Rᵀ (p - o)``, ``s = (y, z) / x_depth``, ``d = exp(-λ t)`` and the residual
+    ``r = M s`` (``M = I - d dᵀ / dᵀd``, the amplitude projected out) divided by the spread
+    ``σ = ‖s - s̄‖``: ``∂(r/σ)/∂p = M ∂s/∂p / σ - r (∂σ/∂p) / σ²`` and
+    ``∂(r/σ)/∂log λ = -(d' aᵀ + d a'ᵀ) / σ`` with ``d' = -λ t d``."""
+    s, local = image_positions(path, x[:3])
+    rotations = path.rotations
+    in_front = local[:, 0] > MIN_DEPTH
+    depth = np.where(in_front, local[:, 0], MIN_DEPTH)
+    d_depth = rotations[:, :, 0] * in_front[:, None]  # (T, 3)
+    d_s = rotations[:, :, 1:].transpose(0, 2, 1) / depth[:, None, None]
+    d_s -= s[:, :, None] * d_depth[:, None, :] / depth[:, None, None]  # (T, 2, 3)
+    rate = np.exp(x[3])
+    decay = np.exp(-rate * t)
+    norm = max(float(decay @ decay), 1e-300)
+    amplitude = decay @ s / norm
+    residual = s - decay[:, None] * amplitude[None, :]
+    centred = s - s.mean(axis=0)
+    spread = float(np.sqrt(np.sum(centred**2)))
+    scale = spread + 1e-12
+    projected = d_s - decay[:, None, None] * np.einsum("t,tai->ai", decay, d_s)[None] / norm
+    d_spread = np.einsum("ta,tai->i", centred, d_s) / max(spread, 1e-300)
+    jac_point = projected / scale - residual[:, :, None] * d_spread[None, None, :] / scale**2
+    d_decay = -rate * t * decay
+    d_amplitude = d_decay @ s / norm - (decay @ s) * 2.0 * float(decay @ d_decay) / norm**2
+    jac_rate = -(d_decay[:, None] * amplitude[None, :] + decay[:, None] * d_amplitude[None, :])
+    top = np.concatenate([jac_point, jac_rate[:, :, None] / scale], axis=2).reshape(-1, 4)
+    behind = np.zeros((len(t), 4))
+    behind[:, :3] = -10.0 * rotations[:, :, 0] * (MIN_DEPTH - local[:, 0] > 0)[:, None]
+    return np.vstack([top, behind])
+
+
 def fit_gaze_point(t: np.ndarray, path: FramePath) -> GazePoint:
     """Fit the gazed point and rate to the frame's path (times ``t`` [s] from 0)."""
     t = t - t[0]
@@ -83,7 +117,13 @@ def fit_gaze_point(t: np.ndarray, path: FramePath) -> GazePoint:
     best: GazePoint | None = None
     for depth in START_DEPTHS:
         x0 = np.concatenate([origin + depth * axis, [np.log(rate0)]])
-        result = least_squares(lambda x: _residual(t, path, x), x0, method="lm", max_nfev=400)
+        result = least_squares(
+            lambda x: _residual(t, path, x),
+            x0,
+            jac=lambda x: _jacobian(t, path, x),
+            method="lm",
+            max_nfev=400,
+        )
         cost = float(np.sum(result.fun**2))
         if best is None or cost < best.cost - 1e-12:
             best = GazePoint(result.x[:3].copy(), float(np.exp(result.x[3])), cost)
