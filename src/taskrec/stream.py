@@ -17,7 +17,8 @@ the data allow:
   segment, whose final stack is recognized on exactly the samples batch segmentation uses (the
   segment without its settling time), and starts the next one. Dropped, its provisional report
   is taken back (events back to the stack before), and it is tested again each time the data
-  after it grow by ``growth``, until ``confirm`` seconds of them follow it.
+  after it grow by ``retest``, until ``confirm`` seconds of them follow it. As in batch
+  segmentation, the test's right side ends at the next candidate when there is one.
 * **Refinement.** Within a segment the stack is recognized again each time the segment's data
   grow by ``growth`` (from ``first_report`` seconds on), so each sample is recognized a bounded
   number of times on average, ``growth / (growth - 1)``. While a candidate switch waits for its
@@ -71,10 +72,10 @@ class StreamSettings:
             statistic's threshold is set from that stretch).
         first_report: Data a segment needs (after its settling time) before its first stack,
             and a candidate switch before its first test [s].
-        growth: A segment's stack is recognized again, and a dropped candidate tested again,
-            each time their data grow by this factor.
-        confirm: A dropped candidate is tested again until this much data follows it [s]
-            (at least ``min_segment``).
+        growth: A segment's stack is recognized again each time its data grow by this factor.
+        retest: A dropped candidate is tested again each time the data after it grow by this
+            factor,
+        confirm: until this much data follows it [s] (at least ``min_segment``).
         segmentation: The batch segmentation's settings (switch detection, settling time,
             law-break test, each segment's recognition).
     """
@@ -84,6 +85,7 @@ class StreamSettings:
     detection: float = 1.0
     first_report: float = 0.1
     growth: float = 2.0
+    retest: float = 1.5
     confirm: float = 0.75
     segmentation: SegmentationSettings = field(default_factory=SegmentationSettings)
 
@@ -293,7 +295,8 @@ class Recognizer:
         testable = settle + need + detector.law_window + half
         confirm = max(settings.segmentation.min_segment, settings.confirm)
         run: _Segmenter | None = None
-        for local in (since + int(p) for p in peaks):
+        candidates = [since + int(p) for p in peaks]
+        for index, local in enumerate(candidates):
             split = base + local
             if split < self._open + gap:
                 continue
@@ -301,14 +304,18 @@ class Recognizer:
             tested = self._rejection(split, half)
             if tested is not None and tested >= confirm:
                 continue  # dropped for good
-            if tested is not None and after < tested * settings.growth:
+            if tested is not None and after < tested * settings.retest:
                 return []  # dropped for now; the stack may not be recognized across it
             if last - local < settle + need:
                 return []  # too early to say anything of the new segment
             run = run or self._segmenter()
             if last - local < testable:
                 return self._provisional_report(run, split, local, last, now)
-            kept, current, following = self._test(run, first, local, last)
+            # Batch segmentation tests a candidate between its neighbours: so does the stream
+            # when the next candidate leaves the test its data.
+            later = [c for c in candidates[index + 1 :] if c - local >= testable]
+            end = later[0] if later else last
+            kept, current, following = self._test(run, first, local, end)
             if not kept:
                 self._rejected[split] = after
                 return self._revert(now)
@@ -322,7 +329,7 @@ class Recognizer:
             self._before, self._pending = None, None
             self._rejected = {k: v for k, v in self._rejected.items() if k > split}
             events += self._report(following, now, switched=not provisional)
-            self._recognized_span = (last - local - settle) * dt
+            self._recognized_span = (end - local - settle) * dt
             return events
         events = self._revert(now)  # a candidate that is no longer one
         start = first + settle if self._open > 0 and first == self._open - base else first
