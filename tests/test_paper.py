@@ -87,7 +87,7 @@ def test_successive_projections_match_recognition_and_reach_the_noise(
     shares = summary["scale_test_successive_projections"]["shares"]
     assert len(shares) == len(scale["recognized_tasks"]) + 1
     # Fig. 7 follows the selection order, the result its priority order: same ends. Fig. 7
-    # integrates over every sample, recognition over its decision grid (25 ms): the two
+    # integrates over every sample, recognition over its decision grid (50 ms): the two
     # estimates of the same shares agree to a fraction of a percent of the motion.
     ends = [scale["remaining_motion"][0], scale["remaining_motion"][-1]]
     np.testing.assert_allclose([shares[0], shares[-1]], ends, atol=2.5e-3)

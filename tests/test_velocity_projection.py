@@ -130,7 +130,7 @@ def test_row_space_from_the_gram_matrix_matches_the_svd() -> None:
 
 
 def test_deciding_on_a_subsample_gives_the_full_rate_result(talos: taskrec.Robot) -> None:
-    """The decision grid (every 25 ms) against every sample, on a noisy two-task reach."""
+    """The decision grid (every 50 ms) against every sample, on a noisy two-task reach."""
     from taskrec.evidence import RecognitionSettings
     from taskrec.simulate import EncoderNoise, add_encoder_noise
 

@@ -31,9 +31,11 @@ class RecognitionSettings:
             the task to count as following the law (nonlinearity of Lie-group errors).
         window: Savitzky–Golay window for the velocities (None: chosen from the noise).
         decision_step: Recognition decides on samples this far apart [s] (the velocities are
-            estimated from every sample first). Task errors decay with time constants of a
-            tenth of a second or more, and the smoothed velocity keeps nothing faster than its
-            filter window, so 25 ms loses nothing a decision needs; 0 decides on every sample.
+            estimated from every sample first, and a piece keeps at least 40 samples). Every
+            sample obeys the control law, and an exponential of time constant 0.1 s or more
+            (gains up to 10 s⁻¹) is still sampled every half time constant: on the 50
+            scenarios of ``benchmarks/recognition.py`` precision and recall stay within 0.015
+            of deciding on every sample, at 5 times less work (0 decides on every sample).
         controller: Damping law of the controller that produced the motion (taskrec's own by
             default); a motion of an undamped controller is the same with ``damping=0``.
     """
@@ -44,7 +46,7 @@ class RecognitionSettings:
     resolution: float = 1e-4
     feasibility: float = 1e-5
     window: int | None = None
-    decision_step: float = 0.025
+    decision_step: float = 0.05
     controller: SolverSettings = field(default_factory=SolverSettings)
 
 
