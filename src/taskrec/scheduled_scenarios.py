@@ -10,10 +10,12 @@ principle. Draws that come within 1 cm of a joint limit (a limit is a constraint
 which makes a switch no task made) or let a foot drift by more than 1 mm are rejected.
 
 The truth of a segment is its stack: the tasks in the controller then. A task *moves* in a
-segment when its error's RMS distance from its value at the start of the segment (after the
-switch's settling time) exceeds
-:data:`MOVING`; one that varies by less than :data:`STILL` is still; in between, it is counted
-neither way (a judge cannot ask a recognizer to see or not see a 0.3 mm drift).
+segment when it has somewhere to go and goes: its error at the start of the segment (after the
+switch's settling time), the distance to its target, and the error's RMS distance from that
+first value, its travel, both exceed :data:`MOVING`. One whose travel or distance to target is
+below :data:`STILL` does not move: still, or a hold that other tasks disturb and that pulls
+its feature back to where it started (the recognizer reports it as a hold). In between, it is
+counted neither way (a judge cannot ask a recognizer to see or not see a 0.3 mm drift).
 """
 
 from __future__ import annotations
@@ -235,11 +237,12 @@ def truth(
         for task in timeline.stack.tasks[timeline.contacts :]:
             error = errors[task.name]
             # As the recognizer measures a feature's travel: RMS distance from its first value.
-            variation = float(np.sqrt(np.mean(np.sum((error - error[0]) ** 2, axis=1))))
+            travel = float(np.sqrt(np.mean(np.sum((error - error[0]) ** 2, axis=1))))
+            distance = float(np.linalg.norm(error[0]))  # to the target
             key = task_key(task.spec())
-            if variation > MOVING:
+            if min(travel, distance) > MOVING:
                 moving.append(key)
-            elif variation < STILL:
+            elif min(travel, distance) < STILL:
                 still.append(key)
             else:
                 ambiguous.append(key)
