@@ -411,3 +411,24 @@ def test_gaze_fit_jacobian_matches_finite_differences() -> None:
             step[i] = 1e-7
             numeric[:, i] = (_residual(t, path, x + step) - _residual(t, path, x - step)) / 2e-7
         np.testing.assert_allclose(_jacobian(t, path, x), numeric, atol=1e-6)
+
+
+def test_a_gaze_turning_the_neck_alone_is_not_taken_for_the_neck_posture(talos) -> None:
+    """A gaze pushed while the torso is still: the neck posture explains the joint motion as
+    well as the gaze with a torso hold, but the gaze's exponential fits far better; the still
+    torso and CoM it needs are reported as holds."""
+    from taskrec.scheduled_scenarios import random_scheduled
+
+    drawn = random_scheduled(talos, np.random.default_rng([0, 5]))
+    push = next(e for e in drawn.scenario.events if e.action == "push")
+    assert push.entry["kind"] == "gaze"
+    motion = drawn.motion
+    first = round((push.time + 0.15) / motion.dt)
+    end = next((s for s in drawn.switches if s > push.time), float(motion.t[-1]))
+    last = round(end / motion.dt)
+    piece = Motion(
+        motion.t[first : last + 1], motion.q[first : last + 1], motion.robot, motion.joint_names
+    )
+    result = taskrec.recognize(talos, piece, ["left_foot", "right_foot"])
+    assert moving_names(result) == {"gaze:head"}
+    assert "orientation:torso" in {t.name for t in result.tasks if not t.moving}

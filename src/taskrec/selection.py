@@ -226,22 +226,53 @@ def simplify(
                     break
             if done:
                 break
-    for i, cand in enumerate(list(tasks)):
-        if not cand.moving:
+    holds = sorted((c for c in pool if not c.moving), key=lambda c: c.series.dim)
+    for cand in list(tasks):
+        if not cand.moving or not any(c is cand for c in tasks):
             continue
-        for other in pool:
-            if other.series.dim != cand.series.dim or not acceptable(other) or not other.moving:
-                continue
-            if COMPLEXITY.get(other.series.kind, 1) > COMPLEXITY.get(cand.series.kind, 1):
-                continue  # never a combined feature for a single one (Occam)
-            if other.score * BETTER_FIT >= cand.score:
-                continue
-            trial = [*tasks[:i], other, *tasks[i + 1 :]]
-            if redundant(cand, trial):
-                other.explained, other.selected = cand.explained, cand.selected
-                tasks = trial
-                break
+        i = next(k for k, c in enumerate(tasks) if c is cand)
+        swapped = _better_fit(cand, i, tasks, pool, holds, acceptable, redundant)
+        if swapped is not None:
+            tasks = swapped
     return tasks
+
+
+def _better_fit(
+    cand: Candidate,
+    i: int,
+    tasks: list[Candidate],
+    pool: list[Candidate],
+    holds: list[Candidate],
+    acceptable: Callable[[Candidate], bool],
+    redundant: Callable[[Candidate, list[Candidate]], bool],
+) -> list[Candidate] | None:
+    """``tasks`` with ``tasks[i] = cand`` replaced by a look-alike of the same size, and no
+    more complex, whose model fits :data:`BETTER_FIT` times better and that explains the same
+    motion, alone or below holds of features that do not move (a gaze explains a neck that
+    turns alone only while the torso is held, which a still torso shows no sign of); only the
+    holds it needs are kept."""
+    for other in pool:
+        if other.series.dim != cand.series.dim or not acceptable(other) or not other.moving:
+            continue
+        if COMPLEXITY.get(other.series.kind, 1) > COMPLEXITY.get(cand.series.kind, 1):
+            continue  # never a combined feature for a single one (Occam)
+        if other.score * BETTER_FIT >= cand.score:
+            continue
+        free = [h for h in holds if all(c.name != h.name for c in tasks)]
+        for added in ([], free):
+            trial = [*tasks[:i], *added, other, *tasks[i + 1 :]]
+            if not redundant(cand, trial):
+                continue
+            for hold in list(added):  # keep only the holds it needs
+                fewer = [c for c in trial if c is not hold]
+                if redundant(cand, fewer):
+                    trial = fewer
+            other.explained, other.selected = cand.explained, cand.selected
+            for hold in trial:
+                if any(hold is a for a in added):
+                    hold.selected = cand.selected
+            return trial
+    return None
 
 
 def _carry(before: list[Candidate], after: list[Candidate]) -> None:
