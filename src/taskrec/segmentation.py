@@ -49,9 +49,9 @@ from taskrec.tasks import build_task
 from taskrec.velocity import (
     estimate_noise,
     forward_differences,
+    integrated,
     joint_velocities,
     smoothing_window,
-    tangent_trajectory,
 )
 
 #: Encoder noise σ assumed at least [rad]: finer than any encoder (20-bit: 6e-6 rad), so that a
@@ -232,12 +232,9 @@ class _Segmenter:
         # filter would bend each task's law by an amount that depends on its rate).
         if raw is None:
             self.raw = forward_differences(robot, motion.t, motion.q)
-            sigma_q = estimate_noise(tangent_trajectory(robot, motion.q))
         else:
             self.raw = raw
-            # A fourth difference of the trajectory is a third one of the velocity times Δt.
-            steps = raw[:-1] * np.diff(motion.t)[:, None]
-            sigma_q = estimate_noise(np.vstack([np.zeros((1, raw.shape[1])), steps.cumsum(0)]))
+        sigma_q = estimate_noise(integrated(motion.t, self.raw))
         # forward difference of white noise
         self.sigma_raw = np.sqrt(2.0) * np.maximum(sigma_q, SIGMA_FLOOR) / self.dt
         smoothing = settings.recognition.window or smoothing_window(self.raw, sigma_q, self.dt)

@@ -13,7 +13,8 @@ twist, then one entry per joint). It is read from the configuration samples:
   energy below :data:`NOISE_ENERGY_SHARE` of the motion's own energy. Noise-free motions keep
   the exact differences (window 1).
 * The noise is estimated per velocity coordinate from the data themselves: the median absolute
-  fourth difference of the tangent-space trajectory ``pin.difference(q_0, q_k)``. A fourth
+  fourth difference of the tangent-space trajectory (the forward differences integrated,
+  :func:`integrated`, as ``pin.difference(q_0, q_k)`` over a few samples). A fourth
   difference multiplies white noise by ``√70`` and a smooth motion by ``(Δt)^4`` times its fourth
   derivative, so the estimate sees the encoder noise and hardly the motion.
 """
@@ -62,11 +63,6 @@ class JointVelocity:
     period: float
 
 
-def tangent_trajectory(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """``pin.difference(q_0, q_k)`` for every sample, shape ``(T, nv)``."""
-    return np.array([pin.difference(robot.model, q[0], qk) for qk in q])
-
-
 def forward_differences(robot: Robot, t: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Forward-difference velocities on the manifold, shape ``(T, nv)`` (last row repeated)."""
     model = robot.model
@@ -75,6 +71,15 @@ def forward_differences(robot: Robot, t: np.ndarray, q: np.ndarray) -> np.ndarra
         v[k] = pin.difference(model, q[k], q[k + 1]) / (t[k + 1] - t[k])
     v[-1] = v[-2]
     return v
+
+
+def integrated(t: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The tangent-space trajectory ``Σ_{j<k} v_j Δt_j`` of forward differences ``v`` (``(T,
+    nv)``, last row repeated) at times ``t``: what :func:`estimate_noise` needs, since its
+    fourth differences are those of ``pin.difference(q_0, q_k)`` up to the curvature of the
+    configuration space over four samples."""
+    steps = v[:-1] * np.diff(t)[:, None]
+    return np.vstack([np.zeros((1, v.shape[1])), np.cumsum(steps, axis=0)])
 
 
 def estimate_noise(x: np.ndarray) -> np.ndarray:
@@ -122,7 +127,7 @@ def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) ->
         raise MotionError(f"too few samples to estimate velocities: {len(t)} (at least 8)")
     dt = float(np.median(np.diff(t)))
     v = forward_differences(robot, t, q)
-    sigma_q = estimate_noise(tangent_trajectory(robot, q))
+    sigma_q = estimate_noise(integrated(t, v))
     if window is None:
         window = smoothing_window(v, sigma_q, dt)
     if window > 1:

@@ -113,9 +113,17 @@ def first_guess(t: np.ndarray, y: np.ndarray) -> tuple[float, np.ndarray, np.nda
 
 
 def _linear_solve(t: np.ndarray, y: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
-    basis = np.column_stack([np.exp(-rate * t), np.ones_like(t)])
-    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
-    return coef[0], coef[1]
+    """Amplitude and offset of the best fit at ``rate``: the 2×2 normal equations of the basis
+    ``(exp(-rate t), 1)``, or least squares when they are nearly singular (rate near 0)."""
+    decay = np.exp(-rate * t)
+    n, s1, s2 = float(len(t)), float(decay.sum()), float(decay @ decay)
+    det = s2 * n - s1 * s1
+    if det <= 1e-9 * s2 * n:
+        basis = np.column_stack([decay, np.ones_like(t)])
+        coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+        return coef[0], coef[1]
+    dy, sy = decay @ y, y.sum(axis=0)
+    return (n * dy - s1 * sy) / det, (s2 * sy - s1 * dy) / det
 
 
 def _evaluate(t: np.ndarray, rate: float, amplitude: np.ndarray, offset: np.ndarray) -> np.ndarray:
