@@ -21,7 +21,10 @@ Then the streaming recognizer (:class:`taskrec.stream.Recognizer`, one sample pu
   grows with the length, and the peak resident memory of a process that simulates the motion
   and streams it (one process per length, so each peak is its own).
 
-``python benchmarks/speed.py [--lengths 10 60] [--repeat 3] [--stream-lengths 10 60 600]``.
+and how the standard case's cost grows with the number of candidates (half the library, then
+all of it).
+
+``python benchmarks/speed.py [--lengths 10 60 600] [--repeat 3] [--stream-lengths 10 60 600]``.
 """
 
 from __future__ import annotations
@@ -240,8 +243,39 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"  {'PASS' if ok else 'FAIL'}  cost grows linearly ({longest:g} s costs "
                 f"{growth:.1f} × the 10 s case, length ratio {longest / 10:g})"
             )
+            peak = rows[longest][2]
+            verdict = "PASS" if peak <= 2 * 2**30 else "FAIL"
+            print(
+                f"  {verdict}  {longest:g} s recognized within 2 GB (peak {peak / 2**20:.0f} MiB)"
+            )
+        report_candidates(robot, standard_motion(robot, 10.0), args.repeat)
     report_stream(robot, args.stream_lengths)
     return 0
+
+
+def report_candidates(robot: Robot, motion: Motion, repeat: int) -> None:
+    """Recognition time of the standard case with half the default candidates and all of them
+    (the half keeps the stack's own tasks): the cost should grow linearly with their number."""
+    library = default_candidates(robot)
+    truth = {"position:right_hand", "position:left_hand", "gaze:head", "orientation:torso"}
+    ordered = [c for c in library if c["name"] in truth or c["kind"] == "com"]
+    ordered += [c for c in library if c not in ordered]
+    print(f"\n{'candidates':>10} {'recognition [s]':>16} {'s per candidate':>16}")
+    rows = []
+    for count in (len(library) // 2, len(library)):
+        subset = ordered[:count]
+        times = []
+        for _ in range(repeat):
+            started = time.perf_counter()
+            taskrec.recognize(robot, motion, candidates=subset)
+            times.append(time.perf_counter() - started)
+        seconds = statistics.median(times)
+        rows.append((count, seconds))
+        print(f"{count:>10d} {seconds:>16.3f} {seconds / count:>16.4f}")
+    (few, t_few), (many, t_many) = rows
+    ratio = (t_many / t_few) / (many / few)
+    verdict = "PASS" if ratio <= 1.17 else "FAIL"
+    print(f"  {verdict}  cost grows linearly with the candidates ({ratio:.2f} × proportional)")
 
 
 if __name__ == "__main__":
