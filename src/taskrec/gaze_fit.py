@@ -31,6 +31,8 @@ from taskrec.features import FeatureSeries, FramePath
 
 #: Depths [m] along the final optical axis the fit starts from.
 START_DEPTHS = (0.5, 1.0, 2.0, 4.0)
+#: Log-rates [log(1/s)] the fit's rate is held within: 1e-6 to 2e4 per second.
+LOG_RATE_RANGE = (-14.0, 10.0)
 #: A point closer than this [m] in front of the frame is not a gaze point.
 MIN_DEPTH = 0.05
 #: Depths [m] along the line of sight :func:`refine_depth` searches between.
@@ -65,9 +67,15 @@ def image_positions(path: FramePath, point: np.ndarray) -> tuple[np.ndarray, np.
     return local[:, 1:] / depth[:, None], local
 
 
+def _rate(log_rate: float) -> float:
+    """The decay rate [1/s] of a log-rate, held within :data:`LOG_RATE_RANGE` (a least-squares
+    step may overshoot far enough to overflow the exponential)."""
+    return float(np.exp(np.clip(log_rate, *LOG_RATE_RANGE)))
+
+
 def _residual(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
     s, local = image_positions(path, x[:3])
-    decay = np.exp(-np.exp(x[3]) * t)
+    decay = np.exp(-_rate(x[3]) * t)
     amplitude = decay @ s / max(float(decay @ decay), 1e-300)
     residual = s - decay[:, None] * amplitude[None, :]
     spread = np.sqrt(np.sum((s - s.mean(axis=0)) ** 2)) + 1e-12
@@ -89,7 +97,7 @@ def _jacobian(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
     d_depth = rotations[:, :, 0] * in_front[:, None]  # (T, 3)
     d_s = rotations[:, :, 1:].transpose(0, 2, 1) / depth[:, None, None]
     d_s -= s[:, :, None] * d_depth[:, None, :] / depth[:, None, None]  # (T, 2, 3)
-    rate = np.exp(x[3])
+    rate = _rate(x[3])
     decay = np.exp(-rate * t)
     norm = max(float(decay @ decay), 1e-300)
     amplitude = decay @ s / norm
@@ -100,7 +108,7 @@ def _jacobian(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
     projected = d_s - decay[:, None, None] * np.einsum("t,tai->ai", decay, d_s)[None] / norm
     d_spread = np.einsum("ta,tai->i", centred, d_s) / max(spread, 1e-300)
     jac_point = projected / scale - residual[:, :, None] * d_spread[None, None, :] / scale**2
-    d_decay = -rate * t * decay
+    d_decay = -rate * t * decay * float(LOG_RATE_RANGE[0] < x[3] < LOG_RATE_RANGE[1])
     d_amplitude = d_decay @ s / norm - (decay @ s) * 2.0 * float(decay @ d_decay) / norm**2
     jac_rate = -(d_decay[:, None] * amplitude[None, :] + decay[:, None] * d_amplitude[None, :])
     top = np.concatenate([jac_point, jac_rate[:, :, None] / scale], axis=2).reshape(-1, 4)
@@ -126,7 +134,7 @@ def fit_gaze_point(t: np.ndarray, path: FramePath) -> GazePoint:
         )
         cost = float(np.sum(result.fun**2))
         if best is None or cost < best.cost - 1e-12:
-            best = GazePoint(result.x[:3].copy(), float(np.exp(result.x[3])), cost)
+            best = GazePoint(result.x[:3].copy(), _rate(result.x[3]), cost)
     assert best is not None
     return best
 
