@@ -67,7 +67,8 @@ STACK = {
 
 def moving_stack(duration: float) -> dict:
     """The standard stack over ``duration`` seconds with hand targets moved every 5 s: one hand
-    (alternately forward and back), the other 2.5 s later."""
+    (alternately out and back, so the hands stay where they can reach), the other 2.5 s
+    later."""
     tasks = [dict(task) for task in STACK["tasks"]]
     names = ["torso", "right_hand", "left_hand", "gaze", "balance"]
     for task, name in zip(tasks, names, strict=True):
@@ -76,11 +77,11 @@ def moving_stack(duration: float) -> dict:
     k = 1
     while 5.0 * k < duration:
         sign = 1.0 if k % 2 else -1.0
-        events.append({"at": 5.0 * k, "set": "right_hand", "offset": [0.08 * sign, 0.0, 0.04]})
+        right = [0.08 * sign, 0.0, 0.04 * sign]  # forward and up, then back: no drift
+        events.append({"at": 5.0 * k, "set": "right_hand", "offset": right})
         if 5.0 * k + 2.5 < duration:
-            events.append(
-                {"at": 5.0 * k + 2.5, "set": "left_hand", "offset": [0.06 * sign, 0.0, -0.03]}
-            )
+            left = [0.06 * sign, 0.0, -0.03 * sign]
+            events.append({"at": 5.0 * k + 2.5, "set": "left_hand", "offset": left})
         k += 1
     return {**STACK, "tasks": tasks, "events": events, "transition": 0.02, "duration": duration}
 
@@ -139,8 +140,20 @@ def _stream_child(duration: float, out: multiprocessing.Queue) -> None:
     noise = EncoderNoise(joints=SIGMA, free_flyer=0.0, seed=1)
     motion = add_encoder_noise(robot, scenario.simulate(noisy=False), noise)
     seconds, events = streamed(robot, motion)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB on Linux
-    out.put((len(motion), seconds, peak, len(events)))
+    out.put((len(motion), seconds, peak_rss(), len(events)))
+
+
+def peak_rss() -> float:
+    """This process's peak resident memory [bytes]: ``VmHWM`` (``ru_maxrss`` would carry the
+    parent's peak over ``exec`` on Linux)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0
 
 
 def stream_long(duration: float) -> tuple[int, float, float, int]:
