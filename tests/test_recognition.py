@@ -432,3 +432,20 @@ def test_a_gaze_turning_the_neck_alone_is_not_taken_for_the_neck_posture(talos) 
     result = taskrec.recognize(talos, piece, ["left_foot", "right_foot"])
     assert moving_names(result) == {"gaze:head"}
     assert "orientation:torso" in {t.name for t in result.tasks if not t.moving}
+
+
+def test_two_hands_are_not_reported_through_their_relative_position(talos) -> None:
+    """A hand re-targeted while the other still converges: the relative position of the hands
+    fits an exponential to the noise while the slowly converging hand only follows the law;
+    the two hand positions explain the same motion and are simpler, so they are reported."""
+    from taskrec.scheduled_scenarios import random_scheduled
+
+    drawn = random_scheduled(talos, np.random.default_rng([0, 22]))
+    motion = drawn.motion
+    start, end = drawn.switches[1], drawn.switches[2]  # right hand re-targeted at ``start``
+    first, last = round((start + 0.15) / motion.dt), round(end / motion.dt)
+    piece = Motion(
+        motion.t[first : last + 1], motion.q[first : last + 1], motion.robot, motion.joint_names
+    )
+    result = taskrec.recognize(talos, piece, ["left_foot", "right_foot"])
+    assert moving_names(result) == {"position:left_hand", "position:right_hand"}

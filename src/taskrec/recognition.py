@@ -28,8 +28,10 @@ projector onto the null space of what has been explained so far (:mod:`taskrec.p
    remaining motion insignificant is dropped; two tasks are merged into one candidate that
    explains them both (position + orientation of a frame into its pose, two hand positions into
    their relative position); a task is replaced by a smaller candidate on the same frame, joints
-   or CoM (``com`` by ``com[xy]``, a pose by a position, a head orientation by a gaze) when that
-   explains as well (:func:`simplify`).
+   or CoM (``com`` by ``com[xy]``, a pose by a position, a head orientation by a gaze), or by
+   one as large and simpler (a relative position by a hand's position), when that explains as
+   well; and a task by a look-alike its model fits far better, with the holds of still
+   features that look-alike needs (:func:`simplify`).
 5. **Priorities.** A task at level ``i`` realizes ``ė* = -λ e`` exactly in the directions that the
    levels above leave it (the range of ``J_i P_{i-1}``). The tasks that realize it in all their
    directions directly below the contacts are feasible together and share priority 1, in any

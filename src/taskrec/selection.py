@@ -137,10 +137,11 @@ def simplify(
     merge two tasks into one candidate that explains them (a position and an orientation of a
     frame into its pose, two hand positions into their relative position), and replace a task
     by a smaller candidate on the same feature (a pose by a position, ``com`` by ``com[xy]``,
-    a head orientation by a gaze), and replace a task by a look-alike of the same size, and no
-    more complex, whose model fits far better (:data:`BETTER_FIT`). Every change must leave the
-    motion explained, and a candidate brought in must be a hold or be explained down to the
-    noise.
+    a head orientation by a gaze; or as large and simpler: a relative position by a hand's),
+    and replace a task by a look-alike of the same size, and no more complex, whose model fits
+    far better (:data:`BETTER_FIT`), with the holds of still features it needs. Every change
+    must leave the motion explained, and a candidate brought in must be a hold or be explained
+    down to the noise.
 
     ``variants(c)`` gives the same candidate with other values of a parameter its fit leaves
     loose (a gaze point's depth, :mod:`taskrec.gaze_fit`): a task may be dropped, or replaced
@@ -211,7 +212,10 @@ def simplify(
                 break
     for i, cand in enumerate(list(tasks)):
         for smaller in sorted(pool, key=lambda c: c.series.dim):
-            if smaller.series.dim >= cand.series.dim or any(c.name == smaller.name for c in tasks):
+            size = (smaller.series.dim, COMPLEXITY.get(smaller.series.kind, 1))
+            if size >= (cand.series.dim, COMPLEXITY.get(cand.series.kind, 1)):
+                continue  # smaller, or as large and simpler (a hand for a relative position)
+            if any(c.name == smaller.name for c in tasks):
                 continue
             if not anchors(smaller) & anchors(cand):
                 continue
