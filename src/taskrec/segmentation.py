@@ -325,7 +325,7 @@ class _Segmenter:
         """The task whose law breaks most at ``split`` over ``first .. last``, and its p-value."""
         if not tasks:
             return "", 1.0
-        tasks = _with_parts(tasks)
+        tasks = _without_combined(_with_parts(tasks))
         series = self.task_series(tasks, first, last)
         best, best_p, best_f = "", 1.0, -1.0
         for task, (s, sdot, noise) in zip(tasks, series, strict=True):
@@ -482,6 +482,21 @@ def target_distance(a: RecognizedTask, b: RecognizedTask) -> float:
     if a.kind == "pose":
         return float(np.linalg.norm(np.subtract(a.target["translation"], b.target["translation"])))
     return float(np.linalg.norm(np.subtract(a.target, b.target)))
+
+
+def _without_combined(tasks: list[RecognizedTask]) -> list[RecognizedTask]:
+    """``tasks`` without the relative positions of two frames whose positions are both among
+    them: the hands' relative position of a stack on one side of a switch, with the two hands
+    on the other, is the same motion named twice; it follows no law of its own (the hands'
+    gains differ), so its misfit is no evidence of a switch, and the hands are tested."""
+    names = {t.name for t in tasks}
+
+    def covered(task: RecognizedTask) -> bool:
+        return task.kind == "relative_position" and all(
+            f"position:{frame}" in names for frame in task.frames
+        )
+
+    return [t for t in tasks if not covered(t)]
 
 
 def _with_parts(tasks: list[RecognizedTask]) -> list[RecognizedTask]:

@@ -221,7 +221,8 @@ def simplify(
                 continue
             done = False
             for version in [smaller, *alternatives(smaller)]:
-                if version.moving and not fully_explained(version):
+                rest = [*tasks[:i], *tasks[i + 1 :]]
+                if version.moving and not follows_law(problem, version, rest):
                     continue
                 trial = [*tasks[:i], version, *tasks[i + 1 :]]
                 if redundant(cand, trial):
@@ -277,6 +278,15 @@ def _better_fit(
                     hold.selected = cand.selected
             return trial
     return None
+
+
+def follows_law(problem: Problem, cand: Candidate, above: list[Candidate]) -> bool:
+    """A moving candidate explained down to the noise, or that follows the controller's law
+    below the tasks ``above`` (a task low in the stack is disturbed by the ones above it and
+    is no exponential, but follows the law in the directions they leave it)."""
+    if fully_explained(cand):
+        return True
+    return bool(above) and consistency(problem, cand, problem.remaining(above)[2]).consistent
 
 
 def _carry(before: list[Candidate], after: list[Candidate]) -> None:
