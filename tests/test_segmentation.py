@@ -174,3 +174,18 @@ def test_random_scheduled_motions_are_reproducible_and_every_segment_moves(talos
     assert len(a.switches) >= 2 and a.switches == sorted(a.switches)
     assert all(seg.moving for seg in a.segments)
     assert not approaches_limit(talos, a.motion)
+
+
+def test_a_relative_position_look_alike_makes_no_switch() -> None:
+    """After the right hand is re-targeted, a short stretch is recognized through the hands'
+    relative position while the whole segment is the two hands: the relative position's misfit
+    is no law break (it is left out when both hands are tested), so no switch is added there."""
+    from taskrec.scheduled_scenarios import random_scheduled
+
+    robot = taskrec.load_robot("talos")
+    drawn = random_scheduled(robot, np.random.default_rng([0, 20]))
+    result = segment(robot, drawn.motion, contacts=FEET)
+    assert len(result.switch_times) == len(drawn.switches)
+    np.testing.assert_allclose(result.switch_times, drawn.switches, atol=0.05)
+    last = {t.name for t in result.segments[-1].result.moving}
+    assert last == {"position:left_hand", "position:right_hand"}
