@@ -189,3 +189,17 @@ def test_a_relative_position_look_alike_makes_no_switch() -> None:
     np.testing.assert_allclose(result.switch_times, drawn.switches, atol=0.05)
     last = {t.name for t in result.segments[-1].result.moving}
     assert last == {"position:left_hand", "position:right_hand"}
+
+
+def test_a_re_target_under_heavy_noise_is_kept() -> None:
+    """σ = 1e-3 rad: a hand re-targeted while the other converges; over 0.05 s the hand's rate
+    varies less than three times its noise (no evidence either side), over the law window of
+    0.1 s it follows its law after the switch, and the switch is kept."""
+    from taskrec.scheduled_scenarios import random_scheduled
+
+    robot = taskrec.load_robot("talos")
+    drawn = random_scheduled(robot, np.random.default_rng([0, 0]))
+    noise = EncoderNoise(joints=1e-3, free_flyer=0.0, seed=2)
+    result = segment(robot, add_encoder_noise(robot, drawn.motion, noise), contacts=FEET)
+    assert len(result.switch_times) == len(drawn.switches)
+    np.testing.assert_allclose(result.switch_times, drawn.switches, atol=0.1)

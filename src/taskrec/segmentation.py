@@ -74,7 +74,8 @@ class SegmentationSettings:
         contrast: A candidate's statistic must exceed this multiple of the statistic's median.
         significance: p-value below which a task's law break keeps a switch.
         law_window: Longest averaging window of the law-break test [s] (the window is the
-            velocity smoothing's, which the noise sets, up to this).
+            velocity smoothing's, which the noise sets, up to this; at σ = 1e-3 rad a hand's
+            rate over 0.05 s varies less than three times its noise, over 0.1 s it does not).
         precision: Relative precision of the control law in noise-free data.
         recognition: Settings of each segment's recognition.
     """
@@ -85,7 +86,7 @@ class SegmentationSettings:
     false_alarm: float = 1e-6
     contrast: float = 10.0
     significance: float = 1e-6
-    law_window: float = 0.05
+    law_window: float = 0.1
     precision: float = LAW_PRECISION
     recognition: RecognitionSettings = field(default_factory=RecognitionSettings)
 
