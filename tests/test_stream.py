@@ -161,3 +161,12 @@ def test_recognize_follow_prints_events_and_writes_segments(
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and "values, expected" in err
+
+
+def test_recognize_follow_refuses_a_stream_too_short(reach_hold_return, tmp_path, capsys):
+    _, motion = reach_hold_return
+    path = save_motion(motion, tmp_path / "reach.csv")
+    short = tmp_path / "short.csv"
+    short.write_text("\n".join(path.read_text().splitlines()[:8]) + "\n")
+    assert main(["recognize", "--follow", str(short), "--quiet"]) == 2
+    assert "too few samples" in capsys.readouterr().err

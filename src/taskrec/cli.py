@@ -22,7 +22,7 @@ from taskrec.errors import TaskrecError
 from taskrec.motion import Motion, load_motion, save_motion
 from taskrec.outputs import check_output, write_file
 from taskrec.plots import plot_task_errors
-from taskrec.recognition import recognize
+from taskrec.recognition import MIN_SAMPLES, recognize
 from taskrec.replay import replay
 from taskrec.result import RecognitionResult, RecognizedTask, load_result, save_result
 from taskrec.robots import Robot, load_robot
@@ -209,6 +209,10 @@ def _cmd_follow(args: argparse.Namespace) -> int:
         raise TaskrecError("the stream has no samples")
     for event in recognizer.flush():
         print(event.line(), flush=True)
+    if not recognizer.segments:
+        raise TaskrecError(
+            f"too few samples to recognize tasks: {recognizer.samples} (at least {MIN_SAMPLES})"
+        )
     if not args.quiet:
         for seg in recognizer.segments:
             moving = ", ".join(t.name for t in seg.result.moving) or "(still)"
