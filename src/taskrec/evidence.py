@@ -170,14 +170,15 @@ def consistency(problem: Problem, cand: Candidate, basis: proj.NullSpace) -> Con
     """
     series, w = cand.series, problem.weights
     jac, v = series.jacobians, problem.v
-    space = proj.row_space(jac, basis)
+    projected = basis.project(jac)  # J Z
+    space = proj.row_space_of(projected)
     control = problem.settings.controller
     rho = space.values * damped_inverse_singular_values(
         space.values, control.damping, control.damping_threshold
     )
     left = space.left * rho[:, None, :]
     realized = left @ space.left.transpose(0, 2, 1)  # R, (T, m, m)
-    through = basis.ambient(basis.project(jac))  # J P, (T, m, nv)
+    through = basis.ambient(projected)  # J Z Zᵀ = J P, (T, m, nv)
     gain_matrix = through + realized @ (jac - through)  # y = G q̇
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
     f = smoothed(series.values, problem.window)

@@ -116,7 +116,11 @@ def row_space(jacobians: np.ndarray, basis: NullSpace) -> RowSpace:
     (``m × m``), several times cheaper than the SVD of ``J Z``; samples where a kept singular
     value is below :data:`WELL_CONDITIONED` of the largest, where eigenvectors of the Gram
     matrix would lose the rows' orthonormality, use the SVD."""
-    product = basis.project(jacobians)
+    return row_space_of(basis.project(jacobians))
+
+
+def row_space_of(product: np.ndarray) -> RowSpace:
+    """:func:`row_space` of ``J Z`` already computed (``(T, m, r)``, :meth:`NullSpace.project`)."""
     eig, u = np.linalg.eigh(product @ product.transpose(0, 2, 1))
     s = np.sqrt(np.clip(eig[:, ::-1], 0.0, None))
     u = u[:, :, ::-1]

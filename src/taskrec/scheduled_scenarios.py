@@ -44,7 +44,8 @@ OFFSET_RANGE = (0.08, 0.20)
 GAIN_RANGE = (2.0, 8.0)
 #: Smallest distance between a hand's successive targets [m].
 MIN_STEP = 0.08
-#: RMS variation above which a task moves in a segment / below which it is still [m, rad].
+#: Travel and distance to target above which a task moves in a segment, and either below
+#: which it does not [m, rad] (module doc).
 MOVING = 1e-3
 STILL = 1e-4
 #: Time after a switch that the truth ignores (the continuous switch settles) [s].

@@ -205,7 +205,7 @@ def load_segments(path: str | Path) -> list[dict[str, Any]]:
     return segments
 
 
-class _Segmenter:
+class Segmenter:
     """The state of one segmentation run (see the module doc)."""
 
     def __init__(
@@ -374,7 +374,7 @@ def segment(
     motion = motion.check_robot(robot)
     if len(motion) < MIN_SAMPLES:
         raise MotionError(f"too few samples to segment: {len(motion)} (at least {MIN_SAMPLES})")
-    run = _Segmenter(robot, motion, contacts, candidates, model, settings)
+    run = Segmenter(robot, motion, contacts, candidates, model, settings)
     peaks, stat = run.statistic()
     last = len(motion) - 1
     alive = [0, *peaks.tolist(), last]
@@ -393,7 +393,7 @@ def segment(
         index = alive.index(split)
         before, after = alive[index - 1], alive[index + 1]
         current, following = stack(before, split), stack(split, after)
-        tasks = _union(current.tasks, following.tasks)
+        tasks = union_tasks(current.tasks, following.tasks)
         name, p_value = run.law_break(tasks, before, split, after)
         kept = p_value < settings.significance and not same_stack(current, following)
         decisions.append(
@@ -461,15 +461,18 @@ def same_stack(a: RecognitionResult, b: RecognitionResult) -> bool:
     moving_b = {t.name: t for t in b.moving}
     if set(moving_a) != set(moving_b):
         return False
-    for name, ta in moving_a.items():
-        tb = moving_b[name]
-        if ta.gain is None or tb.gain is None:
-            return False
-        if abs(ta.gain - tb.gain) > SAME_GAIN * max(ta.gain, tb.gain):
-            return False
-        if target_distance(ta, tb) > SAME_TARGET.get(ta.kind, 0.01):
-            return False
-    return True
+    return all(same_instance(ta, moving_b[name]) for name, ta in moving_a.items())
+
+
+def same_instance(a: RecognizedTask, b: RecognizedTask) -> bool:
+    """True when two recognized moving tasks of the same kind have gains within
+    :data:`SAME_GAIN` and targets within :data:`SAME_TARGET` (a task without a gain estimate
+    is no known instance)."""
+    if a.gain is None or b.gain is None:
+        return False
+    if abs(a.gain - b.gain) > SAME_GAIN * max(a.gain, b.gain):
+        return False
+    return target_distance(a, b) <= SAME_TARGET.get(a.kind, 0.01)
 
 
 def target_distance(a: RecognizedTask, b: RecognizedTask) -> float:
@@ -530,7 +533,7 @@ def _with_parts(tasks: list[RecognizedTask]) -> list[RecognizedTask]:
     return out
 
 
-def _union(a: list[RecognizedTask], b: list[RecognizedTask]) -> list[RecognizedTask]:
+def union_tasks(a: list[RecognizedTask], b: list[RecognizedTask]) -> list[RecognizedTask]:
     """Tasks of ``a`` then those of ``b`` not named in ``a``."""
     names = {t.name for t in a}
     return [*a, *(t for t in b if t.name not in names)]

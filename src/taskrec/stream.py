@@ -51,13 +51,11 @@ from taskrec.recognition import MIN_SAMPLES
 from taskrec.result import RecognitionResult, RecognizedTask
 from taskrec.robots import Robot
 from taskrec.segmentation import (
-    SAME_GAIN,
-    SAME_TARGET,
     SegmentationSettings,
-    _Segmenter,
-    _union,
+    Segmenter,
+    same_instance,
     same_stack,
-    target_distance,
+    union_tasks,
 )
 
 
@@ -261,7 +259,7 @@ class Recognizer:
             raise MotionError(f"sample {self.samples}: quaternion not of unit norm (t = {t:g} s)")
         return t, q
 
-    def _segmenter(self, since: int = 0) -> _Segmenter:
+    def _segmenter(self, since: int = 0) -> Segmenter:
         """Batch segmentation's machinery over the buffer from its sample ``since`` on."""
         motion = Motion(
             np.array(self._t[since:]),
@@ -271,7 +269,7 @@ class Recognizer:
         )
         raw = np.array(self._raw[since:])
         raw[-1] = raw[-2]
-        return _Segmenter(
+        return Segmenter(
             self.robot,
             motion,
             self.contacts,
@@ -294,7 +292,7 @@ class Recognizer:
         # The law-break test reads rates ``law_window`` ahead and keeps ``half`` off each end.
         testable = settle + need + detector.law_window + half
         confirm = max(settings.segmentation.min_segment, settings.confirm)
-        run: _Segmenter | None = None
+        run: Segmenter | None = None
         candidates = [since + int(p) for p in peaks]
         for index, local in enumerate(candidates):
             split = base + local
@@ -344,7 +342,7 @@ class Recognizer:
         return events + self._report(run.recognize(first, last), now)
 
     def _provisional_report(
-        self, run: _Segmenter, split: int, local: int, last: int, now: float
+        self, run: Segmenter, split: int, local: int, last: int, now: float
     ) -> list[StreamEvent]:
         """Before a candidate switch can be tested, the stack recognized after it, reported
         when it differs from the current one (once per candidate); :meth:`_revert` takes it
@@ -382,11 +380,11 @@ class Recognizer:
         return None if not near else self._rejected[min(near, key=lambda k: abs(k - split))]
 
     def _test(
-        self, run: _Segmenter, first: int, split: int, last: int
+        self, run: Segmenter, first: int, split: int, last: int
     ) -> tuple[bool, RecognitionResult, RecognitionResult]:
         """Batch segmentation's test of a candidate switch between ``first`` and ``last``."""
         current, following = run.recognize(first, split), run.recognize(split, last)
-        tasks = _union(current.tasks, following.tasks)
+        tasks = union_tasks(current.tasks, following.tasks)
         _, p_value = run.law_break(tasks, first, split, last)
         significance = self.settings.segmentation.significance
         kept = p_value < significance and not same_stack(current, following)
@@ -442,11 +440,9 @@ def _differs(a: RecognizedTask, b: RecognizedTask) -> bool:
         return True
     if not a.moving:
         return False
-    if a.gain is None or b.gain is None:
-        return a.gain != b.gain
-    if abs(a.gain - b.gain) > SAME_GAIN * max(a.gain, b.gain):
-        return True
-    return target_distance(a, b) > SAME_TARGET.get(a.kind, 0.01)
+    if a.gain is None and b.gain is None:
+        return False
+    return not same_instance(a, b)
 
 
 def segments_json(robot: str, segments: Sequence[StreamSegment]) -> dict[str, Any]:
