@@ -293,6 +293,8 @@ class Recognizer:
         testable = settle + need + detector.law_window + half
         confirm = max(settings.segmentation.min_segment, settings.confirm)
         run: Segmenter | None = None
+        live = False  # a dropped candidate that will be tested again
+        taken_back: list[StreamEvent] = []
         candidates = [since + int(p) for p in peaks]
         for index, local in enumerate(candidates):
             split = base + local
@@ -303,12 +305,13 @@ class Recognizer:
             if tested is not None and tested >= confirm:
                 continue  # dropped for good
             if tested is not None and after < tested * settings.retest:
-                return []  # dropped for now; the stack may not be recognized across it
+                live = True  # dropped for now: later candidates are still looked at
+                continue
             if last - local < settle + need:
-                return []  # too early to say anything of the new segment
+                return taken_back  # too early to say anything of the new segment
             run = run or self._segmenter()
             if last - local < testable:
-                return self._provisional_report(run, split, local, last, now)
+                return taken_back + self._provisional_report(run, split, local, last, now)
             # Batch segmentation tests a candidate between its neighbours: so does the stream
             # when the next candidate leaves the test its data.
             later = [c for c in candidates[index + 1 :] if c - local >= testable]
@@ -316,10 +319,13 @@ class Recognizer:
             kept, current, following = self._test(run, first, local, end)
             if not kept:
                 self._rejected[split] = after
-                return self._revert(now)
+                taken_back += self._revert(now)
+                live = True
+                continue
             provisional = self._pending is not None
             old = self._before if provisional else self._stack
-            events = [] if self._complete or provisional else self._report(current, now)
+            events = taken_back
+            events += [] if self._complete or provisional else self._report(current, now)
             final = self._final(current, old)
             switch = float(self._t[local])
             self.segments.append(StreamSegment(self._open_time, switch, final))
@@ -329,7 +335,9 @@ class Recognizer:
             events += self._report(following, now, switched=not provisional)
             self._recognized_span = (end - local - settle) * dt
             return events
-        events = self._revert(now)  # a candidate that is no longer one
+        events = taken_back + self._revert(now)  # a candidate that is no longer one
+        if live:
+            return events  # the stack may not be recognized across a candidate still tested
         start = first + settle if self._open > 0 and first == self._open - base else first
         span = (last - start) * dt
         full = span >= settings.window - settle * dt - settings.hop
