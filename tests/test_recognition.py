@@ -396,8 +396,8 @@ def test_gaze_fit_jacobian_matches_finite_differences() -> None:
     """The analytic Jacobian of the gaze fit's residual, in front of and behind the frame."""
     import pinocchio as pin
 
-    from taskrec.features import FramePath
     from taskrec.gaze_fit import _jacobian, _residual
+    from taskrec.kinematics import FramePath
 
     rng = np.random.default_rng(0)
     samples = 30

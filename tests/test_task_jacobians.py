@@ -11,6 +11,8 @@ import pinocchio as pin
 import pytest
 from conftest import random_configuration
 
+from taskrec.errors import TaskSpecError
+from taskrec.kinematics import along_motion
 from taskrec.robots import Robot, load_robot
 from taskrec.tasks import (
     ComTask,
@@ -99,3 +101,31 @@ def test_gaze_error_is_image_coordinates_of_the_point(talos: Robot) -> None:
     np.testing.assert_allclose(on_axis.error(talos, data), 0.0, atol=1e-12)
     off_axis = GazeTask(talos, "head", head.act(np.array([2.0, 0.5, -0.2])), 1.0)
     np.testing.assert_allclose(off_axis.error(talos, data), [0.25, -0.1], atol=1e-12)
+
+
+@pytest.mark.parametrize("robot_name", ["talos", "human"])
+def test_errors_along_a_motion_equal_the_per_sample_ones(robot_name: str) -> None:
+    """``Task.along`` (kinematics computed once, every sample at once) gives each sample's
+    error and Jacobian as the task computes them from that sample's kinematics alone."""
+    robot = load_robot(robot_name)
+    rng = np.random.default_rng(3)
+    q0 = random_configuration(robot, rng, spread=0.5)
+    tasks = make_tasks(robot, q0, rng)
+    # Near q0, so that the gazed point stays in front of the head.
+    steps = rng.normal(scale=0.2, size=(4, robot.nv))
+    samples = np.array([pin.integrate(robot.model, q0, dv) for dv in steps])
+    frames = {fid for task in tasks for fid in task.frame_ids}
+    kinematics = along_motion(robot, samples, frames, with_com=True)
+    for task in tasks:
+        errors, jacobians = task.along(robot, kinematics)
+        reference = Task.along(task, robot, kinematics)  # the per-sample definition
+        assert errors.shape == (4, task.dim) and jacobians.shape == (4, task.dim, robot.nv)
+        np.testing.assert_allclose(errors, reference[0], atol=1e-12, err_msg=task.name)
+        np.testing.assert_allclose(jacobians, reference[1], atol=1e-12, err_msg=task.name)
+    head = robot.frame_id("head")
+    path = kinematics.frame(head)
+    data = robot.compute_kinematics(samples[2], robot.model.createData())
+    np.testing.assert_allclose(path.translations[2], data.oMf[head].translation, atol=1e-14)
+    np.testing.assert_allclose(kinematics.com[2], data.com[0], atol=1e-14)
+    with pytest.raises(TaskSpecError, match="not computed"):
+        along_motion(robot, samples, [head], with_com=False).centre_of_mass()

@@ -145,3 +145,33 @@ def test_deciding_on_a_subsample_gives_the_full_rate_result(talos: taskrec.Robot
     for a, b in zip(grid.moving, full.moving, strict=True):
         assert a.gain == pytest.approx(b.gain, rel=5e-3)
         np.testing.assert_allclose(a.target, b.target, atol=2e-4)
+
+
+def test_shares_of_several_tasks_equal_their_explained_energies() -> None:
+    """The batched Gram-matrix shares give what each task's row space removes, and the noise
+    it would remove, for tasks of several sizes, rank-deficient ones included, below a task
+    already selected and with noise that varies in time."""
+    rng = np.random.default_rng(5)
+    samples, nv = 7, 9
+    v, weights = rng.normal(size=(samples, nv)), rng.uniform(0.05, 0.2, size=samples)
+    sigma_v = rng.uniform(0.1, 1.0, size=(samples, nv))
+    basis = proj.initial_basis(rng.normal(size=(samples, 2, nv)), nv, samples)
+    basis = proj.reduce(basis, proj.row_space(rng.normal(size=(samples, 2, nv)), basis))
+    jacobians = [rng.normal(size=(samples, m, nv)) for m in (3, 1, 3, 6, 2)]
+    jacobians[2][:, 2] = jacobians[2][:, 0] - jacobians[2][:, 1]  # rank 2
+    u = proj.coordinates(basis, v)
+    gains, noises = proj.shares(weights, basis, u, jacobians, sigma_v)
+    for jac, gain, noise in zip(jacobians, gains, noises, strict=True):
+        space = proj.row_space(jac, basis)
+        expected_gain, expected_noise = proj.explained(weights, basis, u, space, sigma_v)
+        assert gain == pytest.approx(expected_gain, rel=1e-9)
+        assert noise == pytest.approx(expected_noise, rel=1e-9)
+        after = proj.energy(weights, proj.coordinates(proj.reduce(basis, space), v))
+        assert gain == pytest.approx(proj.energy(weights, u) - after, rel=1e-9)
+        through = basis.ambient(space.rows)  # the noise from its definition, V Zᵀ
+        assert noise == pytest.approx(
+            np.sum(weights * np.sum(through**2 * sigma_v[:, None] ** 2, axis=(1, 2)))
+        )
+    z = basis.matrix()  # the remaining noise, trace(diag(σ²) Z Zᵀ), from the explicit basis
+    power = np.sum(z**2 * sigma_v[:, :, None] ** 2, axis=(1, 2))
+    np.testing.assert_allclose(proj.noise_power(basis, sigma_v), power, rtol=1e-10)

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from taskrec.features import FramePath, feature_noise
+from taskrec.features import feature_noise
+from taskrec.kinematics import FramePath
 
 #: Drift [m] of a held contact that is still a contact.
 POSITION_TOLERANCE = 5e-3

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.signal import savgol_filter
@@ -85,6 +86,11 @@ class Problem:
     settings: RecognitionSettings
     noise_total: float = 0.0
     window: int = 1
+    #: Null spaces of task chains (:meth:`remaining`), keyed by their Jacobians' identities;
+    #: each entry keeps those Jacobians alive, so that an identity is never reused.
+    _chains: dict[tuple[int, ...], tuple[tuple[np.ndarray, ...], Any, Any]] = field(
+        default_factory=dict, repr=False
+    )
 
     def threshold(self, noise: float) -> float:
         """Energy [rad²/s] a share must exceed to be significant, given the energy ``noise``
@@ -92,13 +98,32 @@ class Problem:
         return self.settings.significance * noise + self.settings.floor * self.total
 
     def remaining(self, tasks: Sequence[Candidate]) -> tuple[float, float, proj.NullSpace]:
-        """``(E, threshold, Z)`` once ``tasks`` are added to the prior constraints."""
-        basis = self.basis0
-        for task in tasks:
-            basis = proj.reduce(basis, proj.row_space(task.series.jacobians, basis))
+        """``(E, threshold, Z)`` once ``tasks`` are added, in order, to the prior constraints.
+
+        Every chain of tasks asked for is kept, with its prefixes' null spaces: the selection
+        and the simplification ask for the same chains many times."""
+        key = tuple(id(task.series.jacobians) for task in tasks)
+        found = self._chains.get(key)
+        if found is not None and found[2] is not None:
+            return found[2]
+        start = max(k for k in range(len(key) + 1) if k == 0 or key[:k] in self._chains)
+        basis = self._chains[key[:start]][1] if start else self.basis0
+        for k in range(start, len(tasks)):
+            basis = proj.reduce(basis, proj.row_space(tasks[k].series.jacobians, basis))
+            jacobians = tuple(task.series.jacobians for task in tasks[: k + 1])
+            self._chains[key[: k + 1]] = (jacobians, basis, None)
         u = proj.coordinates(basis, self.v)
-        energy = proj.energy(self.weights, u)
-        return energy, self.threshold(proj.noise_energy(self.weights, basis, self.sigma_v)), basis
+        noise = proj.noise_energy(self.weights, basis, self.sigma_v)
+        out = (proj.energy(self.weights, u), self.threshold(noise), basis)
+        if tasks:
+            self._chains[key] = (self._chains[key][0], basis, out)
+        return out
+
+    def explains(self, cand: Candidate, basis: proj.NullSpace) -> bool:
+        """True when ``cand`` would remove a significant part of the motion left by ``basis``."""
+        u = proj.coordinates(basis, self.v)
+        gain, noise = proj.shares(self.weights, basis, u, [cand.series.jacobians], self.sigma_v)
+        return float(gain[0]) > self.threshold(float(noise[0]))
 
 
 #: A fit within this multiple of its noise-only score (plus ``SCORE_FLOOR``) explains its

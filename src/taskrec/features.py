@@ -25,25 +25,11 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
+from taskrec.kinematics import FramePath, along_motion
 from taskrec.motion import Motion
 from taskrec.robots import Robot
 from taskrec.tasks import build_task
 from taskrec.tasks.base import Task
-
-
-@dataclass
-class FramePath:
-    """Placements and local Jacobians of one frame along a motion.
-
-    Attributes:
-        rotations: ``R_k`` (world ← frame), shape ``(T, 3, 3)``.
-        translations: Origins in the world [m], shape ``(T, 3)``.
-        jacobians: ``J_LOCAL`` (linear rows then angular), shape ``(T, 6, nv)``.
-    """
-
-    rotations: np.ndarray
-    translations: np.ndarray
-    jacobians: np.ndarray
 
 
 @dataclass
@@ -98,9 +84,9 @@ def collect(
     frames: list[str],
 ) -> tuple[list[FeatureSeries], dict[str, FramePath]]:
     """Feature series of the non-gaze ``candidates`` and the paths of ``frames`` (gaze and
-    contact candidates), in one pass over the motion's samples."""
-    model = robot.model
-    data = model.createData()
+    contact candidates), from one pass of kinematics over the motion's samples
+    (:func:`taskrec.kinematics.along_motion`)."""
+    data = robot.model.createData()
     q = motion.q
     robot.compute_kinematics(q[0], data)
     tasks: list[tuple[dict[str, Any], Task]] = []
@@ -111,31 +97,14 @@ def collect(
             tasks.append((entry, build_task(robot, _task_entry(entry), data)))
         except TaskSpecError as exc:
             raise TaskSpecError(f"candidate '{entry['name']}': {exc}") from None
-    initial = [task.value(robot, data) for _, task in tasks]
-    n, nv = len(q), robot.nv
-    values = [np.empty((n, task.dim)) for _, task in tasks]
-    jacobians = [np.empty((n, task.dim, nv)) for _, task in tasks]
     frame_ids = {name: robot.frame_id(name) for name in frames}
-    paths = {
-        name: FramePath(np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 6, nv)))
-        for name in frames
-    }
-    for k in range(n):
-        robot.compute_kinematics(q[k], data)
-        for i, (_, task) in enumerate(tasks):
-            values[i][k] = task.error(robot, data)
-            jacobians[i][k] = task.jacobian(robot, data)
-        for name, fid in frame_ids.items():
-            placement = data.oMf[fid]
-            path = paths[name]
-            path.rotations[k] = placement.rotation
-            path.translations[k] = placement.translation
-            path.jacobians[k] = pin.getFrameJacobian(model, data, fid, pin.LOCAL)
+    needed = {*frame_ids.values(), *(fid for _, task in tasks for fid in task.frame_ids)}
+    kinematics = along_motion(robot, q, needed, any(task.reads_com for _, task in tasks))
     series = [
-        FeatureSeries(entry, values[i], jacobians[i], initial[i])
-        for i, (entry, _) in enumerate(tasks)
+        FeatureSeries(entry, *task.along(robot, kinematics), task.value(robot, data))
+        for entry, task in tasks
     ]
-    return series, paths
+    return series, {name: kinematics.frame(fid) for name, fid in frame_ids.items()}
 
 
 def feature_noise(jacobians: np.ndarray, sigma_q: np.ndarray) -> np.ndarray:

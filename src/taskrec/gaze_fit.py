@@ -24,10 +24,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 from scipy.optimize import least_squares, minimize_scalar
 
-from taskrec.features import FeatureSeries, FramePath
+from taskrec.features import FeatureSeries
+from taskrec.kinematics import FramePath
 
 #: Depths [m] along the final optical axis the fit starts from.
 START_DEPTHS = (0.5, 1.0, 2.0, 4.0)
@@ -147,8 +147,8 @@ def gaze_series(entry: dict, path: FramePath, point: np.ndarray) -> FeatureSerie
     d_image = np.zeros((len(s), 2, 3))
     d_image[:, 0, 0], d_image[:, 0, 1] = -y / x**2, 1.0 / x
     d_image[:, 1, 0], d_image[:, 1, 2] = -z / x**2, 1.0 / x
-    skew = np.array([pin.skew(p) for p in local])
-    d_point = -path.jacobians[:, :3] + np.einsum("tij,tjv->tiv", skew, path.jacobians[:, 3:])
+    angular = path.jacobians[:, 3:]  # [p]× J_ω = p × (each column of J_ω)
+    d_point = -path.jacobians[:, :3] + np.cross(local[:, :, None], angular, axis=1)
     jac = np.einsum("tij,tjv->tiv", d_image, d_point)
     return FeatureSeries(entry, s - s[0], jac, s[0].copy(), extra={"point": point.copy()})
 

@@ -69,10 +69,13 @@ class Progress:
             self.total = total
             if self._bar is not None:
                 self._bar.total = total
+                self._bar.refresh()  # tqdm redraws at most every 0.1 s on its own
         step = done - self.done
         self.done = done
         if self._bar is not None and step:
             self._bar.update(step)
+            if self.total is not None and done >= self.total:
+                self._bar.refresh()  # the last state is drawn even when it came fast
 
     def callback(self) -> Callable[[int, int], None]:
         """A ``progress(done, total)`` callback updating this bar."""

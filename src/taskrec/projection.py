@@ -20,6 +20,7 @@ Energies are time integrals ``∫ ‖·‖² dt`` computed as ``Σ_k w_k ‖·�
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -53,13 +54,13 @@ class NullSpace:
     Attributes:
         base: ``Z0``, shape ``(T, nv, r)``.
         rows: ``W``, shape ``(T, K, r)`` (``K = 0`` for the prior constraints alone).
-        cache: ``J Z0`` per Jacobian array (keyed by identity), shared by every null space
-            grown from the same ``Z0``.
+        cache: ``J Z0`` per Jacobian array (keyed by identity), and the noise metric
+            (:func:`noise_metric`), shared by every null space grown from the same ``Z0``.
     """
 
     base: np.ndarray
     rows: np.ndarray
-    cache: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
+    cache: dict[object, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
 
     @property
     def samples(self) -> int:
@@ -160,21 +161,96 @@ def energy(weights: np.ndarray, x: np.ndarray) -> float:
     return float(np.sum(weights * np.sum(x.reshape(len(x), -1) ** 2, axis=1)))
 
 
+def noise_metric(basis: NullSpace, sigma_v: np.ndarray) -> np.ndarray:
+    """``S = Z0ᵀ diag(σ²) Z0`` at every sample, shape ``(T, r, r)``: velocity noise of σ
+    ``sigma_v`` per coordinate (``(nv,)``, or ``(T, nv)`` when it varies in time) seen in the
+    coordinates of ``Z0``; a row ``x`` orthogonal to ``W`` sees the noise power ``x S xᵀ``.
+    Cached on the basis per noise array."""
+    key = ("noise", id(sigma_v))
+    entry = basis.cache.get(key)
+    if entry is None or entry[0] is not sigma_v:
+        variance = np.broadcast_to(sigma_v**2, basis.base.shape[:2])
+        entry = (sigma_v, basis.base.transpose(0, 2, 1) @ (basis.base * variance[:, :, None]))
+        basis.cache[key] = entry
+    return entry[1]
+
+
 def noise_power(basis: NullSpace, sigma_v: np.ndarray) -> np.ndarray:
     """Expected ``‖P_k n_k‖²`` at every sample, shape ``(T,)``, for velocity noise ``n`` of σ
-    ``sigma_v`` per coordinate (shape ``(nv,)``, or ``(T, nv)`` when it varies in time):
-    ``trace(diag(σ_k²) P_k)`` with ``P = Z0 Z0ᵀ - (Z0 Wᵀ)(Z0 Wᵀ)ᵀ``."""
-    variance = np.broadcast_to(sigma_v**2, basis.base.shape[:2])
-    power = np.einsum("tvr,tv->t", basis.base**2, variance)
+    ``sigma_v`` per coordinate (:func:`noise_metric`): ``trace(S) - trace(W S Wᵀ)``."""
+    metric = noise_metric(basis, sigma_v)
+    power = np.trace(metric, axis1=1, axis2=2)
     if basis.rows.shape[1] == 0:
         return power
-    lifted = basis.base @ basis.rows.transpose(0, 2, 1)  # (T, nv, K)
-    return power - np.einsum("tvk,tv->t", lifted**2, variance)
+    return power - np.einsum("tkr,tkr->t", basis.rows @ metric, basis.rows)
 
 
 def noise_energy(weights: np.ndarray, basis: NullSpace, sigma_v: np.ndarray) -> float:
     """Expected ``∫ ‖P n‖² dt`` of velocity noise (see :func:`noise_power`)."""
     return float(np.sum(weights * noise_power(basis, sigma_v)))
+
+
+def smallest_eigenvalue_bound(gram: np.ndarray) -> np.ndarray:
+    """A lower bound of the smallest eigenvalue of each symmetric positive semi-definite
+    ``m × m`` matrix of ``gram`` (shape ``(..., m, m)``): ``det / ‖G‖_F^(m-1)``, since the
+    other eigenvalues are at most ``‖G‖_F``. Cheap (one LU per matrix), and tight enough to
+    tell a well-conditioned matrix from one that needs an eigendecomposition."""
+    m = gram.shape[-1]
+    if m == 1:
+        return gram[..., 0, 0]
+    size = np.sqrt(np.sum(gram**2, axis=(-2, -1)))
+    return np.linalg.det(gram) / np.maximum(size, 1e-300) ** (m - 1)
+
+
+def shares(
+    weights: np.ndarray,
+    basis: NullSpace,
+    u: np.ndarray,
+    jacobians: Sequence[np.ndarray],
+    sigma_v: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`explained` for several tasks at once, without their row spaces: arrays ``(E, N)``
+    of shape ``(len(jacobians),)``.
+
+    With ``A = J Z`` and ``b = A u``, the energy a task removes at a sample is ``bᵀ G⁺ b`` and
+    the noise's ``trace(G⁺ A S Aᵀ)``, where ``G = A Aᵀ`` (``m × m``). Where ``G`` is provably
+    well conditioned (:func:`smallest_eigenvalue_bound` above :data:`WELL_CONDITIONED`², so
+    every direction is kept) ``G⁺ = G⁻¹`` comes from a linear solve; elsewhere from the
+    eigendecomposition, with the rank tolerance of :func:`row_space`. Tasks of the same size
+    share one batched computation."""
+    gains, noises = np.zeros(len(jacobians)), np.zeros(len(jacobians))
+    metric = noise_metric(basis, sigma_v)
+    sizes: dict[int, list[int]] = {}
+    for i, jac in enumerate(jacobians):
+        sizes.setdefault(jac.shape[1], []).append(i)
+    for members in sizes.values():
+        a = np.stack([basis.reduced(jacobians[i]) for i in members])  # (n, T, m, r)
+        if basis.rows.shape[1]:
+            a = a - (a @ basis.rows.transpose(0, 2, 1)) @ basis.rows
+        gram = a @ a.transpose(0, 1, 3, 2)
+        part = a @ u[:, :, None]  # (n, T, m, 1)
+        seen = (a @ metric) @ a.transpose(0, 1, 3, 2)  # A S Aᵀ, (n, T, m, m)
+        size = np.sqrt(np.sum(gram**2, axis=(2, 3)))
+        well = smallest_eigenvalue_bound(gram) > WELL_CONDITIONED**2 * np.maximum(1.0, size)
+        gain, noise = np.zeros(well.shape), np.zeros(well.shape)
+        if np.any(well):
+            solved = np.linalg.solve(gram[well], np.concatenate([part[well], seen[well]], axis=2))
+            gain[well] = np.sum(part[well][..., 0] * solved[..., 0], axis=1)
+            noise[well] = np.trace(solved[..., 1:], axis1=1, axis2=2)
+        poor = ~well
+        if np.any(poor):
+            eig, vectors = np.linalg.eigh(gram[poor])
+            singular = np.sqrt(np.clip(eig, 0.0, None))
+            keep = singular > RANK_TOLERANCE * np.maximum(1.0, singular[:, -1:])
+            inverse = np.where(keep, 1.0 / np.where(keep, eig, 1.0), 0.0)  # (p, m)
+            along = vectors.transpose(0, 2, 1)
+            projected = (along @ part[poor])[..., 0]
+            gain[poor] = np.sum(inverse * projected**2, axis=1)
+            seen_along = np.einsum("pji,pjk,pki->pi", vectors, seen[poor], vectors)
+            noise[poor] = np.sum(inverse * seen_along, axis=1)
+        gains[members] = np.sum(weights * gain, axis=1)
+        noises[members] = np.sum(weights * noise, axis=1)
+    return gains, noises
 
 
 def explained(
@@ -187,7 +263,6 @@ def explained(
     """``(E, N)``: the remaining-motion energy a task with row space ``space`` would remove, and
     what velocity noise alone would make it remove."""
     part = (space.rows @ u[:, :, None])[:, :, 0]
-    through = basis.ambient(space.rows)  # V Zᵀ (the rows are orthogonal to W), (T, m, nv)
-    variance = np.broadcast_to(sigma_v**2, (basis.samples, through.shape[2]))
-    noise = float(np.sum(weights * np.einsum("tmv,tv->t", through**2, variance)))
-    return energy(weights, part), noise
+    rows = space.rows  # orthogonal to W: their noise power is V S Vᵀ
+    noise = np.einsum("tmr,tmr->t", rows @ noise_metric(basis, sigma_v), rows)
+    return energy(weights, part), float(np.sum(weights * noise))

@@ -144,7 +144,8 @@ def recognize(
             s = next(x for x in series if x.name == entry["name"])
         pool.append(_fit(s, t, velocity, model, settings))
     for cand in pool:
-        cand.top = consistency(problem, cand, problem.basis0)
+        if cand.moving:  # a hold's place is the top: it needs no test of the law
+            cand.top = consistency(problem, cand, problem.basis0)
     selection = select(problem, pool)
     variants = _gaze_variants(paths, t, problem, velocity, model)
     tasks = simplify(problem, pool, selection.tasks, variants)

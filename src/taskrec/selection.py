@@ -36,10 +36,10 @@ class Selection:
 def best_candidate(
     problem: Problem,
     bases: list[proj.NullSpace],
-    eligible: list[tuple[Candidate, float, Any]],
+    eligible: list[tuple[Candidate, float]],
     more_bases: Callable[[], list[proj.NullSpace]] | None = None,
-) -> tuple[Candidate, float, Any]:
-    """The candidate to push among the eligible ``(candidate, explained, row space)``.
+) -> tuple[Candidate, float]:
+    """The candidate to push among the eligible ``(candidate, explained energy)``.
 
     Acceptable candidates are holds, moving candidates fully explained by their model, and
     moving candidates that follow the controller's law directly below some of the tasks selected
@@ -53,7 +53,7 @@ def best_candidate(
     explains less of the motion. Without an acceptable candidate, the best-fitted moving one
     (the paper's rule). The law is tested in that order and only until a candidate passes."""
 
-    def key(item: tuple[Candidate, float, Any]) -> tuple[int, float]:
+    def key(item: tuple[Candidate, float]) -> tuple[int, float]:
         return COMPLEXITY.get(item[0].series.kind, 1), -item[1]
 
     first = [item for item in eligible if evidence_rank(item[0]) == 0]
@@ -88,14 +88,15 @@ def select(problem: Problem, pool: list[Candidate]) -> Selection:
         if remaining - noise <= problem.settings.floor * problem.total:
             selection.stop = {"criterion": "remaining motion at the noise level"}
             return selection
-        eligible = []
-        for cand in pool:
-            if cand.name in chosen:
-                continue
-            space = proj.row_space(cand.series.jacobians, basis)
-            gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
-            if gain > problem.threshold(gain_noise):
-                eligible.append((cand, gain, space))
+        free = [cand for cand in pool if cand.name not in chosen]
+        gains, gain_noises = proj.shares(
+            problem.weights, basis, u, [c.series.jacobians for c in free], problem.sigma_v
+        )
+        eligible = [
+            (cand, float(gain))
+            for cand, gain, gain_noise in zip(free, gains, gain_noises, strict=True)
+            if gain > problem.threshold(float(gain_noise))
+        ]
         if not eligible:
             selection.stop = {"criterion": "no candidate explains a significant part of the rest"}
             selection.complete = remaining <= problem.threshold(noise)
@@ -107,12 +108,12 @@ def select(problem: Problem, pool: list[Candidate]) -> Selection:
         best = best_candidate(
             problem, bases, eligible, lambda: exclusion_bases(problem, selection.tasks)
         )
-        cand, gain, space = best
+        cand, gain = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
         cand.selected = len(selection.tasks)
         chosen.add(cand.name)
-        basis = proj.reduce(basis, space)
+        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
 
 
 def exclusion_bases(problem: Problem, tasks: list[Candidate]) -> list[proj.NullSpace]:
@@ -151,22 +152,12 @@ def simplify(
 
     def redundant(cand: Candidate, rest: list[Candidate]) -> bool:
         """True when ``cand`` explains nothing significant once ``rest`` is in place."""
-        _, _, basis = problem.remaining(rest)
-        u = proj.coordinates(basis, problem.v)
-        space = proj.row_space(cand.series.jacobians, basis)
-        gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
-        return gain <= problem.threshold(gain_noise)
+        return not problem.explains(cand, problem.remaining(rest)[2])
 
     def acceptable(cand: Candidate) -> bool:
         return all(c.name != cand.name for c in tasks) and (
             not cand.moving or fully_explained(cand)
         )
-
-    def explains_nothing(cand: Candidate, basis: proj.NullSpace) -> bool:
-        u = proj.coordinates(basis, problem.v)
-        space = proj.row_space(cand.series.jacobians, basis)
-        gain, gain_noise = proj.explained(problem.weights, basis, u, space, problem.sigma_v)
-        return gain <= problem.threshold(gain_noise)
 
     def swap_making_redundant(cand: Candidate, rest: list[Candidate]) -> list[Candidate] | None:
         """``rest`` with a member swapped for a variant so that ``cand`` becomes redundant."""
@@ -174,10 +165,9 @@ def simplify(
             versions = [v for v in alternatives(member) if fully_explained(v)]
             if not versions:
                 continue
-            base = problem.remaining(rest[:k] + rest[k + 1 :])[2]
+            others = rest[:k] + rest[k + 1 :]
             for version in versions:
-                basis = proj.reduce(base, proj.row_space(version.series.jacobians, base))
-                if explains_nothing(cand, basis):
+                if redundant(cand, [*others, version]):
                     return [*rest[:k], version, *rest[k + 1 :]]
         return None
 

@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
+from taskrec.kinematics import MotionKinematics
 from taskrec.robots import Robot
 
 
@@ -55,6 +56,33 @@ class Task(ABC):
     @abstractmethod
     def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
         """The Jacobian ``∂e/∂q``, shape ``(dim, nv)``."""
+
+    @property
+    def frame_ids(self) -> tuple[int, ...]:
+        """The frames whose placement and Jacobian the task reads (for
+        :func:`taskrec.kinematics.along_motion`)."""
+        return ()
+
+    @property
+    def reads_com(self) -> bool:
+        """True when the task reads the centre of mass."""
+        return False
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        """The error and its Jacobian at every sample of a motion: shapes ``(T, dim)`` and
+        ``(T, dim, nv)``, from kinematics computed once (:mod:`taskrec.kinematics`).
+
+        This reference computes each sample's kinematics again and calls :meth:`error` and
+        :meth:`jacobian`; task kinds override it with the same quantities computed for all
+        samples at once."""
+        data = robot.model.createData()
+        n = kinematics.samples
+        errors, jacobians = np.empty((n, self.dim)), np.empty((n, self.dim, robot.nv))
+        for k, q in enumerate(kinematics.q):
+            robot.compute_kinematics(q, data)
+            errors[k] = self.error(robot, data)
+            jacobians[k] = self.jacobian(robot, data)
+        return errors, jacobians
 
     @abstractmethod
     def set_target_from_value(self, value: Any) -> None:

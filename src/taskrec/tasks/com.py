@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from taskrec.kinematics import MotionKinematics
 from taskrec.robots import Robot
 from taskrec.tasks.base import Task, as_vector, check_dims
 
@@ -45,6 +46,15 @@ class ComTask(Task):
 
     def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
         return np.asarray(data.Jcom)[list(self.dims)].copy()
+
+    @property
+    def reads_com(self) -> bool:
+        return True
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        com, jacobian = kinematics.centre_of_mass()
+        dims = list(self.dims)
+        return com[:, dims] - self.target, jacobian[:, dims]
 
     def set_target_from_value(self, value: Any) -> None:
         self.target = as_vector(value, self.dim, f"task '{self.name}' target")

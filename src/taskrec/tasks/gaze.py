@@ -43,6 +43,10 @@ class GazeTask(Task):
     def dim(self) -> int:
         return 2
 
+    @property
+    def frame_ids(self) -> tuple[int, ...]:
+        return (self.frame_id,)
+
     def local_point(self, data: pin.Data) -> np.ndarray:
         """The gazed point in the frame's local coordinates [m], shape (3,).
 

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from taskrec.kinematics import MotionKinematics
 from taskrec.robots import Robot
 from taskrec.tasks.base import Task, as_rotation
 
@@ -50,6 +51,17 @@ class OrientationTask(Task):
     def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
         jac = pin.getFrameJacobian(robot.model, data, self.frame_id, pin.LOCAL)
         return pin.Jlog3(self._relative(data)) @ jac[3:]
+
+    @property
+    def frame_ids(self) -> tuple[int, ...]:
+        return (self.frame_id,)
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        path = kinematics.frame(self.frame_id)
+        relative = self.target.T @ path.rotations
+        errors = np.array([pin.log3(r) for r in relative])
+        jlog = np.array([pin.Jlog3(r) for r in relative])
+        return errors, jlog @ path.jacobians[:, 3:]
 
     def set_target_from_value(self, value: Any) -> None:
         self.target = as_rotation(value, f"task '{self.name}' target")

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from taskrec.kinematics import MotionKinematics
 from taskrec.robots import Robot
 from taskrec.tasks.base import Task
 
@@ -50,6 +51,20 @@ class PoseTask(Task):
     def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
         jac = pin.getFrameJacobian(robot.model, data, self.frame_id, pin.LOCAL)
         return pin.Jlog6(self._relative(data)) @ jac
+
+    @property
+    def frame_ids(self) -> tuple[int, ...]:
+        return (self.frame_id,)
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        path = kinematics.frame(self.frame_id)
+        inverse = self.target.inverse()
+        relative = [
+            inverse * pin.SE3(r, p) for r, p in zip(path.rotations, path.translations, strict=True)
+        ]
+        errors = np.array([pin.log6(m).vector for m in relative])
+        jlog = np.array([pin.Jlog6(m) for m in relative])
+        return errors, jlog @ path.jacobians
 
     def set_target_from_value(self, value: Any) -> None:
         self.target = pin.SE3(value)

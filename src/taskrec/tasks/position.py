@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from taskrec.kinematics import MotionKinematics
 from taskrec.robots import Robot
 from taskrec.tasks.base import Task, as_vector, check_dims
 
@@ -50,6 +51,14 @@ class PositionTask(Task):
     def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
         jac = pin.getFrameJacobian(robot.model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
         return jac[list(self.dims)]
+
+    @property
+    def frame_ids(self) -> tuple[int, ...]:
+        return (self.frame_id,)
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        path, dims = kinematics.frame(self.frame_id), list(self.dims)
+        return path.translations[:, dims] - self.target, path.world_linear()[:, dims]
 
     def set_target_from_value(self, value: Any) -> None:
         self.target = as_vector(value, self.dim, f"task '{self.name}' target")

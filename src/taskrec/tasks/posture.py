@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
+from taskrec.kinematics import MotionKinematics
 from taskrec.robots import Robot
 from taskrec.tasks.base import Task, as_vector
 
@@ -66,6 +67,10 @@ class PostureTask(Task):
 
     def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
         return self._selection.copy()
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        errors = kinematics.q[:, self.idx_q] - self.target
+        return errors, np.repeat(self._selection[None], kinematics.samples, axis=0)
 
     def set_target_from_value(self, value: Any) -> None:
         self.target = as_vector(value, self.dim, f"task '{self.name}' target")

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from taskrec.kinematics import MotionKinematics
 from taskrec.robots import Robot
 from taskrec.tasks.base import Task, as_vector, check_dims
 
@@ -53,6 +54,16 @@ class RelativePositionTask(Task):
         jac_a = pin.getFrameJacobian(robot.model, data, self.frame_a_id, pin.LOCAL_WORLD_ALIGNED)
         jac_b = pin.getFrameJacobian(robot.model, data, self.frame_b_id, pin.LOCAL_WORLD_ALIGNED)
         return (jac_b[:3] - jac_a[:3])[list(self.dims)]
+
+    @property
+    def frame_ids(self) -> tuple[int, ...]:
+        return (self.frame_a_id, self.frame_b_id)
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        a, b = kinematics.frame(self.frame_a_id), kinematics.frame(self.frame_b_id)
+        dims = list(self.dims)
+        errors = (b.translations - a.translations)[:, dims] - self.target
+        return errors, (b.world_linear() - a.world_linear())[:, dims]
 
     def set_target_from_value(self, value: Any) -> None:
         self.target = as_vector(value, self.dim, f"task '{self.name}' target")

@@ -1,0 +1,102 @@
+"""Kinematics along a motion: what every task reads, computed once per sample.
+
+Recognition looks at many candidate tasks on the same few frames (a hand's position,
+orientation and pose share its placement and Jacobian). One pass over the samples asks
+Pinocchio for the placement and local Jacobian of each frame involved, and for the centre of
+mass and its Jacobian when a task needs them; every task then computes its error and Jacobian
+from these arrays for all samples at once (:meth:`taskrec.tasks.base.Task.along`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from taskrec.errors import TaskSpecError
+from taskrec.robots import Robot
+
+
+@dataclass
+class FramePath:
+    """Placements and local Jacobians of one frame along a motion.
+
+    Attributes:
+        rotations: ``R_k`` (world ← frame), shape ``(T, 3, 3)``.
+        translations: Origins in the world [m], shape ``(T, 3)``.
+        jacobians: ``J_LOCAL`` (linear rows then angular), shape ``(T, 6, nv)``.
+    """
+
+    rotations: np.ndarray
+    translations: np.ndarray
+    jacobians: np.ndarray
+
+    def world_linear(self) -> np.ndarray:
+        """The linear rows of the local-world-aligned Jacobian, ``R J_LOCAL[:3]``, shape
+        ``(T, 3, nv)``: the velocity of the frame's origin in world axes [m/s per unit q̇]."""
+        return self.rotations @ self.jacobians[:, :3]
+
+
+@dataclass
+class MotionKinematics:
+    """The kinematics of a motion's samples that tasks read.
+
+    Attributes:
+        q: Configurations, shape ``(T, nq)``.
+        frames: Path of each computed frame, by frame id.
+        com: Centre of mass in the world [m], shape ``(T, 3)``, or None when not computed.
+        com_jacobian: Its Jacobian, shape ``(T, 3, nv)``, or None.
+    """
+
+    q: np.ndarray
+    frames: dict[int, FramePath] = field(default_factory=dict)
+    com: np.ndarray | None = None
+    com_jacobian: np.ndarray | None = None
+
+    @property
+    def samples(self) -> int:
+        """Number of samples ``T``."""
+        return len(self.q)
+
+    def frame(self, frame_id: int) -> FramePath:
+        """The path of a frame computed by :func:`along_motion`."""
+        try:
+            return self.frames[frame_id]
+        except KeyError:
+            raise TaskSpecError(f"frame {frame_id} was not computed along the motion") from None
+
+    def centre_of_mass(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(com (T, 3), J_com (T, 3, nv))``, when computed."""
+        if self.com is None or self.com_jacobian is None:
+            raise TaskSpecError("the centre of mass was not computed along the motion")
+        return self.com, self.com_jacobian
+
+
+def along_motion(
+    robot: Robot, q: np.ndarray, frame_ids: Iterable[int], with_com: bool
+) -> MotionKinematics:
+    """Placements and local Jacobians of ``frame_ids`` (and the CoM and its Jacobian when
+    ``with_com``) at every configuration of ``q`` ``(T, nq)``."""
+    model = robot.model
+    data = model.createData()
+    ids = sorted(set(frame_ids))
+    n, nv = len(q), robot.nv
+    paths = {
+        fid: FramePath(np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 6, nv))) for fid in ids
+    }
+    com = np.empty((n, 3)) if with_com else None
+    com_jacobian = np.empty((n, 3, nv)) if with_com else None
+    for k in range(n):
+        pin.computeJointJacobians(model, data, q[k])
+        pin.updateFramePlacements(model, data)
+        for fid, path in paths.items():
+            placement = data.oMf[fid]
+            path.rotations[k] = placement.rotation
+            path.translations[k] = placement.translation
+            path.jacobians[k] = pin.getFrameJacobian(model, data, fid, pin.LOCAL)
+        if with_com:
+            com_jacobian[k] = pin.jacobianCenterOfMass(model, data, q[k], False)
+            com[k] = data.com[0]
+    return MotionKinematics(np.asarray(q, dtype=float), paths, com, com_jacobian)
