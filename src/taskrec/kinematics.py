@@ -32,11 +32,15 @@ class FramePath:
     rotations: np.ndarray
     translations: np.ndarray
     jacobians: np.ndarray
+    _world_linear: np.ndarray | None = field(default=None, init=False, repr=False)
 
     def world_linear(self) -> np.ndarray:
         """The linear rows of the local-world-aligned Jacobian, ``R J_LOCAL[:3]``, shape
-        ``(T, 3, nv)``: the velocity of the frame's origin in world axes [m/s per unit q̇]."""
-        return self.rotations @ self.jacobians[:, :3]
+        ``(T, 3, nv)``: the velocity of the frame's origin in world axes [m/s per unit q̇]
+        (computed once)."""
+        if self._world_linear is None:
+            self._world_linear = self.rotations @ self.jacobians[:, :3]
+        return self._world_linear
 
 
 @dataclass
@@ -83,20 +87,29 @@ def along_motion(
     data = model.createData()
     ids = sorted(set(frame_ids))
     n, nv = len(q), robot.nv
-    paths = {
-        fid: FramePath(np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 6, nv))) for fid in ids
-    }
+    placements = {fid: np.empty((n, 4, 4)) for fid in ids}
+    jacobians = {fid: np.empty((n, 6, nv)) for fid in ids}
     com = np.empty((n, 3)) if with_com else None
     com_jacobian = np.empty((n, 3, nv)) if with_com else None
+    # Bound locally: this loop is the per-sample cost of recognition's kinematics.
+    joint_jacobians, frame_placements = pin.computeJointJacobians, pin.updateFramePlacements
+    frame_jacobian, local, placed = pin.getFrameJacobian, pin.LOCAL, data.oMf
+    frames = [(fid, placements[fid], jacobians[fid]) for fid in ids]
     for k in range(n):
-        pin.computeJointJacobians(model, data, q[k])
-        pin.updateFramePlacements(model, data)
-        for fid, path in paths.items():
-            placement = data.oMf[fid]
-            path.rotations[k] = placement.rotation
-            path.translations[k] = placement.translation
-            path.jacobians[k] = pin.getFrameJacobian(model, data, fid, pin.LOCAL)
+        joint_jacobians(model, data, q[k])
+        frame_placements(model, data)
+        for fid, placement, jacobian in frames:
+            placement[k] = placed[fid].homogeneous
+            jacobian[k] = frame_jacobian(model, data, fid, local)
         if with_com:
             com_jacobian[k] = pin.jacobianCenterOfMass(model, data, q[k], False)
             com[k] = data.com[0]
+    paths = {
+        fid: FramePath(
+            np.ascontiguousarray(placements[fid][:, :3, :3]),
+            np.ascontiguousarray(placements[fid][:, :3, 3]),
+            jacobians[fid],
+        )
+        for fid in ids
+    }
     return MotionKinematics(np.asarray(q, dtype=float), paths, com, com_jacobian)

@@ -58,12 +58,14 @@ class PoseTask(Task):
 
     def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
         path = kinematics.frame(self.frame_id)
-        inverse = self.target.inverse()
-        relative = [
-            inverse * pin.SE3(r, p) for r, p in zip(path.rotations, path.translations, strict=True)
-        ]
-        errors = np.array([pin.log6(m).vector for m in relative])
-        jlog = np.array([pin.Jlog6(m) for m in relative])
+        rotation, origin = self.target.rotation, self.target.translation
+        relative = np.zeros((kinematics.samples, 4, 4))  # M*⁻¹ M at every sample
+        relative[:, :3, :3] = rotation.T @ path.rotations
+        relative[:, :3, 3] = (path.translations - origin) @ rotation
+        relative[:, 3, 3] = 1.0
+        placements = [pin.SE3(m) for m in relative]
+        errors = np.array([pin.log6(m).vector for m in placements])
+        jlog = np.array([pin.Jlog6(m) for m in placements])
         return errors, jlog @ path.jacobians
 
     def set_target_from_value(self, value: Any) -> None:
