@@ -184,6 +184,28 @@ def smoothed(values: np.ndarray, window: int) -> np.ndarray:
     return savgol_filter(values, window, SMOOTHING_ORDER, axis=0, mode="interp")
 
 
+def _realized(projected: np.ndarray, control: SolverSettings) -> tuple[np.ndarray, np.ndarray]:
+    """``R = U diag(σ d(σ)) Uᵀ`` at every sample (:func:`consistency`) for ``J Z`` of shape
+    ``(T, m, r)``, and where it is exactly the identity, shape ``(T,)``: at samples where every
+    singular value is provably at or above the controller's damping threshold (and kept by the
+    rank tolerance), ``σ d(σ) = 1``; the others need the singular values."""
+    n, m = projected.shape[:2]
+    gram = projected @ projected.transpose(0, 2, 1)
+    size = np.sqrt(np.sum(gram**2, axis=(1, 2)))
+    smallest = proj.smallest_eigenvalue_bound(gram)
+    exact = smallest > max(control.damping_threshold, 0.0) ** 2
+    exact &= smallest > proj.WELL_CONDITIONED**2 * np.maximum(1.0, size)
+    realized = np.broadcast_to(np.eye(m), (n, m, m)).copy()
+    if not np.all(exact):
+        poor = ~exact
+        space = proj.row_space_of(projected[poor])
+        rho = space.values * damped_inverse_singular_values(
+            space.values, control.damping, control.damping_threshold
+        )
+        realized[poor] = (space.left * rho[:, None, :]) @ space.left.transpose(0, 2, 1)
+    return realized, exact
+
+
 def consistency(problem: Problem, cand: Candidate, basis: proj.NullSpace) -> Consistency:
     """Test the task against the controller's law at the level below the tasks of ``basis``.
 
@@ -196,15 +218,13 @@ def consistency(problem: Problem, cand: Candidate, basis: proj.NullSpace) -> Con
     series, w = cand.series, problem.weights
     jac, v = series.jacobians, problem.v
     projected = basis.project(jac)  # J Z
-    space = proj.row_space_of(projected)
-    control = problem.settings.controller
-    rho = space.values * damped_inverse_singular_values(
-        space.values, control.damping, control.damping_threshold
-    )
-    left = space.left * rho[:, None, :]
-    realized = left @ space.left.transpose(0, 2, 1)  # R, (T, m, m)
-    through = basis.ambient(projected)  # J Z Zᵀ = J P, (T, m, nv)
-    gain_matrix = through + realized @ (jac - through)  # y = G q̇
+    realized, exact = _realized(projected, problem.settings.controller)
+    # y = G q̇ with G = J P + R (J - J P): G = J where R = I.
+    gain_matrix = np.array(jac)
+    if not np.all(exact):
+        poor = ~exact
+        through = projected[poor] @ basis.base[poor].transpose(0, 2, 1)  # J Z Zᵀ = J P
+        gain_matrix[poor] = through + realized[poor] @ (jac[poor] - through)
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
     f = smoothed(series.values, problem.window)
     m = f.shape[1]
