@@ -5,12 +5,19 @@ left hand, head gaze, CoM over the feet, torso upright), sampled at 200 Hz with 
 σ = 1e-4 rad, recognized with the default candidate library (22 candidates). For each motion
 length it prints, measured in the same run (median of ``--repeat`` runs):
 
-* the **kinematic floor**: the time Pinocchio needs for every candidate's frame placement and
-  Jacobian (and the CoM Jacobian) at every sample: ``computeJointJacobians``,
-  ``updateFramePlacements``, ``getFrameJacobian`` per candidate frame, ``jacobianCenterOfMass``;
+* the **kinematic floor**: the time needed to compute every candidate's value and Jacobian at
+  every sample (:func:`kinematic_floor`: one pass of Pinocchio's kinematics per sample, each
+  candidate's error and Jacobian from it);
 * full recognition time (``taskrec.recognize``, contacts detected);
 * their ratio, and how much faster than real time recognition runs;
-* the peak memory recognition allocates (``tracemalloc``: NumPy's arrays included).
+* the peak memory recognition allocates (``tracemalloc``: NumPy's arrays included);
+* and, for comparison, Pinocchio's frame kinematics alone (:func:`frame_floor`: placements
+  and frame Jacobians of the candidates' frames and the CoM Jacobian, no candidate's value or
+  Jacobian), with recognition's ratio to it.
+
+Recognition decides on a 50 ms grid (``RecognitionSettings.decision_step``) after estimating
+the velocities from every sample, so it computes the candidates' features at a tenth of the
+samples the floor does.
 
 Then the streaming recognizer (:class:`taskrec.stream.Recognizer`, one sample pushed at a time):
 
@@ -44,6 +51,8 @@ import pinocchio as pin
 import taskrec
 import taskrec.stream
 from taskrec.candidates import default_candidates
+from taskrec.features import collect
+from taskrec.gaze_fit import default_point, gaze_series
 from taskrec.motion import Motion
 from taskrec.robots import Robot
 from taskrec.simulate import EncoderNoise, add_encoder_noise
@@ -93,8 +102,38 @@ def standard_motion(robot: Robot, duration: float) -> Motion:
     return add_encoder_noise(robot, clean, EncoderNoise(joints=SIGMA, free_flyer=0.0, seed=1))
 
 
+#: Samples per chunk of the kinematic floor (its Jacobians are dropped after each chunk).
+FLOOR_CHUNK = 4000
+
+
 def kinematic_floor(robot: Robot, motion: Motion) -> float:
-    """Seconds Pinocchio takes for every candidate's placement and Jacobian at every sample."""
+    """Seconds to compute every candidate's value and Jacobian at every sample: one pass of
+    Pinocchio's kinematics per sample for all the candidates' frames and the CoM, then each
+    candidate's error and Jacobian from it for all samples at once (``features.collect``, the
+    code recognition uses on its decision grid; Pinocchio's ``log3``/``Jlog3``/``log6``/
+    ``Jlog6`` per sample for orientations and poses), and the gaze's image-plane position of a
+    point 1 m ahead. In chunks of :data:`FLOOR_CHUNK` samples, so that memory stays bounded."""
+    entries = default_candidates(robot)
+    gazes = [entry for entry in entries if entry["kind"] == "gaze"]
+    frames = sorted({entry["frames"][0] for entry in gazes})
+    started = time.perf_counter()
+    for first in range(0, len(motion), FLOOR_CHUNK):
+        part = Motion(
+            motion.t[first : first + FLOOR_CHUNK],
+            motion.q[first : first + FLOOR_CHUNK],
+            motion.robot,
+            motion.joint_names,
+        )
+        _, paths = collect(robot, part, entries, frames)
+        for entry in gazes:
+            path = paths[entry["frames"][0]]
+            gaze_series(entry, path, default_point(path))
+    return time.perf_counter() - started
+
+
+def frame_floor(robot: Robot, motion: Motion) -> float:
+    """Seconds Pinocchio takes for the frame placements and Jacobians alone (no candidate's
+    value or Jacobian): a lower bound of any recognition."""
     model, data = robot.model, robot.model.createData()
     frames = sorted(
         {robot.frame_id(f) for entry in default_candidates(robot) for f in entry.get("frames", [])}
@@ -225,22 +264,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     print(
         f"{'length [s]':>10} {'floor [s]':>10} {'recognition [s]':>16} {'ratio':>7} "
-        f"{'× real time':>12} {'peak memory':>12}"
+        f"{'× real time':>12} {'peak memory':>12} {'frames [s]':>11} {'ratio':>7}"
     )
     rows = {}
     for length in args.lengths:
         motion = standard_motion(robot, length)
-        floors, times, peaks = [], [], []
+        floors, frame_floors, times, peaks = [], [], [], []
         for _ in range(args.repeat):
             floors.append(kinematic_floor(robot, motion))
+            frame_floors.append(frame_floor(robot, motion))
             seconds, peak = recognition(robot, motion)
             times.append(seconds)
             peaks.append(peak)
         floor, seconds = statistics.median(floors), statistics.median(times)
+        frames = statistics.median(frame_floors)
         rows[length] = (floor, seconds, max(peaks))
         print(
-            f"{length:>10g} {floor:>10.3f} {seconds:>16.3f} {seconds / floor:>7.1f} "
-            f"{length / seconds:>12.1f} {max(peaks) / 2**20:>9.0f} MiB"
+            f"{length:>10g} {floor:>10.3f} {seconds:>16.3f} {seconds / floor:>7.2f} "
+            f"{length / seconds:>12.1f} {max(peaks) / 2**20:>9.0f} MiB {frames:>11.3f} "
+            f"{seconds / frames:>7.1f}"
         )
     standard = rows.get(10.0)
     if standard is not None:
