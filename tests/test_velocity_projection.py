@@ -63,10 +63,15 @@ def test_too_few_samples_for_velocities(talos: taskrec.Robot) -> None:
         joint_velocities(talos, Motion(np.arange(5) * 0.01, q, "talos", talos.joint_names))
 
 
-def test_recursive_projector_matches_the_literal_formula() -> None:
+@pytest.mark.parametrize("deficient", [False, True])
+def test_recursive_projector_matches_the_literal_formula(deficient: bool) -> None:
+    """Full-rank constraints (the QR path) and constraints whose rank varies in time (a joint
+    limit's row is zero where the joint is not at it: the SVD path)."""
     rng = np.random.default_rng(0)
     samples, nv = 4, 9
     constraints = rng.normal(size=(samples, 2, nv))
+    if deficient:
+        constraints[1:3, 1] = 0.0
     jac1, jac2 = rng.normal(size=(samples, 3, nv)), rng.normal(size=(samples, 2, nv))
     basis = proj.initial_basis(constraints, nv, samples)
     for jac in (jac1, jac2):

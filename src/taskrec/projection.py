@@ -99,6 +99,14 @@ def initial_basis(constraints: np.ndarray | None, nv: int, samples: int) -> Null
     direction when there are none."""
     if constraints is None or constraints.shape[1] == 0:
         return NullSpace(np.broadcast_to(np.eye(nv), (samples, nv, nv)), np.zeros((samples, 0, nv)))
+    count = constraints.shape[1]
+    eig = np.linalg.eigvalsh(constraints @ constraints.transpose(0, 2, 1))
+    scale = np.maximum(1.0, np.sqrt(np.clip(eig[:, -1], 0.0, None)))
+    if count < nv and np.all(eig[:, 0] > (WELL_CONDITIONED * scale) ** 2):
+        # Full row rank at every sample (the usual contacts): the last columns of the complete
+        # QR factorization of the constraints' transpose span their null space.
+        q, _ = np.linalg.qr(constraints.transpose(0, 2, 1), mode="complete")
+        return NullSpace(q[:, :, count:].copy(), np.zeros((samples, 0, nv - count)))
     _, s, vt = np.linalg.svd(constraints, full_matrices=True)
     scale = np.maximum(1.0, s[:, :1])
     rank = np.count_nonzero(s > RANK_TOLERANCE * scale, axis=1)

@@ -59,6 +59,11 @@ def solve_offset(p1: float, p2: float, p3: float, k1: int, k2: int, k3: int) -> 
         raise TaskrecError("samples for the first guess must satisfy k1 < k2 < k3")
     g = gcd(k2 - k1, k3 - k2)
     a, b = (k2 - k1) // g, (k3 - k2) // g
+    if a == b == 1:  # equally spaced: (p3 - x)(p1 - x) = (p2 - x)², linear in x
+        curvature = p1 + p3 - 2.0 * p2
+        if abs(curvature) <= 1e-14 * max(1.0, abs(p1), abs(p2), abs(p3)):
+            return np.empty(0)
+        return _decaying(p1, p2, p3, np.array([(p1 * p3 - p2 * p2) / curvature]))
     poly = P.polysub(
         P.polymul(P.polypow([p3, -1.0], a), P.polypow([p1, -1.0], b)),
         P.polypow([p2, -1.0], a + b),
@@ -68,8 +73,13 @@ def solve_offset(p1: float, p2: float, p3: float, k1: int, k2: int, k3: int) -> 
         return np.empty(0)
     roots = P.polyroots(poly)
     real = roots[np.abs(roots.imag) <= 1e-9 * max(1.0, float(np.abs(roots).max()))].real
+    return _decaying(p1, p2, p3, real)
+
+
+def _decaying(p1: float, p2: float, p3: float, roots: np.ndarray) -> np.ndarray:
+    """The ``roots`` towards which ``p1, p2, p3`` decay monotonically."""
     valid = []
-    for x in real:
+    for x in roots:
         d1, d2, d3 = p1 - x, p2 - x, p3 - x
         if d1 != 0 and 0 < d2 / d1 < 1 and 0 < d3 / d1 < d2 / d1:
             valid.append(x)
