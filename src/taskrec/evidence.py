@@ -98,10 +98,12 @@ class Problem:
         return self.settings.significance * noise + self.settings.floor * self.total
 
     def remaining(self, tasks: Sequence[Candidate]) -> tuple[float, float, proj.NullSpace]:
-        """``(E, threshold, Z)`` once ``tasks`` are added, in order, to the prior constraints.
+        """``(E, threshold, Z)`` once ``tasks`` are added to the prior constraints.
 
-        Every chain of tasks asked for is kept, with its prefixes' null spaces: the selection
-        and the simplification ask for the same chains many times."""
+        The null space of a set of tasks does not depend on their order, so they are added in
+        a canonical one (by name, then gaze point), and every chain built is kept with its
+        prefixes: the selection and the simplification ask for overlapping sets many times."""
+        tasks = sorted(tasks, key=_canonical)
         key = tuple(id(task.series.jacobians) for task in tasks)
         found = self._chains.get(key)
         if found is not None and found[2] is not None:
@@ -124,6 +126,12 @@ class Problem:
         u = proj.coordinates(basis, self.v)
         gain, noise = proj.shares(self.weights, basis, u, [cand.series.jacobians], self.sigma_v)
         return float(gain[0]) > self.threshold(float(noise[0]))
+
+
+def _canonical(cand: Candidate) -> tuple[str, tuple[float, ...]]:
+    """A candidate's place in the canonical order of :meth:`Problem.remaining`."""
+    point = cand.series.extra.get("point")
+    return cand.name, () if point is None else tuple(np.asarray(point, dtype=float).tolist())
 
 
 #: A fit within this multiple of its noise-only score (plus ``SCORE_FLOOR``) explains its

@@ -157,8 +157,14 @@ def reduce(basis: NullSpace, space: RowSpace) -> NullSpace:
 
 
 def coordinates(basis: NullSpace, v: np.ndarray) -> np.ndarray:
-    """``Zᵀ q̇`` at every sample, shape ``(T, r)``; ``‖Zᵀ q̇‖ = ‖P q̇‖``."""
-    u = (v[:, None, :] @ basis.base)[:, 0, :]
+    """``Zᵀ q̇`` at every sample, shape ``(T, r)``; ``‖Zᵀ q̇‖ = ‖P q̇‖``. ``Z0ᵀ q̇`` is computed
+    once per velocity array and kept on the basis."""
+    key = ("coordinates", id(v))
+    entry = basis.cache.get(key)
+    if entry is None or entry[0] is not v:
+        entry = (v, (v[:, None, :] @ basis.base)[:, 0, :])
+        basis.cache[key] = entry
+    u = entry[1]
     if basis.rows.shape[1] == 0:
         return u
     return u - ((basis.rows @ u[:, :, None]).transpose(0, 2, 1) @ basis.rows)[:, 0, :]
@@ -187,7 +193,7 @@ def noise_power(basis: NullSpace, sigma_v: np.ndarray) -> np.ndarray:
     """Expected ``‖P_k n_k‖²`` at every sample, shape ``(T,)``, for velocity noise ``n`` of σ
     ``sigma_v`` per coordinate (:func:`noise_metric`): ``trace(S) - trace(W S Wᵀ)``."""
     metric = noise_metric(basis, sigma_v)
-    power = np.trace(metric, axis1=1, axis2=2)
+    power = np.einsum("trr->t", metric)
     if basis.rows.shape[1] == 0:
         return power
     return power - np.einsum("tkr,tkr->t", basis.rows @ metric, basis.rows)
