@@ -207,3 +207,15 @@ def test_realized_share_is_the_damped_projector_of_the_singular_values() -> None
     np.testing.assert_array_equal(
         realized[exact], np.broadcast_to(np.eye(m), realized[exact].shape)
     )
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 6])
+def test_adjugate_over_determinant_is_the_inverse(m: int) -> None:
+    rng = np.random.default_rng(m)
+    a = rng.normal(size=(5, 4, m, m + 2))
+    gram = a @ a.transpose(0, 1, 3, 2)
+    adj, det = proj.adjugate(gram)
+    np.testing.assert_allclose(det, np.linalg.det(gram), rtol=1e-10)
+    np.testing.assert_allclose(adj / det[..., None, None], np.linalg.inv(gram), rtol=1e-8)
+    bound = proj.smallest_eigenvalue_bound(gram, det)
+    assert np.all(bound <= np.linalg.eigvalsh(gram)[..., 0] * (1 + 1e-12))

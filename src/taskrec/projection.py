@@ -204,16 +204,48 @@ def noise_energy(weights: np.ndarray, basis: NullSpace, sigma_v: np.ndarray) -> 
     return float(np.sum(weights * noise_power(basis, sigma_v)))
 
 
-def smallest_eigenvalue_bound(gram: np.ndarray) -> np.ndarray:
+def adjugate(gram: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(adj(G), det(G))`` of each ``m × m`` matrix of ``gram`` (shape ``(..., m, m)``), so
+    that ``G⁻¹ = adj(G) / det(G)``: by cofactors for ``m ≤ 3`` (elementwise over the batch,
+    no per-matrix LAPACK call); for larger ``m`` by LU, as ``det(G) G⁻¹``, which is only
+    computed where ``det(G) ≠ 0`` (the identity stands for it elsewhere)."""
+    m = gram.shape[-1]
+    if m == 1:
+        return np.ones_like(gram), gram[..., 0, 0].copy()
+    if m == 2:
+        adj = np.empty_like(gram)
+        adj[..., 0, 0], adj[..., 1, 1] = gram[..., 1, 1], gram[..., 0, 0]
+        adj[..., 0, 1], adj[..., 1, 0] = -gram[..., 0, 1], -gram[..., 1, 0]
+        return adj, gram[..., 0, 0] * gram[..., 1, 1] - gram[..., 0, 1] * gram[..., 1, 0]
+    if m == 3:
+        g = [[gram[..., i, j] for j in range(3)] for i in range(3)]
+        adj = np.empty_like(gram)
+        for i in range(3):
+            for j in range(3):
+                r0, r1 = [k for k in range(3) if k != j]  # cofactor of (j, i)
+                c0, c1 = [k for k in range(3) if k != i]
+                sign = 1.0 if (i + j) % 2 == 0 else -1.0
+                adj[..., i, j] = sign * (g[r0][c0] * g[r1][c1] - g[r0][c1] * g[r1][c0])
+        det = g[0][0] * adj[..., 0, 0] + g[0][1] * adj[..., 1, 0] + g[0][2] * adj[..., 2, 0]
+        return adj, det
+    det = np.linalg.det(gram)
+    safe = np.where(np.abs(det) > 0, det, 1.0)
+    return np.linalg.inv(np.where((np.abs(det) > 0)[..., None, None], gram, np.eye(m))) * (
+        safe[..., None, None]
+    ), det
+
+
+def smallest_eigenvalue_bound(gram: np.ndarray, det: np.ndarray | None = None) -> np.ndarray:
     """A lower bound of the smallest eigenvalue of each symmetric positive semi-definite
     ``m × m`` matrix of ``gram`` (shape ``(..., m, m)``): ``det / ‖G‖_F^(m-1)``, since the
-    other eigenvalues are at most ``‖G‖_F``. Cheap (one LU per matrix), and tight enough to
-    tell a well-conditioned matrix from one that needs an eigendecomposition."""
+    other eigenvalues are at most ``‖G‖_F``. Cheap, and tight enough to tell a
+    well-conditioned matrix from one that needs an eigendecomposition. ``det`` may be given."""
     m = gram.shape[-1]
     if m == 1:
         return gram[..., 0, 0]
+    det = adjugate(gram)[1] if det is None else det
     size = np.sqrt(np.sum(gram**2, axis=(-2, -1)))
-    return np.linalg.det(gram) / np.maximum(size, 1e-300) ** (m - 1)
+    return det / np.maximum(size, 1e-300) ** (m - 1)
 
 
 def shares(
@@ -229,9 +261,9 @@ def shares(
     With ``A = J Z`` and ``b = A u``, the energy a task removes at a sample is ``bᵀ G⁺ b`` and
     the noise's ``trace(G⁺ A S Aᵀ)``, where ``G = A Aᵀ`` (``m × m``). Where ``G`` is provably
     well conditioned (:func:`smallest_eigenvalue_bound` above :data:`WELL_CONDITIONED`², so
-    every direction is kept) ``G⁺ = G⁻¹`` comes from a linear solve; elsewhere from the
-    eigendecomposition, with the rank tolerance of :func:`row_space`. Tasks of the same size
-    share one batched computation."""
+    every direction is kept) ``G⁺ = G⁻¹ = adj(G) / det(G)`` (:func:`adjugate`); elsewhere it
+    comes from the eigendecomposition, with the rank tolerance of :func:`row_space`. Tasks of
+    the same size share one batched computation."""
     gains, noises = np.zeros(len(jacobians)), np.zeros(len(jacobians))
     metric = noise_metric(basis, sigma_v)
     sizes: dict[int, list[int]] = {}
@@ -245,12 +277,12 @@ def shares(
         part = a @ u[:, :, None]  # (n, T, m, 1)
         seen = (a @ metric) @ a.transpose(0, 1, 3, 2)  # A S Aᵀ, (n, T, m, m)
         size = np.sqrt(np.sum(gram**2, axis=(2, 3)))
-        well = smallest_eigenvalue_bound(gram) > WELL_CONDITIONED**2 * np.maximum(1.0, size)
-        gain, noise = np.zeros(well.shape), np.zeros(well.shape)
-        if np.any(well):
-            solved = np.linalg.solve(gram[well], np.concatenate([part[well], seen[well]], axis=2))
-            gain[well] = np.sum(part[well][..., 0] * solved[..., 0], axis=1)
-            noise[well] = np.trace(solved[..., 1:], axis1=1, axis2=2)
+        adj, det = adjugate(gram)
+        bound = smallest_eigenvalue_bound(gram, det)
+        well = bound > WELL_CONDITIONED**2 * np.maximum(1.0, size)
+        inverse = adj / np.where(well, det, 1.0)[..., None, None]  # G⁻¹ where well
+        gain = np.einsum("ntj,ntjk,ntk->nt", part[..., 0], inverse, part[..., 0])
+        noise = np.einsum("ntjk,ntkj->nt", inverse, seen)
         poor = ~well
         if np.any(poor):
             eig, vectors = np.linalg.eigh(gram[poor])
