@@ -22,6 +22,10 @@ from taskrec.evidence import (
 #: replaces a selected task: noise-free, a gaze decays as an exponential and the neck joints
 #: it moves do not, quite; under noise both scores are the noise's and nothing is swapped.
 BETTER_FIT = 100.0
+#: Shares of the motion closer than this are equal: two candidates that explain the same
+#: remaining motion (the head's and the torso's orientation once the neck is explained) tie
+#: exactly, up to the rounding of their projections.
+TIE = 1e-9
 #: Candidates that combine two features rank after single features fitted as well.
 COMPLEXITY = {"pose": 2, "relative_position": 2}
 
@@ -54,7 +58,9 @@ def best_candidate(
     (the paper's rule). The law is tested in that order and only until a candidate passes."""
 
     def key(item: tuple[Candidate, float]) -> tuple[int, float]:
-        return COMPLEXITY.get(item[0].series.kind, 1), -item[1]
+        # Shares equal to TIE of the motion are one share: the first candidate of the library
+        # wins (min and sorted keep the pool's order), not the rounding of its projections.
+        return COMPLEXITY.get(item[0].series.kind, 1), -round(item[1] / problem.total / TIE)
 
     first = [item for item in eligible if evidence_rank(item[0]) == 0]
     if first:

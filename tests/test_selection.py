@@ -1,0 +1,31 @@
+"""The choice among eligible candidates (:func:`taskrec.selection.best_candidate`)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from taskrec.evidence import Candidate
+from taskrec.features import FeatureSeries
+from taskrec.selection import TIE, best_candidate
+
+
+def hold(name: str, kind: str = "orientation") -> Candidate:
+    series = FeatureSeries({"name": name, "kind": kind}, np.zeros((4, 3)), np.zeros((4, 3, 5)), 0)
+    return Candidate(series, None, False)
+
+
+def test_equal_shares_go_to_the_candidate_listed_first() -> None:
+    """Two candidates that explain the same motion, up to rounding, tie: the library's order
+    decides, whichever rounding is larger; a share larger beyond the tie still wins."""
+    problem = SimpleNamespace(total=2.0)
+    head, torso = hold("orientation:head"), hold("orientation:torso")
+    share = 0.278
+    for rounding in (3e-13, -3e-13):
+        eligible = [(head, share), (torso, share + rounding)]
+        assert best_candidate(problem, [], eligible)[0] is head
+        assert best_candidate(problem, [], eligible[::-1])[0] is torso
+    assert best_candidate(problem, [], [(head, share), (torso, share + 10 * TIE)])[0] is torso
+    pose = hold("pose:head", "pose")  # a combined feature ranks after a single one
+    assert best_candidate(problem, [], [(pose, 2 * share), (torso, share)])[0] is torso
