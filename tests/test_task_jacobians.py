@@ -129,3 +129,23 @@ def test_errors_along_a_motion_equal_the_per_sample_ones(robot_name: str) -> Non
     np.testing.assert_allclose(kinematics.com[2], data.com[0], atol=1e-14)
     with pytest.raises(TaskSpecError, match="not computed"):
         along_motion(robot, samples, [head], with_com=False).centre_of_mass()
+
+
+def test_gaze_series_is_the_gaze_task_along_a_motion() -> None:
+    """The gaze candidate's series (built by the gaze fit for a point) is the gaze task's error
+    relative to its first sample, with the task's Jacobian."""
+    from taskrec.gaze_fit import gaze_series
+
+    robot = load_robot("talos")
+    rng = np.random.default_rng(4)
+    q0 = robot.posture()
+    samples = np.array([pin.integrate(robot.model, q0, rng.normal(scale=0.1, size=robot.nv))])
+    samples = np.concatenate([q0[None], samples, samples + 0.0])
+    head = robot.frame_id("head")
+    kinematics = along_motion(robot, samples, [head], with_com=False)
+    path = kinematics.frame(head)
+    point = path.translations[0] + 1.5 * path.rotations[0][:, 0] + np.array([0.0, 0.2, -0.1])
+    series = gaze_series({"name": "gaze:head", "kind": "gaze"}, path, point)
+    errors, jacobians = Task.along(GazeTask(robot, "head", point, 1.0), robot, kinematics)
+    np.testing.assert_allclose(series.values, errors - errors[0], atol=1e-12)
+    np.testing.assert_allclose(series.jacobians, jacobians, atol=1e-12)

@@ -64,7 +64,7 @@ def test_too_few_samples_for_velocities(talos: taskrec.Robot) -> None:
 
 
 @pytest.mark.parametrize("deficient", [False, True])
-def test_recursive_projector_matches_the_literal_formula(deficient: bool) -> None:
+def test_recursive_projector_matches_the_literal_formula(deficient: bool, monkeypatch) -> None:
     """Full-rank constraints (the QR path) and constraints whose rank varies in time (a joint
     limit's row is zero where the joint is not at it: the SVD path)."""
     rng = np.random.default_rng(0)
@@ -72,6 +72,7 @@ def test_recursive_projector_matches_the_literal_formula(deficient: bool) -> Non
     constraints = rng.normal(size=(samples, 2, nv))
     if deficient:
         constraints[1:3, 1] = 0.0
+    monkeypatch.setattr(proj, "TIME_BLOCK", 3)  # the QR path in two blocks
     jac1, jac2 = rng.normal(size=(samples, 3, nv)), rng.normal(size=(samples, 2, nv))
     basis = proj.initial_basis(constraints, nv, samples)
     for jac in (jac1, jac2):
@@ -152,7 +153,8 @@ def test_deciding_on_a_subsample_gives_the_full_rate_result(talos: taskrec.Robot
         np.testing.assert_allclose(a.target, b.target, atol=2e-4)
 
 
-def test_shares_of_several_tasks_equal_their_explained_energies() -> None:
+@pytest.mark.parametrize("block", [1024, 3])
+def test_shares_of_several_tasks_equal_their_explained_energies(block: int, monkeypatch) -> None:
     """The batched Gram-matrix shares give what each task's row space removes, and the noise
     it would remove, for tasks of several sizes, rank-deficient ones included, below a task
     already selected and with noise that varies in time."""
@@ -165,6 +167,7 @@ def test_shares_of_several_tasks_equal_their_explained_energies() -> None:
     jacobians = [rng.normal(size=(samples, m, nv)) for m in (3, 1, 3, 6, 2)]
     jacobians[2][:, 2] = jacobians[2][:, 0] - jacobians[2][:, 1]  # rank 2
     u = proj.coordinates(basis, v)
+    monkeypatch.setattr(proj, "TIME_BLOCK", block)  # one block, or several
     gains, noises = proj.shares(weights, basis, u, jacobians, sigma_v)
     for jac, gain, noise in zip(jacobians, gains, noises, strict=True):
         space = proj.row_space(jac, basis)

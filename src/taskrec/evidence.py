@@ -228,9 +228,10 @@ def consistency(problem: Problem, cand: Candidate, basis: proj.NullSpace) -> Con
     projected = basis.project(jac)  # J Z
     realized, exact = _realized(projected, problem.settings.controller)
     # y = G q̇ with G = J P + R (J - J P): G = J where R = I.
-    gain_matrix = np.array(jac)
+    gain_matrix = jac
     if not np.all(exact):
         poor = ~exact
+        gain_matrix = np.array(jac)
         through = projected[poor] @ basis.base[poor].transpose(0, 2, 1)  # J Z Zᵀ = J P
         gain_matrix[poor] = through + realized[poor] @ (jac[poor] - through)
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
@@ -243,7 +244,7 @@ def consistency(problem: Problem, cand: Candidate, basis: proj.NullSpace) -> Con
     theta, *_ = np.linalg.lstsq(a, b, rcond=None)
     residual = float(np.sum((a @ theta - b) ** 2))
     variance = np.broadcast_to(problem.sigma_v**2, (len(w), jac.shape[2]))
-    noise = float(np.sum(w * np.einsum("tmv,tv->t", gain_matrix**2, variance)))
+    noise = float(np.sum(w * np.einsum("tmv,tmv,tv->t", gain_matrix, gain_matrix, variance)))
     settings = problem.settings
     allowance = settings.significance * noise + settings.feasibility * float(np.sum(b**2))
     lam = float(theta[0])

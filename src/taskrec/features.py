@@ -18,6 +18,7 @@ starts at 0 and lives in a vector space even for Lie-group features:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,8 +26,9 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
-from taskrec.kinematics import FramePath, along_motion
+from taskrec.kinematics import FramePath, MotionKinematics, along_motion
 from taskrec.motion import Motion
+from taskrec.projection import TIME_BLOCK
 from taskrec.robots import Robot
 from taskrec.tasks import build_task
 from taskrec.tasks.base import Task
@@ -77,15 +79,55 @@ def _task_entry(entry: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def collect(
+@dataclass
+class CandidateKinematics:
+    """The candidate tasks of a motion and the kinematics of its samples, before their
+    features are computed (so that the contacts can be found from the frame paths first, and
+    the candidates on them left out).
+
+    Attributes:
+        kinematics: The frames' paths and the CoM along the motion.
+        tasks: ``(entry, task)`` of each non-gaze candidate, target at the initial value.
+        initial: Each task's value at the first sample.
+        frame_ids: The frame id of each name whose path was asked for.
+    """
+
+    kinematics: MotionKinematics
+    tasks: list[tuple[dict[str, Any], Task]]
+    initial: list[Any]
+    frame_ids: dict[str, int]
+
+    def path(self, name: str) -> FramePath:
+        """The path of a frame asked for by name."""
+        return self.kinematics.frame(self.frame_ids[name])
+
+    def series(self, robot: Robot, keep: Callable[[dict[str, Any]], bool]) -> list[FeatureSeries]:
+        """The feature series of the candidates whose entry ``keep`` accepts, computed in
+        blocks of samples whose temporaries stay in cache."""
+        chosen = [k for k, (entry, _) in enumerate(self.tasks) if keep(entry)]
+        n, nv = self.kinematics.samples, robot.nv
+        dims = [self.tasks[k][1].dim for k in chosen]
+        values = [np.empty((n, m)) for m in dims]
+        jacobians = [np.empty((n, m, nv)) for m in dims]
+        for start in range(0, n, TIME_BLOCK):
+            block = slice(start, start + TIME_BLOCK)
+            part = self.kinematics.block(block)
+            for k, value, jacobian in zip(chosen, values, jacobians, strict=True):
+                value[block], jacobian[block] = self.tasks[k][1].along(robot, part)
+        return [
+            FeatureSeries(self.tasks[k][0], value, jacobian, self.initial[k])
+            for k, value, jacobian in zip(chosen, values, jacobians, strict=True)
+        ]
+
+
+def candidate_kinematics(
     robot: Robot,
     motion: Motion,
     candidates: list[dict[str, Any]],
     frames: list[str],
-) -> tuple[list[FeatureSeries], dict[str, FramePath]]:
-    """Feature series of the non-gaze ``candidates`` and the paths of ``frames`` (gaze and
-    contact candidates), from one pass of kinematics over the motion's samples
-    (:func:`taskrec.kinematics.along_motion`)."""
+) -> CandidateKinematics:
+    """The non-gaze ``candidates`` as tasks, and one pass of kinematics over the motion's
+    samples (:func:`taskrec.kinematics.along_motion`) for their frames and ``frames``."""
     data = robot.model.createData()
     q = motion.q
     robot.compute_kinematics(q[0], data)
@@ -100,11 +142,21 @@ def collect(
     frame_ids = {name: robot.frame_id(name) for name in frames}
     needed = {*frame_ids.values(), *(fid for _, task in tasks for fid in task.frame_ids)}
     kinematics = along_motion(robot, q, needed, any(task.reads_com for _, task in tasks))
-    series = [
-        FeatureSeries(entry, *task.along(robot, kinematics), task.value(robot, data))
-        for entry, task in tasks
-    ]
-    return series, {name: kinematics.frame(fid) for name, fid in frame_ids.items()}
+    initial = [task.value(robot, data) for _, task in tasks]
+    return CandidateKinematics(kinematics, tasks, initial, frame_ids)
+
+
+def collect(
+    robot: Robot,
+    motion: Motion,
+    candidates: list[dict[str, Any]],
+    frames: list[str],
+) -> tuple[list[FeatureSeries], dict[str, FramePath]]:
+    """Feature series of the non-gaze ``candidates`` and the paths of ``frames`` (gaze and
+    contact candidates), from one pass of kinematics over the motion's samples."""
+    prepared = candidate_kinematics(robot, motion, candidates, frames)
+    paths = {name: prepared.path(name) for name in frames}
+    return prepared.series(robot, lambda entry: True), paths
 
 
 def feature_noise(jacobians: np.ndarray, sigma_q: np.ndarray) -> np.ndarray:

@@ -147,8 +147,11 @@ def gaze_series(entry: dict, path: FramePath, point: np.ndarray) -> FeatureSerie
     d_image = np.zeros((len(s), 2, 3))
     d_image[:, 0, 0], d_image[:, 0, 1] = -y / x**2, 1.0 / x
     d_image[:, 1, 0], d_image[:, 1, 2] = -z / x**2, 1.0 / x
-    angular = path.jacobians[:, 3:]  # [p]× J_ω = p × (each column of J_ω)
-    d_point = -path.jacobians[:, :3] + np.cross(local[:, :, None], angular, axis=1)
+    w, p = path.jacobians[:, 3:], local[:, :, None]  # [p]× J_ω: p × each column of J_ω
+    d_point = -path.jacobians[:, :3]
+    d_point[:, 0] += p[:, 1] * w[:, 2] - p[:, 2] * w[:, 1]
+    d_point[:, 1] += p[:, 2] * w[:, 0] - p[:, 0] * w[:, 2]
+    d_point[:, 2] += p[:, 0] * w[:, 1] - p[:, 1] * w[:, 0]
     jac = np.einsum("tij,tjv->tiv", d_image, d_point)
     return FeatureSeries(entry, s - s[0], jac, s[0].copy(), extra={"point": point.copy()})
 

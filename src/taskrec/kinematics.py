@@ -64,6 +64,16 @@ class MotionKinematics:
         """Number of samples ``T``."""
         return len(self.q)
 
+    def block(self, samples: slice) -> MotionKinematics:
+        """The same kinematics restricted to ``samples`` (views, no copy)."""
+        frames = {
+            fid: FramePath(p.rotations[samples], p.translations[samples], p.jacobians[samples])
+            for fid, p in self.frames.items()
+        }
+        com = None if self.com is None else self.com[samples]
+        jacobian = None if self.com_jacobian is None else self.com_jacobian[samples]
+        return MotionKinematics(self.q[samples], frames, com, jacobian)
+
     def frame(self, frame_id: int) -> FramePath:
         """The path of a frame computed by :func:`along_motion`."""
         try:

@@ -27,6 +27,9 @@ import numpy as np
 
 #: Singular values of ``J Z`` at or below this are directions the task does not control.
 RANK_TOLERANCE = 1e-6
+#: Samples per block of the batched computations over time, so that their temporaries stay in
+#: cache on long motions (cost linear in the length).
+TIME_BLOCK = 1024
 #: Singular values above this share of the largest are read accurately from the Gram matrix.
 WELL_CONDITIONED = 1e-3
 
@@ -105,8 +108,12 @@ def initial_basis(constraints: np.ndarray | None, nv: int, samples: int) -> Null
     if count < nv and np.all(eig[:, 0] > (WELL_CONDITIONED * scale) ** 2):
         # Full row rank at every sample (the usual contacts): the last columns of the complete
         # QR factorization of the constraints' transpose span their null space.
-        q, _ = np.linalg.qr(constraints.transpose(0, 2, 1), mode="complete")
-        return NullSpace(q[:, :, count:].copy(), np.zeros((samples, 0, nv - count)))
+        base = np.empty((samples, nv, nv - count))
+        for start in range(0, samples, TIME_BLOCK):
+            block = slice(start, start + TIME_BLOCK)
+            q, _ = np.linalg.qr(constraints[block].transpose(0, 2, 1), mode="complete")
+            base[block] = q[:, :, count:]
+        return NullSpace(base, np.zeros((samples, 0, nv - count)))
     _, s, vt = np.linalg.svd(constraints, full_matrices=True)
     scale = np.maximum(1.0, s[:, :1])
     rank = np.count_nonzero(s > RANK_TOLERANCE * scale, axis=1)
@@ -194,9 +201,13 @@ def noise_power(basis: NullSpace, sigma_v: np.ndarray) -> np.ndarray:
     ``sigma_v`` per coordinate (:func:`noise_metric`): ``trace(S) - trace(W S Wᵀ)``."""
     metric = noise_metric(basis, sigma_v)
     power = np.einsum("trr->t", metric)
-    if basis.rows.shape[1] == 0:
+    rows = basis.rows
+    if rows.shape[1] == 0:
         return power
-    return power - np.einsum("tkr,tkr->t", basis.rows @ metric, basis.rows)
+    for start in range(0, basis.samples, TIME_BLOCK):
+        block = slice(start, start + TIME_BLOCK)
+        power[block] -= np.einsum("tkr,tkr->t", rows[block] @ metric[block], rows[block])
+    return power
 
 
 def noise_energy(weights: np.ndarray, basis: NullSpace, sigma_v: np.ndarray) -> float:
@@ -266,37 +277,54 @@ def shares(
     the same size share one batched computation."""
     gains, noises = np.zeros(len(jacobians)), np.zeros(len(jacobians))
     metric = noise_metric(basis, sigma_v)
+    reduced = [basis.reduced(jac) for jac in jacobians]
     sizes: dict[int, list[int]] = {}
     for i, jac in enumerate(jacobians):
         sizes.setdefault(jac.shape[1], []).append(i)
-    for members in sizes.values():
-        a = np.stack([basis.reduced(jacobians[i]) for i in members])  # (n, T, m, r)
-        if basis.rows.shape[1]:
-            a = a - (a @ basis.rows.transpose(0, 2, 1)) @ basis.rows
-        gram = a @ a.transpose(0, 1, 3, 2)
-        part = a @ u[:, :, None]  # (n, T, m, 1)
-        seen = (a @ metric) @ a.transpose(0, 1, 3, 2)  # A S Aᵀ, (n, T, m, m)
-        size = np.sqrt(np.sum(gram**2, axis=(2, 3)))
-        adj, det = adjugate(gram)
-        bound = smallest_eigenvalue_bound(gram, det)
-        well = bound > WELL_CONDITIONED**2 * np.maximum(1.0, size)
-        inverse = adj / np.where(well, det, 1.0)[..., None, None]  # G⁻¹ where well
-        gain = np.einsum("ntj,ntjk,ntk->nt", part[..., 0], inverse, part[..., 0])
-        noise = np.einsum("ntjk,ntkj->nt", inverse, seen)
-        poor = ~well
-        if np.any(poor):
-            eig, vectors = np.linalg.eigh(gram[poor])
-            singular = np.sqrt(np.clip(eig, 0.0, None))
-            keep = singular > RANK_TOLERANCE * np.maximum(1.0, singular[:, -1:])
-            inverse = np.where(keep, 1.0 / np.where(keep, eig, 1.0), 0.0)  # (p, m)
-            along = vectors.transpose(0, 2, 1)
-            projected = (along @ part[poor])[..., 0]
-            gain[poor] = np.sum(inverse * projected**2, axis=1)
-            seen_along = np.einsum("pji,pjk,pki->pi", vectors, seen[poor], vectors)
-            noise[poor] = np.sum(inverse * seen_along, axis=1)
-        gains[members] = np.sum(weights * gain, axis=1)
-        noises[members] = np.sum(weights * noise, axis=1)
+    for start in range(0, basis.samples, TIME_BLOCK):  # blocks that stay in cache
+        block = slice(start, start + TIME_BLOCK)
+        for members in sizes.values():
+            gain, noise = _block_shares(
+                [reduced[i][block] for i in members],
+                basis.rows[block],
+                u[block],
+                metric[block],
+            )
+            gains[members] += np.sum(weights[block] * gain, axis=1)
+            noises[members] += np.sum(weights[block] * noise, axis=1)
     return gains, noises
+
+
+def _block_shares(
+    reduced: list[np.ndarray], rows: np.ndarray, u: np.ndarray, metric: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample of a block, the energy and the noise of :func:`shares` for tasks of the same
+    size with ``J Z0`` ``reduced`` (each ``(T, m, r)``), shape ``(n, T)`` each."""
+    a = np.stack(reduced)  # (n, T, m, r)
+    if rows.shape[1]:
+        a = a - (a @ rows.transpose(0, 2, 1)) @ rows
+    gram = a @ a.transpose(0, 1, 3, 2)
+    part = a @ u[:, :, None]  # (n, T, m, 1)
+    seen = (a @ metric) @ a.transpose(0, 1, 3, 2)  # A S Aᵀ, (n, T, m, m)
+    size = np.sqrt(np.sum(gram**2, axis=(2, 3)))
+    adj, det = adjugate(gram)
+    bound = smallest_eigenvalue_bound(gram, det)
+    well = bound > WELL_CONDITIONED**2 * np.maximum(1.0, size)
+    inverse = adj / np.where(well, det, 1.0)[..., None, None]  # G⁻¹ where well
+    gain = np.einsum("ntj,ntjk,ntk->nt", part[..., 0], inverse, part[..., 0])
+    noise = np.einsum("ntjk,ntkj->nt", inverse, seen)
+    poor = ~well
+    if np.any(poor):
+        eig, vectors = np.linalg.eigh(gram[poor])
+        singular = np.sqrt(np.clip(eig, 0.0, None))
+        keep = singular > RANK_TOLERANCE * np.maximum(1.0, singular[:, -1:])
+        inverse = np.where(keep, 1.0 / np.where(keep, eig, 1.0), 0.0)  # (p, m)
+        along = vectors.transpose(0, 2, 1)
+        projected = (along @ part[poor])[..., 0]
+        gain[poor] = np.sum(inverse * projected**2, axis=1)
+        seen_along = np.einsum("pji,pjk,pki->pi", vectors, seen[poor], vectors)
+        noise[poor] = np.sum(inverse * seen_along, axis=1)
+    return gain, noise
 
 
 def explained(

@@ -64,7 +64,13 @@ from taskrec.candidates import check_candidates, default_candidates
 from taskrec.contacts import FrameMotion, frame_motion
 from taskrec.errors import MotionError, StillMotionError, TaskrecError
 from taskrec.evidence import Candidate, Problem, RecognitionSettings, consistency
-from taskrec.features import FeatureSeries, collect, feature_noise, target_from_final, target_json
+from taskrec.features import (
+    FeatureSeries,
+    candidate_kinematics,
+    feature_noise,
+    target_from_final,
+    target_json,
+)
 from taskrec.gaze_fit import (
     default_point,
     depth_variants,
@@ -127,9 +133,11 @@ def recognize(
     frame_names = _contact_frames(robot, contacts)
     gaze_frames = [e["frames"][0] for e in entries if e["kind"] == "gaze"]
     path_frames = list(dict.fromkeys([*frame_names, *gaze_frames]))
-    series, paths = collect(robot, motion, entries, path_frames)
+    prepared = candidate_kinematics(robot, motion, entries, path_frames)
+    paths = {name: prepared.path(name) for name in path_frames}
     found = _contacts(robot, contacts, frame_names, paths, velocity)
     contact_set = {robot.frame_name(f) for f in found}
+    series = prepared.series(robot, lambda entry: not _on_contacts(robot, entry, contact_set))
     t = motion.t - motion.t[0]
     on_decisions = {name: flags[grid] for name, flags in at_limit.items()}
     constraints, saturated = prior_constraints(robot, len(grid), on_decisions, found, paths)
