@@ -58,6 +58,9 @@ from taskrec.robots import Robot
 from taskrec.simulate import EncoderNoise, add_encoder_noise
 from taskrec.stackfile import scenario_from_dict
 
+#: Largest cost growth per unit of length (or of candidates) that counts as linear: the
+#: issue's 600 s ≤ 70 × the 10 s case.
+LINEAR = 70.0 / 60.0
 DT = 0.005
 SIGMA = 1e-4
 STACK = {
@@ -243,7 +246,7 @@ def report_stream(robot: Robot, lengths: Sequence[float]) -> None:
     if rows and min(r[0] for r in rows) == 10.0 and max(r[0] for r in rows) > 10.0:
         ten = next(r[1] for r in rows if r[0] == 10.0)
         longest, took, peak = max(rows)
-        verdict = "PASS" if took <= 1.17 * longest / 10.0 * ten else "FAIL"
+        verdict = "PASS" if took <= LINEAR * longest / 10.0 * ten else "FAIL"
         print(f"  {verdict}  cost grows linearly ({longest:g} s costs {took / ten:.1f} × 10 s)")
         verdict = "PASS" if peak <= 2 * 2**30 else "FAIL"
         print(f"  {verdict}  {longest:g} s streamed within 2 GB (peak RSS {peak / 2**20:.0f} MiB)")
@@ -293,7 +296,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         longest = max(rows)
         if longest > 10.0:
             growth = rows[longest][1] / seconds
-            ok = growth <= 1.17 * longest / 10.0  # 600 s ≤ 70 × the 10 s case
+            ok = growth <= LINEAR * longest / 10.0  # 600 s ≤ 70 × the 10 s case
             print(
                 f"  {'PASS' if ok else 'FAIL'}  cost grows linearly ({longest:g} s costs "
                 f"{growth:.1f} × the 10 s case, length ratio {longest / 10:g})"
@@ -329,7 +332,7 @@ def report_candidates(robot: Robot, motion: Motion, repeat: int) -> None:
         print(f"{count:>10d} {seconds:>16.3f} {seconds / count:>16.4f}")
     (few, t_few), (many, t_many) = rows
     ratio = (t_many / t_few) / (many / few)
-    verdict = "PASS" if ratio <= 1.17 else "FAIL"
+    verdict = "PASS" if ratio <= LINEAR else "FAIL"
     print(f"  {verdict}  cost grows linearly with the candidates ({ratio:.2f} × proportional)")
 
 

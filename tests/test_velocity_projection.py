@@ -176,7 +176,7 @@ def test_shares_of_several_tasks_equal_their_explained_energies(block: int, monk
         assert noise == pytest.approx(expected_noise, rel=1e-9)
         after = proj.energy(weights, proj.coordinates(proj.reduce(basis, space), v))
         assert gain == pytest.approx(proj.energy(weights, u) - after, rel=1e-9)
-        through = basis.ambient(space.rows)  # the noise from its definition, V Zᵀ
+        through = space.rows @ basis.base.transpose(0, 2, 1)  # the noise from its definition: V Zᵀ
         assert noise == pytest.approx(
             np.sum(weights * np.sum(through**2 * sigma_v[:, None] ** 2, axis=(1, 2)))
         )
@@ -222,3 +222,16 @@ def test_adjugate_over_determinant_is_the_inverse(m: int) -> None:
     np.testing.assert_allclose(adj / det[..., None, None], np.linalg.inv(gram), rtol=1e-8)
     bound = proj.smallest_eigenvalue_bound(gram, det)
     assert np.all(bound <= np.linalg.eigvalsh(gram)[..., 0] * (1 + 1e-12))
+
+
+def test_noise_from_differences_is_that_of_the_integrated_trajectory() -> None:
+    """The encoder noise read from the forward differences' third differences equals the one
+    read from the fourth differences of the trajectory they integrate to (uneven times)."""
+    from taskrec.velocity import differences_noise, estimate_noise
+
+    rng = np.random.default_rng(7)
+    t = np.cumsum(rng.uniform(0.004, 0.006, size=400))
+    v = rng.normal(size=(400, 5)) * np.array([1.0, 0.1, 2.0, 0.5, 0.01])
+    steps = v[:-1] * np.diff(t)[:, None]
+    trajectory = np.vstack([np.zeros((1, 5)), np.cumsum(steps, axis=0)])
+    np.testing.assert_allclose(differences_noise(t, v), estimate_noise(trajectory), rtol=1e-9)

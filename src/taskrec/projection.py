@@ -85,11 +85,6 @@ class NullSpace:
             return reduced
         return reduced - (reduced @ self.rows.transpose(0, 2, 1)) @ self.rows
 
-    def ambient(self, x: np.ndarray) -> np.ndarray:
-        """``x Z0ᵀ`` for rows ``x`` in ``Z0`` coordinates ``(T, m, r)``: shape ``(T, m, nv)``;
-        for rows orthogonal to ``W`` (as those of :meth:`project`) it is ``x Zᵀ``."""
-        return x @ self.base.transpose(0, 2, 1)
-
     def matrix(self) -> np.ndarray:
         """``Z`` itself, shape ``(T, nv, r)`` (for inspection: the algorithms never form it)."""
         if self.rows.shape[1] == 0:

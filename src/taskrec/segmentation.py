@@ -47,9 +47,8 @@ from taskrec.robots import Robot
 from taskrec.switches import MIN_HALF_WINDOW, break_statistic, candidate_switches, exceedance
 from taskrec.tasks import build_task
 from taskrec.velocity import (
-    estimate_noise,
+    differences_noise,
     forward_differences,
-    integrated,
     joint_velocities,
     smoothing_window,
 )
@@ -235,7 +234,7 @@ class Segmenter:
             self.raw = forward_differences(robot, motion.t, motion.q)
         else:
             self.raw = raw
-        sigma_q = estimate_noise(integrated(motion.t, self.raw))
+        sigma_q = differences_noise(motion.t, self.raw)
         # forward difference of white noise
         self.sigma_raw = np.sqrt(2.0) * np.maximum(sigma_q, SIGMA_FLOOR) / self.dt
         smoothing = settings.recognition.window or smoothing_window(self.raw, sigma_q, self.dt)

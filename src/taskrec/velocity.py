@@ -13,8 +13,8 @@ twist, then one entry per joint). It is read from the configuration samples:
   energy below :data:`NOISE_ENERGY_SHARE` of the motion's own energy. Noise-free motions keep
   the exact differences (window 1).
 * The noise is estimated per velocity coordinate from the data themselves: the median absolute
-  fourth difference of the tangent-space trajectory (the forward differences integrated,
-  :func:`integrated`, as ``pin.difference(q_0, q_k)`` over a few samples). A fourth
+  fourth difference of the tangent-space trajectory (the forward differences integrated, as
+  ``pin.difference(q_0, q_k)`` over a few samples: :func:`differences_noise`). A fourth
   difference multiplies white noise by ``√70`` and a smooth motion by ``(Δt)^4`` times its fourth
   derivative, so the estimate sees the encoder noise and hardly the motion.
 """
@@ -73,21 +73,32 @@ def forward_differences(robot: Robot, t: np.ndarray, q: np.ndarray) -> np.ndarra
     return v
 
 
-def integrated(t: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """The tangent-space trajectory ``Σ_{j<k} v_j Δt_j`` of forward differences ``v`` (``(T,
-    nv)``, last row repeated) at times ``t``: what :func:`estimate_noise` needs, since its
-    fourth differences are those of ``pin.difference(q_0, q_k)`` up to the curvature of the
-    configuration space over four samples."""
+def differences_noise(t: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Encoder noise σ per velocity coordinate, shape ``(nv,)``, from forward differences ``v``
+    (``(T, nv)``, last row repeated) at times ``t``: :func:`estimate_noise` of the tangent-space
+    trajectory ``x_k = Σ_{j<k} v_j Δt_j`` (whose fourth differences are those of
+    ``pin.difference(q_0, q_k)`` up to the curvature of the configuration space over four
+    samples), computed as the third differences of the steps ``v_k Δt_k`` since
+    ``x_{k+1} - x_k`` is that step (no trajectory is formed: long motions stay cheap)."""
+    if len(v) < 5:
+        return np.zeros(v.shape[1])
     steps = v[:-1] * np.diff(t)[:, None]
-    return np.vstack([np.zeros((1, v.shape[1])), np.cumsum(steps, axis=0)])
+    return _mad_sigma(np.diff(steps, n=3, axis=0))
 
 
 def estimate_noise(x: np.ndarray) -> np.ndarray:
     """Encoder noise σ per coordinate of a tangent-space trajectory ``x`` (``(T, n)``)."""
     if len(x) < 5:
         return np.zeros(x.shape[1])
-    fourth = np.diff(x, n=4, axis=0)
-    return _MAD_TO_SIGMA * np.median(np.abs(fourth - np.median(fourth, axis=0)), axis=0)
+    return _mad_sigma(np.diff(x, n=4, axis=0))
+
+
+def _mad_sigma(fourth: np.ndarray) -> np.ndarray:
+    """σ of white noise from its fourth differences (``(T, n)``), by their median absolute
+    deviation."""
+    deviation = fourth - np.median(fourth, axis=0)
+    np.abs(deviation, out=deviation)
+    return _MAD_TO_SIGMA * np.median(deviation, axis=0)
 
 
 @functools.lru_cache(maxsize=4096)
@@ -127,7 +138,7 @@ def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) ->
         raise MotionError(f"too few samples to estimate velocities: {len(t)} (at least 8)")
     dt = float(np.median(np.diff(t)))
     v = forward_differences(robot, t, q)
-    sigma_q = estimate_noise(integrated(t, v))
+    sigma_q = differences_noise(t, v)
     if window is None:
         window = smoothing_window(v, sigma_q, dt)
     if window > 1:
