@@ -20,7 +20,7 @@ Energies are time integrals ``∫ ‖·‖² dt`` computed as ``Σ_k w_k ‖·�
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,8 +57,9 @@ class NullSpace:
     Attributes:
         base: ``Z0``, shape ``(T, nv, r)``.
         rows: ``W``, shape ``(T, K, r)`` (``K = 0`` for the prior constraints alone).
-        cache: ``J Z0`` per Jacobian array (keyed by identity), and the noise metric
-            (:func:`noise_metric`), shared by every null space grown from the same ``Z0``.
+        cache: Quantities of ``Z0`` and an array (``J Z0`` per Jacobian array, the
+            coordinates of a velocity, the noise metric), shared by every null space grown
+            from the same ``Z0`` (:meth:`shared`).
     """
 
     base: np.ndarray
@@ -70,13 +71,22 @@ class NullSpace:
         """Number of samples ``T``."""
         return int(self.base.shape[0])
 
+    def shared(
+        self, kind: str, source: np.ndarray, compute: Callable[[], np.ndarray]
+    ) -> np.ndarray:
+        """``compute()``, a quantity of ``Z0`` and the array ``source``, computed once per
+        ``kind`` and array and kept in :attr:`cache` (keyed by the array's identity; the entry
+        keeps the array alive, so that the identity is not reused)."""
+        key = (kind, id(source))
+        entry = self.cache.get(key)
+        if entry is None or entry[0] is not source:
+            entry = (source, compute())
+            self.cache[key] = entry
+        return entry[1]
+
     def reduced(self, jacobians: np.ndarray) -> np.ndarray:
         """``J Z0``, shape ``(T, m, r)``, computed once per Jacobian array."""
-        entry = self.cache.get(id(jacobians))
-        if entry is None or entry[0] is not jacobians:
-            entry = (jacobians, jacobians @ self.base)
-            self.cache[id(jacobians)] = entry
-        return entry[1]
+        return self.shared("reduced", jacobians, lambda: jacobians @ self.base)
 
     def project(self, jacobians: np.ndarray) -> np.ndarray:
         """``J Z``, shape ``(T, m, r)``, for ``J`` of shape ``(T, m, nv)``."""
@@ -161,12 +171,7 @@ def reduce(basis: NullSpace, space: RowSpace) -> NullSpace:
 def coordinates(basis: NullSpace, v: np.ndarray) -> np.ndarray:
     """``Zᵀ q̇`` at every sample, shape ``(T, r)``; ``‖Zᵀ q̇‖ = ‖P q̇‖``. ``Z0ᵀ q̇`` is computed
     once per velocity array and kept on the basis."""
-    key = ("coordinates", id(v))
-    entry = basis.cache.get(key)
-    if entry is None or entry[0] is not v:
-        entry = (v, (v[:, None, :] @ basis.base)[:, 0, :])
-        basis.cache[key] = entry
-    u = entry[1]
+    u = basis.shared("coordinates", v, lambda: (v[:, None, :] @ basis.base)[:, 0, :])
     if basis.rows.shape[1] == 0:
         return u
     return u - ((basis.rows @ u[:, :, None]).transpose(0, 2, 1) @ basis.rows)[:, 0, :]
@@ -182,13 +187,12 @@ def noise_metric(basis: NullSpace, sigma_v: np.ndarray) -> np.ndarray:
     ``sigma_v`` per coordinate (``(nv,)``, or ``(T, nv)`` when it varies in time) seen in the
     coordinates of ``Z0``; a row ``x`` orthogonal to ``W`` sees the noise power ``x S xᵀ``.
     Cached on the basis per noise array."""
-    key = ("noise", id(sigma_v))
-    entry = basis.cache.get(key)
-    if entry is None or entry[0] is not sigma_v:
+
+    def metric() -> np.ndarray:
         variance = np.broadcast_to(sigma_v**2, basis.base.shape[:2])
-        entry = (sigma_v, basis.base.transpose(0, 2, 1) @ (basis.base * variance[:, :, None]))
-        basis.cache[key] = entry
-    return entry[1]
+        return basis.base.transpose(0, 2, 1) @ (basis.base * variance[:, :, None])
+
+    return basis.shared("noise", sigma_v, metric)
 
 
 def noise_power(basis: NullSpace, sigma_v: np.ndarray) -> np.ndarray:
