@@ -29,9 +29,9 @@ import argparse
 import json
 from pathlib import Path
 
-from taskrec.boxing import BoxingSettings, boxing_accuracy
+from taskrec.experiments.boxing import BoxingSettings, boxing_accuracy
 from taskrec.outputs import write_file
-from taskrec.transitions import DEFAULT_OUTLIER
+from taskrec.sequence.transitions import DEFAULT_OUTLIER
 
 TARGET = 0.95
 

@@ -54,10 +54,10 @@ import numpy as np
 import pinocchio as pin
 
 import taskrec
-from taskrec.controller import SolverSettings
-from taskrec.result import RecognitionResult, RecognizedTask
-from taskrec.robots import Robot
-from taskrec.scenarios import RandomScenario, random_scenario, scenario_rng
+from taskrec.control.controller import SolverSettings
+from taskrec.experiments.scenarios import RandomScenario, random_scenario, scenario_rng
+from taskrec.recognition.result import RecognitionResult, RecognizedTask
+from taskrec.robot import Robot
 
 #: Encoder noise levels [rad].
 SIGMAS = (0.0, 1e-4, 1e-3)

@@ -34,10 +34,10 @@ from typing import Any
 import numpy as np
 
 import taskrec
-from taskrec.scheduled_scenarios import ScheduledScenario, random_scheduled, task_key
-from taskrec.segmentation import SegmentationResult, segment
-from taskrec.simulate import EncoderNoise, add_encoder_noise
-from taskrec.stream import Recognizer
+from taskrec.control.simulate import EncoderNoise, add_encoder_noise
+from taskrec.experiments.scheduled_scenarios import ScheduledScenario, random_scheduled, task_key
+from taskrec.sequence.segmentation import SegmentationResult, segment
+from taskrec.sequence.stream import Recognizer
 
 SIGMAS = (0.0, 1e-4, 1e-3)
 TOLERANCE = {0.0: 0.05, 1e-4: 0.1, 1e-3: 0.1}
@@ -255,7 +255,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
     boxing = {}
     if not args.no_boxing:
-        from taskrec.boxing import boxing_accuracy
+        from taskrec.experiments.boxing import boxing_accuracy
 
         print(f"\nBoxing corpus: train {args.boxing_train}, held out {args.boxing_test} sequences")
         print(f"{'σ [rad]':>8} {'labels (HMM)':>13} {'labels (alone)':>15} {'segments/phases':>16}")

@@ -18,11 +18,11 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from taskrec.cli import example_stack
-from taskrec.controller import SolverSettings, StackOfTasks
-from taskrec.robots import Robot, position_limits
-from taskrec.simulate import simulate, task_errors
-from taskrec.stackfile import contact_tasks, load_stack_file
+from taskrec.control.controller import SolverSettings, StackOfTasks
+from taskrec.control.examples import example_stack
+from taskrec.control.simulate import simulate, task_errors
+from taskrec.control.stackfile import contact_tasks, load_stack_file
+from taskrec.robot import Robot, position_limits
 from taskrec.tasks import PoseTask, PositionTask
 
 

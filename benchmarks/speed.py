@@ -47,16 +47,16 @@ from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
+import taskrec.stream
 
 import taskrec
-import taskrec.stream
-from taskrec.candidates import default_candidates
-from taskrec.features import collect
-from taskrec.gaze_fit import default_point, gaze_series
+from taskrec.control.simulate import EncoderNoise, add_encoder_noise
+from taskrec.control.stackfile import scenario_from_dict
 from taskrec.motion import Motion
-from taskrec.robots import Robot
-from taskrec.simulate import EncoderNoise, add_encoder_noise
-from taskrec.stackfile import scenario_from_dict
+from taskrec.recognition.candidates import default_candidates
+from taskrec.recognition.features import collect
+from taskrec.recognition.gaze_fit import default_point, gaze_series
+from taskrec.robot import Robot
 
 #: Largest cost growth per unit of length (or of candidates) that counts as linear: the
 #: issue's 600 s ≤ 70 × the 10 s case.

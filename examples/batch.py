@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import taskrec
-from taskrec.scenarios import build_stack
+from taskrec.experiments.scenarios import build_stack
 
 if __name__ == "__main__":  # worker processes import this file: build nothing at import
     parser = argparse.ArgumentParser()

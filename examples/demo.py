@@ -7,7 +7,7 @@ Run: ``python examples/demo.py``.
 """
 
 import taskrec
-from taskrec.cli import example_stack
+from taskrec.control.examples import example_stack
 
 for stack in ("paper_reach_no_task.yaml", "paper_reach_task.yaml"):
     scenario = taskrec.load_stack_file(example_stack(stack))

@@ -11,8 +11,8 @@ Run: ``python examples/follow.py``.
 import time
 
 import taskrec
-from taskrec.cli import example_stack
-from taskrec.stream import Recognizer
+from taskrec.control.examples import example_stack
+from taskrec.sequence.stream import Recognizer
 
 scenario = taskrec.load_stack_file(example_stack("reach_hold_return.yaml"))
 motion = scenario.simulate()

@@ -6,7 +6,7 @@ Run: ``python examples/paper.py [OUT_DIR]`` (default ``examples_out/paper``; abo
 import sys
 from pathlib import Path
 
-from taskrec.paper import run_paper
+from taskrec.experiments.paper import run_paper
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out") / "paper"
 summary = run_paper(out, noise=1e-3, seed=0)  # refuses to overwrite an earlier run's files

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import taskrec
-from taskrec.cli import example_stack
+from taskrec.control.examples import example_stack
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 out.mkdir(exist_ok=True)

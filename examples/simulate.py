@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 
 import taskrec
-from taskrec.cli import example_stack
-from taskrec.plots import plot_task_errors
+from taskrec.apps.plots import plot_task_errors
+from taskrec.control.examples import example_stack
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 out.mkdir(exist_ok=True)

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import taskrec
-from taskrec import viewer
+from taskrec.apps import viewer
 
 args = [a for a in sys.argv[1:] if not a.startswith("--")]
 out = Path(args[0] if args else "examples_out")

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
+from taskrec.control.simulate import simulate
+from taskrec.experiments.scenarios import build_stack
 from taskrec.motion import save_motion
-from taskrec.robots import Robot
-from taskrec.scenarios import build_stack
-from taskrec.simulate import simulate
+from taskrec.robot import Robot
 
 
 def generate_motions(robot: Robot, folder: Path, count: int, duration: float = 1.5) -> list[Path]:

@@ -6,7 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from taskrec.robots import Robot, load_robot, position_limits
+from taskrec.robot import Robot, position_limits
+from taskrec.robots import load_robot
 
 
 @pytest.fixture(scope="session")

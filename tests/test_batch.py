@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 from _motions import generate_motions
 
-from taskrec import batch
-from taskrec.batch import BatchOptions, run_batch
-from taskrec.cli import main
-from taskrec.robots import Robot
+from taskrec.apps import batch
+from taskrec.apps.batch import BatchOptions, run_batch
+from taskrec.apps.cli import main
+from taskrec.robot import Robot
 
 COUNT = 20
 

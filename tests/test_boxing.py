@@ -7,7 +7,9 @@ import itertools
 import numpy as np
 import pytest
 
-from taskrec.boxing import (
+from taskrec.control.stackfile import scenario_from_dict
+from taskrec.errors import TaskrecError
+from taskrec.experiments.boxing import (
     GUARD,
     GUARD_GAIN,
     PUNCH_GAIN,
@@ -23,11 +25,9 @@ from taskrec.boxing import (
     label_of,
     train_model,
 )
-from taskrec.errors import TaskrecError
 from taskrec.motion import Motion
-from taskrec.robots import Robot, limit_margin, position_limits
-from taskrec.stackfile import scenario_from_dict
-from taskrec.transitions import estimate_transitions
+from taskrec.robot import Robot, limit_margin, position_limits
+from taskrec.sequence.transitions import estimate_transitions
 
 
 def test_same_seed_same_corpus_and_sequences_do_not_depend_on_the_corpus_size() -> None:

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taskrec.cli import example_stack, main
+from taskrec.apps.cli import main
+from taskrec.control.examples import example_stack
 from taskrec.motion import load_motion
 from taskrec.robots import load_robot
 

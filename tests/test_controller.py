@@ -6,16 +6,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from taskrec.controller import (
+from taskrec.control.controller import (
     SolverSettings,
     StackOfTasks,
     damped_inverse_bound,
     damped_inverse_singular_values,
     solve_hierarchy,
 )
-from taskrec.robots import Robot, position_limits
-from taskrec.simulate import simulate, task_errors
-from taskrec.stackfile import contact_tasks
+from taskrec.control.simulate import simulate, task_errors
+from taskrec.control.stackfile import contact_tasks
+from taskrec.robot import Robot, position_limits
 from taskrec.tasks import ComTask, PositionTask, PostureTask, Task
 
 CONTACT_GAIN = 50.0
@@ -208,8 +208,8 @@ def test_posture_target_beyond_a_limit_stops_on_the_limit(talos: Robot) -> None:
 
 
 def test_free_flyer_noise_is_separate_from_joint_noise(talos: Robot) -> None:
+    from taskrec.control.simulate import EncoderNoise, add_encoder_noise
     from taskrec.motion import Motion
-    from taskrec.simulate import EncoderNoise, add_encoder_noise
 
     q = np.tile(talos.posture(), (2000, 1))
     motion = Motion(np.arange(2000) * 0.005, q, talos.name, talos.joint_names)

@@ -44,7 +44,7 @@ def test_exported_api_is_documented() -> None:
 
 
 def test_array_arguments_have_their_shapes_documented() -> None:
-    from taskrec import batch, progress, report, viewer
+    from taskrec.apps import batch, progress, report, viewer
 
     for module in (batch, progress, report, viewer):
         for name, obj in vars(module).items():

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from taskrec.cli import build_parser
+from taskrec.apps.cli import build_parser
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from taskrec.cli import example_stack
-from taskrec.robots import position_limits
-from taskrec.simulate import simulate, task_errors
-from taskrec.stackfile import load_stack_file
+from taskrec.control.examples import example_stack
+from taskrec.control.simulate import simulate, task_errors
+from taskrec.control.stackfile import load_stack_file
+from taskrec.robot import position_limits
 
 
 def _final_frame_position(scenario, motion, frame: str) -> np.ndarray:

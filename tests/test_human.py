@@ -10,9 +10,9 @@ import pytest
 
 pytest.importorskip("pybullet")
 
-from taskrec import human
 from taskrec.errors import TaskrecError
-from taskrec.human import (
+from taskrec.human import analysis as human
+from taskrec.human.analysis import (
     REACH_R2,
     ClipAnalysis,
     SegmentationSettings,

@@ -9,10 +9,10 @@ import pytest
 
 pytest.importorskip("pybullet")
 
-from taskrec import imitate as imitation
 from taskrec.errors import TaskrecError
-from taskrec.human import ClipAnalysis, analyze_clip
-from taskrec.imitate import (
+from taskrec.human import imitation as imitation
+from taskrec.human.analysis import ClipAnalysis, analyze_clip
+from taskrec.human.imitation import (
     ImitationResult,
     ImitationSettings,
     Workspace,
@@ -24,7 +24,7 @@ from taskrec.imitate import (
 )
 from taskrec.mocap import load_clip, load_humanoid
 from taskrec.motion import load_motion
-from taskrec.robots import Robot
+from taskrec.robot import Robot
 
 PUNCH = "humanoid3d_punch"
 

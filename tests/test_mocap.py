@@ -26,7 +26,8 @@ from taskrec.mocap import (  # noqa: E402
     read_bvh,
     read_c3d,
 )
-from taskrec.robots import Robot  # noqa: E402
+from taskrec.mocap import humanoid as humanoid_model  # noqa: E402
+from taskrec.robot import Robot  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -39,8 +40,8 @@ def bullet() -> Iterator[tuple[int, int]]:
     """A pybullet client (no GUI) with the humanoid loaded as DeepMimic loads it."""
     client = pybullet.connect(pybullet.DIRECT)
     body = pybullet.loadURDF(
-        str(deepmimic.humanoid_urdf_path()),
-        globalScaling=deepmimic.URDF_SCALE,
+        str(humanoid_model.humanoid_urdf_path()),
+        globalScaling=humanoid_model.URDF_SCALE,
         flags=pybullet.URDF_MAINTAIN_LINK_ORDER,
         physicsClientId=client,
     )

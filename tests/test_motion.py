@@ -9,7 +9,8 @@ import pytest
 
 from taskrec.errors import MotionError
 from taskrec.motion import Motion, load_motion, save_motion
-from taskrec.robots import Robot, load_robot
+from taskrec.robot import Robot
+from taskrec.robots import load_robot
 
 
 @pytest.fixture(scope="module")

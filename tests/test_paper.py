@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from taskrec.errors import TaskrecError
-from taskrec.paper import FIGURES, SUMMARY, run_paper
+from taskrec.experiments.paper import FIGURES, SUMMARY, run_paper
 
 #: Share of the stack files' durations the test simulates (keeps the test to a few seconds).
 SHORT = 0.3

@@ -10,11 +10,11 @@ import pytest
 import yaml
 from _motions import generate_motions
 
-from taskrec import progress
-from taskrec.cli import main
-from taskrec.robots import Robot
-from taskrec.simulate import simulate
-from taskrec.stackfile import load_stack_file
+from taskrec.apps import progress
+from taskrec.apps.cli import main
+from taskrec.control.simulate import simulate
+from taskrec.control.stackfile import load_stack_file
+from taskrec.robot import Robot
 
 STACK = {
     "robot": "talos",

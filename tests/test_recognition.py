@@ -10,12 +10,12 @@ import pinocchio as pin
 import pytest
 
 import taskrec
-from taskrec.cli import example_stack
+from taskrec.control.examples import example_stack
+from taskrec.control.stackfile import scenario_from_dict
 from taskrec.errors import MotionError, RobotError, StillMotionError, TaskrecError, TaskSpecError
+from taskrec.experiments.scenarios import random_scenario, scenario_rng
 from taskrec.motion import Motion
-from taskrec.result import RecognitionResult
-from taskrec.scenarios import random_scenario, scenario_rng
-from taskrec.stackfile import scenario_from_dict
+from taskrec.recognition.result import RecognitionResult
 
 FEET = ["left_foot", "right_foot"]
 
@@ -378,7 +378,7 @@ def test_a_gaze_is_not_taken_for_the_neck_posture_it_moves(talos) -> None:
     # With the torso held upright a gaze moves only the neck joints, so the neck posture
     # explains the same motion (more of it, before the torso hold is selected); noise-free
     # only the gaze decays exactly as an exponential. A gaze pushed mid-sequence:
-    from taskrec.scheduled_scenarios import random_scheduled
+    from taskrec.experiments.scheduled_scenarios import random_scheduled
 
     drawn = random_scheduled(talos, np.random.default_rng([0, 3]))
     gaze_push, next_switch = drawn.switches[0], drawn.switches[1]
@@ -396,8 +396,8 @@ def test_gaze_fit_jacobian_matches_finite_differences() -> None:
     """The analytic Jacobian of the gaze fit's residual, in front of and behind the frame."""
     import pinocchio as pin
 
-    from taskrec.gaze_fit import _jacobian, _residual
     from taskrec.kinematics import FramePath
+    from taskrec.recognition.gaze_fit import _jacobian, _residual
 
     rng = np.random.default_rng(0)
     samples = 30
@@ -417,7 +417,7 @@ def test_a_gaze_turning_the_neck_alone_is_not_taken_for_the_neck_posture(talos) 
     """A gaze pushed while the torso is still: the neck posture explains the joint motion as
     well as the gaze with a torso hold, but the gaze's exponential fits far better; the still
     torso and CoM it needs are reported as holds."""
-    from taskrec.scheduled_scenarios import random_scheduled
+    from taskrec.experiments.scheduled_scenarios import random_scheduled
 
     drawn = random_scheduled(talos, np.random.default_rng([0, 5]))
     push = next(e for e in drawn.scenario.events if e.action == "push")
@@ -438,7 +438,7 @@ def test_two_hands_are_not_reported_through_their_relative_position(talos) -> No
     """A hand re-targeted while the other still converges: the relative position of the hands
     fits an exponential to the noise while the slowly converging hand only follows the law;
     the two hand positions explain the same motion and are simpler, so they are reported."""
-    from taskrec.scheduled_scenarios import random_scheduled
+    from taskrec.experiments.scheduled_scenarios import random_scheduled
 
     drawn = random_scheduled(talos, np.random.default_rng([0, 22]))
     motion = drawn.motion

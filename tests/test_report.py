@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 from _motions import generate_motions
 
-from taskrec.cli import main
+from taskrec.apps.cli import main
+from taskrec.apps.report import build_report, model_error
 from taskrec.motion import load_motion
-from taskrec.recognition import recognize
-from taskrec.report import build_report, model_error
-from taskrec.result import RecognitionResult, save_result
-from taskrec.robots import Robot
+from taskrec.recognition.pipeline import recognize
+from taskrec.recognition.result import RecognitionResult, save_result
+from taskrec.robot import Robot
 
 
 class Page(HTMLParser):

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from taskrec.errors import RobotError
-from taskrec.robots import STANDARD_ALIASES, available_robots, load_robot, robots_directory
+from taskrec.robot import STANDARD_ALIASES
+from taskrec.robots import available_robots, load_robot, robots_directory
 
 
 @pytest.mark.parametrize("name", ["talos", "romeo", "g1", "icub", "human"])

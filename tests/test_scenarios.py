@@ -6,11 +6,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from taskrec.candidates import default_candidates
+from taskrec.control.simulate import simulate, task_errors
 from taskrec.errors import TaskrecError
-from taskrec.recognition import recognize
-from taskrec.robots import Robot, position_limits
-from taskrec.scenarios import (
+from taskrec.experiments.scenarios import (
     CONTACTS,
     GAIN_RANGE,
     POSTURE,
@@ -23,7 +21,9 @@ from taskrec.scenarios import (
     random_scenario,
     scenario_rng,
 )
-from taskrec.simulate import simulate, task_errors
+from taskrec.recognition.candidates import default_candidates
+from taskrec.recognition.pipeline import recognize
+from taskrec.robot import Robot, position_limits
 
 
 @pytest.fixture(scope="module")

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import taskrec
+from taskrec.control.simulate import task_errors
+from taskrec.control.stackfile import load_stack_file, scenario_from_dict
 from taskrec.errors import StackFileError
-from taskrec.simulate import task_errors
-from taskrec.stackfile import load_stack_file, scenario_from_dict
 
 STACKS = Path(taskrec.__file__).parent / "data" / "stacks"
 BASE = {
@@ -135,7 +135,7 @@ def test_bad_events_are_refused_with_one_line(events, message) -> None:
 
 
 def test_shipped_scheduled_examples_run_without_reaching_a_joint_limit() -> None:
-    from taskrec.scheduled_scenarios import approaches_limit
+    from taskrec.experiments.scheduled_scenarios import approaches_limit
 
     for name in ("reach_hold_return", "boxing_jab_jab_uppercut", "waiter"):
         sc = load_stack_file(STACKS / f"{name}.yaml")

@@ -10,14 +10,14 @@ import pytest
 from scipy.stats import chi2
 
 import taskrec
-from taskrec.cli import main
+from taskrec.apps.cli import main
+from taskrec.control.simulate import EncoderNoise, add_encoder_noise
+from taskrec.control.stackfile import load_stack_file
 from taskrec.errors import MotionError
-from taskrec.law_break import chow_test
 from taskrec.motion import Motion, save_motion
-from taskrec.segmentation import remaining_speed, segment
-from taskrec.simulate import EncoderNoise, add_encoder_noise
-from taskrec.stackfile import load_stack_file
-from taskrec.switches import break_statistic, candidate_switches, change_basis, threshold
+from taskrec.sequence.law_break import chow_test
+from taskrec.sequence.segmentation import remaining_speed, segment
+from taskrec.sequence.switches import break_statistic, candidate_switches, change_basis, threshold
 
 STACKS = Path(taskrec.__file__).parent / "data" / "stacks"
 FEET = ["left_foot", "right_foot"]
@@ -165,7 +165,7 @@ def test_cli_segment_writes_json_and_timeline(tmp_path, reach_hold_return, capsy
 
 
 def test_random_scheduled_motions_are_reproducible_and_every_segment_moves(talos) -> None:
-    from taskrec.scheduled_scenarios import approaches_limit, random_scheduled
+    from taskrec.experiments.scheduled_scenarios import approaches_limit, random_scheduled
 
     a = random_scheduled(talos, np.random.default_rng([5, 1]))
     b = random_scheduled(talos, np.random.default_rng([5, 1]))
@@ -180,7 +180,7 @@ def test_a_relative_position_look_alike_makes_no_switch() -> None:
     """After the right hand is re-targeted, a short stretch is recognized through the hands'
     relative position while the whole segment is the two hands: the relative position's misfit
     is no law break (it is left out when both hands are tested), so no switch is added there."""
-    from taskrec.scheduled_scenarios import random_scheduled
+    from taskrec.experiments.scheduled_scenarios import random_scheduled
 
     robot = taskrec.load_robot("talos")
     drawn = random_scheduled(robot, np.random.default_rng([0, 20]))
@@ -195,7 +195,7 @@ def test_a_re_target_under_heavy_noise_is_kept() -> None:
     """σ = 1e-3 rad: a hand re-targeted while the other converges; over 0.05 s the hand's rate
     varies less than three times its noise (no evidence either side), over the law window of
     0.1 s it follows its law after the switch, and the switch is kept."""
-    from taskrec.scheduled_scenarios import random_scheduled
+    from taskrec.experiments.scheduled_scenarios import random_scheduled
 
     robot = taskrec.load_robot("talos")
     drawn = random_scheduled(robot, np.random.default_rng([0, 0]))

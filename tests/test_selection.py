@@ -6,9 +6,9 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from taskrec.evidence import Candidate
-from taskrec.features import FeatureSeries
-from taskrec.selection import TIE, best_candidate
+from taskrec.recognition.evidence import Candidate
+from taskrec.recognition.features import FeatureSeries
+from taskrec.recognition.selection import TIE, best_candidate
 
 
 def hold(name: str, kind: str = "orientation") -> Candidate:

@@ -9,8 +9,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from taskrec.control.stackfile import load_stack_file, scenario_from_dict
 from taskrec.errors import StackFileError
-from taskrec.stackfile import load_stack_file, scenario_from_dict
 from taskrec.tasks import GazeTask, OrientationTask, PoseTask, PositionTask
 
 BASE = {
@@ -65,7 +65,7 @@ def test_offsets_are_relative_to_the_initial_value_and_targets_absolute() -> Non
 
 
 def test_shipped_examples_load(tmp_path: Path) -> None:
-    from taskrec.cli import example_stack
+    from taskrec.control.examples import example_stack
 
     for name in ("paper_reach_no_task.yaml", "paper_reach_task.yaml", "paper_scale_test.yaml"):
         sc = load_stack_file(example_stack(name))

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 import taskrec
-from taskrec.cli import main
+from taskrec.apps.cli import main
+from taskrec.control.stackfile import load_stack_file
 from taskrec.errors import MotionError
 from taskrec.motion import save_motion
-from taskrec.segmentation import segment
-from taskrec.stackfile import load_stack_file
-from taskrec.stream import Recognizer, StreamSettings, csv_samples
+from taskrec.sequence.segmentation import segment
+from taskrec.sequence.stream import Recognizer, StreamSettings, csv_samples
 
 STACKS = Path(taskrec.__file__).parent / "data" / "stacks"
 FEET = ["left_foot", "right_foot"]

@@ -13,7 +13,8 @@ from conftest import random_configuration
 
 from taskrec.errors import TaskSpecError
 from taskrec.kinematics import along_motion
-from taskrec.robots import Robot, load_robot
+from taskrec.robot import Robot
+from taskrec.robots import load_robot
 from taskrec.tasks import (
     ComTask,
     GazeTask,
@@ -134,7 +135,7 @@ def test_errors_along_a_motion_equal_the_per_sample_ones(robot_name: str) -> Non
 def test_gaze_series_is_the_gaze_task_along_a_motion() -> None:
     """The gaze candidate's series (built by the gaze fit for a point) is the gaze task's error
     relative to its first sample, with the task's Jacobian."""
-    from taskrec.gaze_fit import gaze_series
+    from taskrec.recognition.gaze_fit import gaze_series
 
     robot = load_robot("talos")
     rng = np.random.default_rng(4)

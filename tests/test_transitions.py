@@ -10,13 +10,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from taskrec.boxing import BoxingSettings, boxing_accuracy
 from taskrec.errors import TaskrecError
+from taskrec.experiments.boxing import BoxingSettings, boxing_accuracy
 from taskrec.motion import Motion
-from taskrec.result import RecognitionResult, RecognizedTask
-from taskrec.robots import Robot
-from taskrec.segmentation import Segment
-from taskrec.transitions import (
+from taskrec.recognition.result import RecognitionResult, RecognizedTask
+from taskrec.robot import Robot
+from taskrec.sequence.segmentation import Segment
+from taskrec.sequence.transitions import (
     TransitionModel,
     align_states,
     estimate_transitions,

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import taskrec
-from taskrec import projection as proj
-from taskrec.cli import example_stack
+from taskrec.control.examples import example_stack
 from taskrec.errors import MotionError
 from taskrec.motion import Motion
+from taskrec.recognition import projection as proj
 from taskrec.velocity import NOISE_ENERGY_SHARE, joint_velocities
 
 
@@ -137,8 +137,8 @@ def test_row_space_from_the_gram_matrix_matches_the_svd() -> None:
 
 def test_deciding_on_a_subsample_gives_the_full_rate_result(talos: taskrec.Robot) -> None:
     """The decision grid (every 50 ms) against every sample, on a noisy two-task reach."""
-    from taskrec.evidence import RecognitionSettings
-    from taskrec.simulate import EncoderNoise, add_encoder_noise
+    from taskrec.control.simulate import EncoderNoise, add_encoder_noise
+    from taskrec.recognition.settings import RecognitionSettings
 
     scenario = taskrec.load_stack_file(example_stack("paper_reach_task.yaml"))
     clean = taskrec.simulate(talos, scenario.q0, scenario.stack, scenario.dt, 3.0)
@@ -189,8 +189,8 @@ def test_realized_share_is_the_damped_projector_of_the_singular_values() -> None
     """The controller-law test's ``R = U diag(σ d(σ)) Uᵀ``: the identity where every singular
     value is above the damping threshold, and the damped form elsewhere (small and
     rank-deficient samples), as computed from the SVD of ``J Z``."""
-    from taskrec.controller import SolverSettings, damped_inverse_singular_values
-    from taskrec.evidence import _realized
+    from taskrec.control.controller import SolverSettings, damped_inverse_singular_values
+    from taskrec.recognition.evidence import _realized
 
     rng = np.random.default_rng(6)
     samples, m, r = 30, 3, 7

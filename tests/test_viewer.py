@@ -18,13 +18,13 @@ import numpy as np
 import pytest
 from _motions import generate_motions
 
-from taskrec.cli import main
+from taskrec.apps.cli import main
 from taskrec.motion import load_motion
-from taskrec.recognition import recognize
-from taskrec.result import save_result
-from taskrec.robots import Robot
+from taskrec.recognition.pipeline import recognize
+from taskrec.recognition.result import save_result
+from taskrec.robot import Robot
 
-viewer = pytest.importorskip("taskrec.viewer")
+viewer = pytest.importorskip("taskrec.apps.viewer")
 pytest.importorskip("viser")
 pytest.importorskip("meshcat")
 

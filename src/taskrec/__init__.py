@@ -26,76 +26,109 @@ or follows a motion as it arrives, one sample at a time::
         print(event.line())
 
 and scales to many files (``taskrec.run_batch``) or shows them in 3-D (``taskrec.viewer``).
+
+Every name here is imported on first use (PEP 562): ``import taskrec`` and the command line start
+without loading Pinocchio, SciPy or matplotlib.
 """
 
-from taskrec import stream
-from taskrec.batch import BatchOptions, BatchSummary, run_batch
-from taskrec.candidates import default_candidates, load_candidates
-from taskrec.controller import SolverSettings, StackOfTasks, solve_hierarchy
-from taskrec.errors import (
-    MotionError,
-    RobotError,
-    StackFileError,
-    TaskrecError,
-    TaskSpecError,
-)
-from taskrec.motion import Motion, load_motion, save_motion
-from taskrec.recognition import RecognitionSettings, recognize
-from taskrec.replay import ReplayReport, replay
-from taskrec.report import build_report, write_report
-from taskrec.result import RecognitionResult, RecognizedTask, load_result, save_result
-from taskrec.robots import Robot, available_robots, load_robot
-from taskrec.segmentation import (
-    SegmentationResult,
-    SegmentationSettings,
-    save_segmentation,
-    segment,
-)
-from taskrec.simulate import EncoderNoise, add_encoder_noise, simulate, task_errors
-from taskrec.stackfile import Scenario, load_stack_file, scenario_from_dict
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from taskrec.apps import viewer
+    from taskrec.apps.batch import BatchOptions, BatchSummary, run_batch
+    from taskrec.apps.report import build_report, write_report
+    from taskrec.control.controller import SolverSettings, StackOfTasks, solve_hierarchy
+    from taskrec.control.simulate import EncoderNoise, add_encoder_noise, simulate, task_errors
+    from taskrec.control.stackfile import Scenario, load_stack_file, scenario_from_dict
+    from taskrec.errors import MotionError, RobotError, StackFileError, TaskrecError, TaskSpecError
+    from taskrec.motion import Motion, load_motion, save_motion
+    from taskrec.recognition.candidates import default_candidates, load_candidates
+    from taskrec.recognition.pipeline import recognize
+    from taskrec.recognition.replay import ReplayReport, replay
+    from taskrec.recognition.result import (
+        RecognitionResult,
+        RecognizedTask,
+        load_result,
+        save_result,
+    )
+    from taskrec.recognition.settings import RecognitionSettings
+    from taskrec.robot import Robot
+    from taskrec.robots import available_robots, load_robot
+    from taskrec.sequence import stream
+    from taskrec.sequence.segmentation import (
+        SegmentationResult,
+        SegmentationSettings,
+        save_segmentation,
+        segment,
+    )
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "BatchOptions",
-    "BatchSummary",
-    "EncoderNoise",
-    "Motion",
-    "MotionError",
-    "RecognitionResult",
-    "RecognitionSettings",
-    "RecognizedTask",
-    "ReplayReport",
-    "Robot",
-    "RobotError",
-    "Scenario",
-    "SegmentationResult",
-    "SegmentationSettings",
-    "SolverSettings",
-    "StackFileError",
-    "StackOfTasks",
-    "TaskSpecError",
-    "TaskrecError",
-    "add_encoder_noise",
-    "available_robots",
-    "build_report",
-    "default_candidates",
-    "load_candidates",
-    "load_motion",
-    "load_result",
-    "load_robot",
-    "load_stack_file",
-    "recognize",
-    "replay",
-    "run_batch",
-    "save_motion",
-    "save_result",
-    "save_segmentation",
-    "scenario_from_dict",
-    "segment",
-    "simulate",
-    "solve_hierarchy",
-    "stream",
-    "task_errors",
-    "write_report",
-]
+#: Public name -> the module that defines it.
+_EXPORTS: dict[str, str] = {
+    "BatchOptions": "taskrec.apps.batch",
+    "BatchSummary": "taskrec.apps.batch",
+    "run_batch": "taskrec.apps.batch",
+    "default_candidates": "taskrec.recognition.candidates",
+    "load_candidates": "taskrec.recognition.candidates",
+    "SolverSettings": "taskrec.control.controller",
+    "StackOfTasks": "taskrec.control.controller",
+    "solve_hierarchy": "taskrec.control.controller",
+    "MotionError": "taskrec.errors",
+    "RobotError": "taskrec.errors",
+    "StackFileError": "taskrec.errors",
+    "TaskrecError": "taskrec.errors",
+    "TaskSpecError": "taskrec.errors",
+    "Motion": "taskrec.motion",
+    "load_motion": "taskrec.motion",
+    "save_motion": "taskrec.motion",
+    "RecognitionSettings": "taskrec.recognition.settings",
+    "recognize": "taskrec.recognition.pipeline",
+    "ReplayReport": "taskrec.recognition.replay",
+    "replay": "taskrec.recognition.replay",
+    "build_report": "taskrec.apps.report",
+    "write_report": "taskrec.apps.report",
+    "RecognitionResult": "taskrec.recognition.result",
+    "RecognizedTask": "taskrec.recognition.result",
+    "load_result": "taskrec.recognition.result",
+    "save_result": "taskrec.recognition.result",
+    "Robot": "taskrec.robot",
+    "available_robots": "taskrec.robots",
+    "load_robot": "taskrec.robots",
+    "SegmentationResult": "taskrec.sequence.segmentation",
+    "SegmentationSettings": "taskrec.sequence.segmentation",
+    "save_segmentation": "taskrec.sequence.segmentation",
+    "segment": "taskrec.sequence.segmentation",
+    "EncoderNoise": "taskrec.control.simulate",
+    "add_encoder_noise": "taskrec.control.simulate",
+    "simulate": "taskrec.control.simulate",
+    "task_errors": "taskrec.control.simulate",
+    "Scenario": "taskrec.control.stackfile",
+    "load_stack_file": "taskrec.control.stackfile",
+    "scenario_from_dict": "taskrec.control.stackfile",
+}
+#: Public submodules, by their short name.
+_MODULES: dict[str, str] = {
+    "stream": "taskrec.sequence.stream",
+    "viewer": "taskrec.apps.viewer",
+}
+
+__all__ = sorted([*_EXPORTS, *_MODULES])
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MODULES:
+        value: Any = importlib.import_module(_MODULES[name])
+    elif name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    else:
+        raise AttributeError(f"module 'taskrec' has no attribute '{name}'")
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])

@@ -2,6 +2,6 @@
 
 import sys
 
-from taskrec.cli import main
+from taskrec.apps.cli import main
 
 sys.exit(main())

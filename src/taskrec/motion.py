@@ -25,7 +25,8 @@ import pinocchio as pin
 
 from taskrec.errors import MotionError
 from taskrec.outputs import write_file
-from taskrec.robots import Robot, available_robots, load_robot
+from taskrec.robot import Robot
+from taskrec.robots import available_robots, load_robot
 
 _NPZ_KEYS = ("t", "q", "robot", "joint_names")
 

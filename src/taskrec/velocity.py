@@ -30,7 +30,7 @@ from scipy.signal import savgol_coeffs, savgol_filter
 
 from taskrec.errors import MotionError
 from taskrec.motion import Motion
-from taskrec.robots import Robot
+from taskrec.robot import Robot
 
 #: Largest predicted share of the motion's velocity energy that noise may keep after smoothing.
 NOISE_ENERGY_SHARE = 0.01

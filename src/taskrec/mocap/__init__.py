@@ -1,8 +1,9 @@
 """Human motion capture as taskrec data.
 
+* :mod:`taskrec.mocap.humanoid`: the ``deepmimic_humanoid``, a Pinocchio model built from
+  pybullet's humanoid URDF, z-up like taskrec's other robots.
 * :mod:`taskrec.mocap.deepmimic`: the DeepMimic clips that ship with pybullet, as
-  :class:`~taskrec.motion.Motion` objects of the ``deepmimic_humanoid`` (a Pinocchio model built
-  from pybullet's humanoid URDF, z-up like taskrec's other robots).
+  :class:`~taskrec.motion.Motion` objects of that humanoid.
 * :mod:`taskrec.mocap.markers`: C3D marker files (with ezc3d) and BVH skeletons, as named 3-D
   points over time (:class:`~taskrec.mocap.markers.MarkerTrajectories`, metres).
 
@@ -11,28 +12,35 @@ clip, the humanoid or a C3D file is loaded, and their absence is reported as a o
 :class:`~taskrec.errors.TaskrecError`.
 """
 
-from taskrec.mocap.deepmimic import (
-    ROBOT_NAME,
-    available_clips,
-    load_clip,
-    load_humanoid,
-)
-from taskrec.mocap.markers import (
-    Y_UP_TO_Z_UP,
-    BvhClip,
-    MarkerTrajectories,
-    read_bvh,
-    read_c3d,
-)
+from __future__ import annotations
 
-__all__ = [
-    "ROBOT_NAME",
-    "Y_UP_TO_Z_UP",
-    "BvhClip",
-    "MarkerTrajectories",
-    "available_clips",
-    "load_clip",
-    "load_humanoid",
-    "read_bvh",
-    "read_c3d",
-]
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from taskrec.mocap.deepmimic import available_clips, load_clip
+    from taskrec.mocap.humanoid import ROBOT_NAME, load_humanoid
+    from taskrec.mocap.markers import Y_UP_TO_Z_UP, BvhClip, MarkerTrajectories, read_bvh, read_c3d
+
+#: Public name -> the module that defines it (imported on first use).
+_EXPORTS: dict[str, str] = {
+    "ROBOT_NAME": "taskrec.mocap.humanoid",
+    "load_humanoid": "taskrec.mocap.humanoid",
+    "available_clips": "taskrec.mocap.deepmimic",
+    "load_clip": "taskrec.mocap.deepmimic",
+    "Y_UP_TO_Z_UP": "taskrec.mocap.markers",
+    "BvhClip": "taskrec.mocap.markers",
+    "MarkerTrajectories": "taskrec.mocap.markers",
+    "read_bvh": "taskrec.mocap.markers",
+    "read_c3d": "taskrec.mocap.markers",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'taskrec.mocap' has no attribute '{name}'")
+    value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    globals()[name] = value
+    return value

@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
 from taskrec.kinematics import MotionKinematics
-from taskrec.robots import Robot
+from taskrec.robot import Robot
 
 
 class Task(ABC):

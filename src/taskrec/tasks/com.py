@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.kinematics import MotionKinematics
-from taskrec.robots import Robot
+from taskrec.robot import Robot
 from taskrec.tasks.base import Task, as_vector, check_dims
 
 

@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
 from taskrec.kinematics import MotionKinematics
-from taskrec.robots import Robot
+from taskrec.robot import Robot
 from taskrec.tasks.base import Task, as_vector
 
 

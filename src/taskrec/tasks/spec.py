@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
-from taskrec.robots import Robot
+from taskrec.robot import Robot
 from taskrec.tasks.base import Task, as_rotation, as_vector, check_dims
 from taskrec.tasks.com import ComTask
 from taskrec.tasks.gaze import GazeTask

@@ -1,0 +1,328 @@
+"""The HTML report of a recognition: one self-contained page, figures embedded as PNG.
+
+Sections, in order:
+
+1. **Recognized stack**: a table of the contacts and tasks in priority order (kind, gain [1/s],
+   ``1 - R²`` score, moving or hold, target, how the gain was estimated, share of the motion
+   each task explained when it was selected).
+2. **Task trajectories**: for each recognized task, its error along the observed motion (the
+   task built with the recognized target, in the task's units) against the recognized model,
+   the discrete controller's decay ``e_k = e_0 (1 - λ Δt)^k`` with the recognized gain ``λ``
+   (constant for a hold), and against the replayed motion's error.
+3. **Remaining motion**: the share of the motion's energy left after the contacts and each task
+   (``RecognitionResult.remaining_motion``), log scale, with the significance threshold at
+   which selection stops.
+4. **Replay**: the recognized stack re-executed from the first sample
+   (:func:`taskrec.replay.replay`): joint RMS, per-task RMS, and the joints that move most,
+   observed against replayed.
+5. **Parameters**: the inputs and the run's settings and estimates (``RecognitionResult.info``).
+
+The page has no script and loads nothing from the network, so it opens offline and can be
+mailed as one file.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import html
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from taskrec.control.simulate import task_errors
+from taskrec.motion import Motion
+from taskrec.outputs import figure_png, write_file
+from taskrec.recognition.replay import ReplayReport, replay, replay_stack
+from taskrec.recognition.result import RecognitionResult, RecognizedTask
+from taskrec.robot import Robot, position_limits
+
+#: Resolution of the embedded figures [dots per inch].
+DPI = 90
+#: Joints drawn in the replay overlay (those whose observed range is largest).
+REPLAY_JOINTS = 6
+
+_STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; }
+table { border-collapse: collapse; margin: .5em 0 1em; font-size: .9em; }
+th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: left; }
+th { background: #f3f3f3; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+img { max-width: 100%; } .warn { color: #a40; font-weight: bold; } .ok { color: #260; }
+"""
+
+
+def build_report(
+    robot: Robot,
+    result: RecognitionResult,
+    motion: Motion,
+    replayed: ReplayReport | None = None,
+    sources: dict[str, str] | None = None,
+) -> str:
+    """The report page (module doc) as HTML text.
+
+    Args:
+        robot: The robot of ``result`` and ``motion``.
+        result: The recognized stack.
+        motion: The motion it was recognized from.
+        replayed: Its replay; computed (:func:`taskrec.replay.replay`) when None.
+        sources: Names of the input files, shown in the parameters (``{"motion": ..., ...}``).
+    """
+    motion = motion.check_robot(robot)
+    replayed = replayed if replayed is not None else replay(robot, result, motion)
+    lower, upper = position_limits(robot.model)
+    stack = replay_stack(robot, result, np.clip(motion.q[0], lower, upper), motion.dt)
+    count = len(replayed.motion)
+    observed_motion = Motion(
+        motion.t[:count], motion.q[:count], motion.robot, list(motion.joint_names)
+    )
+    observed = task_errors(robot, observed_motion, stack)
+    executed = task_errors(robot, replayed.motion, stack)
+    t = observed_motion.t - observed_motion.t[0]
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>taskrec report — {_e(sources.get('motion', '') if sources else '')}</title>",
+        f"<style>{_STYLE}</style></head><body>",
+        f"<h1>Recognized stack of tasks — {_e(result.robot)}</h1>",
+        _verdict(result),
+        '<h2 id="stack">Recognized stack</h2>',
+        _stack_table(result),
+    ]
+    if result.tasks:
+        parts += [
+            '<h2 id="tasks">Task trajectories and fitted models</h2>',
+            "<p>Each task's error along the observed motion (solid), the recognized model "
+            "<code>e<sub>k</sub> = e<sub>0</sub>(1 − λΔt)<sup>k</sup></code> (dashed) and the "
+            "replayed motion's error (dotted), per component, in the task's units.</p>",
+            _img(_task_figure(result.tasks, t, observed, executed, motion.dt), "task trajectories"),
+        ]
+    parts += [
+        '<h2 id="remaining">Remaining motion over the selections</h2>',
+        _img(_remaining_figure(result), "remaining motion"),
+        '<h2 id="replay">Replay: observed vs re-executed</h2>',
+        _replay_table(replayed),
+        _img(_replay_figure(robot, observed_motion, replayed.motion), "replay overlay"),
+        '<h2 id="parameters">Parameters</h2>',
+        _parameters_table(result, motion, sources or {}),
+        "</body></html>",
+    ]
+    return "\n".join(parts) + "\n"
+
+
+def write_report(
+    robot: Robot,
+    result: RecognitionResult,
+    motion: Motion,
+    path: str | Path,
+    overwrite: bool = False,
+    replayed: ReplayReport | None = None,
+    sources: dict[str, str] | None = None,
+) -> Path:
+    """Write :func:`build_report`'s page to ``path`` atomically (refused if it exists, unless
+    ``overwrite``); returns the path."""
+    page = build_report(robot, result, motion, replayed, sources)
+    return write_file(Path(path), page.encode("utf-8"), overwrite)
+
+
+# --- sections ----------------------------------------------------------------------------------
+
+
+def _e(value: object) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def _verdict(result: RecognitionResult) -> str:
+    moving = len(result.moving)
+    holds = len(result.tasks) - moving
+    text = (
+        f"{len(result.tasks)} task(s) ({moving} moving, {holds} hold) below "
+        f"{len(result.contacts)} contact(s): {_e(', '.join(result.contacts) or 'none')}."
+    )
+    if result.complete:
+        return f'<p class="ok">{text} The stack explains the motion down to its noise.</p>'
+    return (
+        f'<p class="warn">{text} Incomplete: part of the motion is explained by no candidate '
+        "(more candidates may explain it).</p>"
+    )
+
+
+def _numbers(values: object) -> str:
+    return "[" + ", ".join(f"{v:.3f}" for v in np.asarray(values, dtype=float).ravel()) + "]"
+
+
+def target_text(task: RecognizedTask) -> str:
+    """A recognized task's target in a short human-readable form (units of its kind)."""
+    if task.kind == "gaze":
+        return "point " + _numbers(task.point or [])
+    if task.target is None:
+        return "-"
+    if task.kind == "orientation":
+        return "R " + _numbers(np.asarray(task.target).ravel())
+    if task.kind == "pose":
+        return "p " + _numbers(task.target["translation"])
+    return _numbers(task.target)
+
+
+def _stack_table(result: RecognitionResult) -> str:
+    head = (
+        "<tr><th>priority</th><th>task</th><th>kind</th><th>gain [1/s]</th><th>score "
+        "(1 − R²)</th><th>state</th><th>target</th><th>estimate</th><th>explained</th></tr>"
+    )
+    rows = [
+        f"<tr><td>0</td><td>contact:{_e(c)}</td><td>pose</td><td></td><td></td>"
+        "<td>fixed</td><td>initial placement</td><td>prior</td><td></td></tr>"
+        for c in result.contacts
+    ]
+    for task in result.tasks:
+        gain = "-" if task.gain is None else f"{task.gain:.3f}"
+        score = "-" if task.score is None else f"{task.score:.2e}"
+        rows.append(
+            f'<tr><td class="num">{task.priority}</td><td>{_e(task.name)}</td>'
+            f'<td>{_e(task.kind)}</td><td class="num">{gain}</td><td class="num">{score}</td>'
+            f"<td>{'moving' if task.moving else 'hold'}</td><td>{_e(target_text(task))}</td>"
+            f'<td>{_e(task.estimate)}</td><td class="num">{task.explained:.2%}</td></tr>'
+        )
+    return f'<table id="stack-table">{head}{"".join(rows)}</table>'
+
+
+def _replay_table(replayed: ReplayReport) -> str:
+    rows = [
+        f'<tr><td>joint RMS [rad]</td><td class="num">{replayed.joint_rms:.3e}</td></tr>',
+        f'<tr><td>joint max [rad]</td><td class="num">{replayed.joint_max:.3e}</td></tr>',
+        f'<tr><td>base RMS [m]</td><td class="num">{replayed.base_rms:.3e}</td></tr>',
+    ]
+    rows += [
+        f'<tr><td>task {_e(name)} RMS</td><td class="num">{rms:.3e}</td></tr>'
+        for name, rms in replayed.task_rms.items()
+    ]
+    return (
+        f'<table id="replay-table"><tr><th>measure</th><th>value</th></tr>{"".join(rows)}</table>'
+    )
+
+
+def _parameters_table(result: RecognitionResult, motion: Motion, sources: dict[str, str]) -> str:
+    from taskrec import __version__
+
+    entries: list[tuple[str, Any]] = [(f"{k} file", v) for k, v in sources.items()]
+    entries += [
+        ("robot", result.robot),
+        ("samples", len(motion)),
+        ("duration [s]", f"{motion.duration:g}"),
+        ("period dt [s]", f"{motion.dt:g}"),
+        ("contacts", ", ".join(result.contacts) or "none"),
+        ("complete", result.complete),
+    ]
+    entries += [(f"stop {k}", v) for k, v in result.stop.items()]
+    entries += [(f"info {k}", v) for k, v in result.info.items()]
+    entries += [
+        ("taskrec version", __version__),
+        ("report written", _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")),
+    ]
+    rows = "".join(f"<tr><td>{_e(k)}</td><td>{_e(_short(v))}</td></tr>" for k, v in entries)
+    return f'<table id="parameters-table"><tr><th>parameter</th><th>value</th></tr>{rows}</table>'
+
+
+def _short(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def _img(png: bytes, alt: str) -> str:
+    data = base64.b64encode(png).decode("ascii")
+    return f'<p><img alt="{_e(alt)}" src="data:image/png;base64,{data}"></p>'
+
+
+# --- figures -----------------------------------------------------------------------------------
+
+
+def model_error(initial: np.ndarray, gain: float | None, dt: float, count: int) -> np.ndarray:
+    """The recognized model of a task's error: ``e_k = e_0 (1 - λ Δt)^k``, shape ``(count, m)``,
+    from the initial error ``e_0`` (shape ``(m,)``), the discrete gain ``λ`` [1/s] (None for a
+    hold: constant) and the period ``Δt`` [s]."""
+    decay = np.ones(count) if gain is None else (1.0 - gain * dt) ** np.arange(count)
+    return decay[:, None] * np.asarray(initial, dtype=float)[None, :]
+
+
+def _task_figure(
+    tasks: list[RecognizedTask],
+    t: np.ndarray,
+    observed: dict[str, np.ndarray],
+    executed: dict[str, np.ndarray],
+    dt: float,
+) -> bytes:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from taskrec.apps.plots import ERROR_UNITS
+
+    fig, axes = plt.subplots(len(tasks), 1, figsize=(9, 2.1 * len(tasks) + 0.6), sharex=True)
+    axes = np.atleast_1d(axes)
+    for ax, task in zip(axes, tasks, strict=True):
+        obs, exe = observed[task.name], executed[task.name]
+        model = model_error(obs[0], task.gain, dt, len(obs))
+        for k in range(obs.shape[1]):
+            color = f"C{k % 10}"
+            ax.plot(t, obs[:, k], color=color, lw=1.6, label=f"e{k} observed")
+            ax.plot(t, model[:, k], color=color, ls="--", lw=1.0)
+            ax.plot(t, exe[:, k], color=color, ls=":", lw=1.2)
+        gain = "hold" if task.gain is None else f"λ = {task.gain:.3f} 1/s"
+        ax.set_title(f"{task.name}  ({task.kind}, priority {task.priority}, {gain})", loc="left")
+        ax.set_ylabel(f"[{ERROR_UNITS.get(task.kind, '-')}]")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    return figure_png(fig, DPI)
+
+
+def _remaining_figure(result: RecognitionResult) -> bytes:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shares = np.maximum(np.asarray(result.remaining_motion, dtype=float), 1e-16)
+    labels = ["contacts"] + [f"+ {task.name}" for task in result.tasks]
+    labels = labels[: len(shares)]
+    fig, ax = plt.subplots(figsize=(9, 3.4))
+    x = np.arange(len(shares))
+    ax.semilogy(x, shares, "o-", color="C0", label="remaining motion")
+    threshold = result.stop.get("threshold")
+    if threshold:
+        ax.axhline(float(threshold), color="C3", ls="--", label="significance threshold")
+    ax.set_xticks(x, labels, rotation=20, ha="right", fontsize=8)
+    ax.set_ylabel("share of the motion's energy")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return figure_png(fig, DPI)
+
+
+def _replay_figure(robot: Robot, observed: Motion, replayed: Motion) -> bytes:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = robot.configuration_names()
+    start = 7 if robot.has_free_flyer else 0
+    spans = np.ptp(observed.q[:, start:], axis=0)
+    chosen = start + np.argsort(spans)[::-1][:REPLAY_JOINTS]
+    t = observed.t - observed.t[0]
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    for k, col in enumerate(chosen):
+        color = f"C{k % 10}"
+        ax.plot(t, observed.q[:, col], color=color, lw=1.8, label=names[col])
+        ax.plot(t, replayed.q[:, col], color="k", ls=":", lw=1.0)
+    ax.plot([], [], color="k", ls=":", label="replayed")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("joint angle [rad]")
+    ax.set_title("joints moving most: observed (colour) and replayed (dotted)", loc="left")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, ncol=4, loc="best")
+    fig.tight_layout()
+    return figure_png(fig, DPI)

@@ -1,0 +1,189 @@
+"""Feature trajectories of candidate tasks along a motion, with their Jacobians.
+
+For every candidate, recognition needs the trajectory of its feature and its Jacobian at every
+sample. Both come from one pass over the motion: the kinematics of each sample are computed once
+(:meth:`taskrec.robots.Robot.compute_kinematics`) and every candidate reads them.
+
+The feature of a candidate is its task error with the target put at the initial value, so it
+starts at 0 and lives in a vector space even for Lie-group features:
+
+* vector features (position, com, relative_position, posture): ``s(q) - s(q_0)`` [m, rad];
+* orientation: ``log3(R_0ᵀ R(q))`` [rad], pose: ``log6(M_0⁻¹ M(q))`` [m, rad], both in the
+  frame's local axes at the start. Under the controller ``R(t) = R* exp(e_0 a(t))`` with ``a``
+  decaying from 1 to 0, so ``log3(R_0ᵀ R(t)) = e_0 (a(t) - 1)`` decays exponentially too, and the
+  fitted final value ``x3`` gives the target ``R* = R_0 exp3(x3)`` (``M* = M_0 exp6(x3)``);
+* gaze: the image-plane position ``(y/x, z/x)`` of a point that is itself fitted
+  (:mod:`taskrec.gaze_fit`), so its series is built after that fit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from taskrec.errors import TaskSpecError
+from taskrec.kinematics import FramePath, MotionKinematics, along_motion
+from taskrec.motion import Motion
+from taskrec.recognition.projection import TIME_BLOCK
+from taskrec.robot import Robot
+from taskrec.tasks import build_task
+from taskrec.tasks.base import Task
+
+
+@dataclass
+class FeatureSeries:
+    """One candidate's feature along a motion.
+
+    Attributes:
+        entry: The candidate entry (kind, frames or joints, dims, name).
+        values: The feature (see the module doc), shape ``(T, m)``, ``values[0] = 0``.
+        jacobians: ``∂values/∂q`` in the tangent space, shape ``(T, m, nv)``.
+        initial: The task's value at ``q_0`` (vector, 3×3 rotation or ``pin.SE3``).
+        sigma: Predicted standard deviation of each feature component due to encoder noise,
+            shape ``(m,)``, in the feature's units.
+        extra: Kind-specific data (the gaze point).
+    """
+
+    entry: dict[str, Any]
+    values: np.ndarray
+    jacobians: np.ndarray
+    initial: Any
+    sigma: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        """The candidate's name (``position:right_hand``...)."""
+        return str(self.entry["name"])
+
+    @property
+    def kind(self) -> str:
+        """The candidate's task kind (``position``, ``gaze``...)."""
+        return str(self.entry["kind"])
+
+    @property
+    def dim(self) -> int:
+        """Number of feature components ``m``."""
+        return int(self.values.shape[1])
+
+
+def _task_entry(entry: dict[str, Any]) -> dict[str, Any]:
+    """A stack-file entry for a candidate: gain 1, target held at the initial value."""
+    keys = ("kind", "frames", "joints", "dims")
+    out = {k: entry[k] for k in keys if k in entry}
+    out["gain"] = 1.0
+    return out
+
+
+@dataclass
+class CandidateKinematics:
+    """The candidate tasks of a motion and the kinematics of its samples, before their
+    features are computed (so that the contacts can be found from the frame paths first, and
+    the candidates on them left out).
+
+    Attributes:
+        kinematics: The frames' paths and the CoM along the motion.
+        tasks: ``(entry, task)`` of each non-gaze candidate, target at the initial value.
+        initial: Each task's value at the first sample.
+        frame_ids: The frame id of each name whose path was asked for.
+    """
+
+    kinematics: MotionKinematics
+    tasks: list[tuple[dict[str, Any], Task]]
+    initial: list[Any]
+    frame_ids: dict[str, int]
+
+    def path(self, name: str) -> FramePath:
+        """The path of a frame asked for by name."""
+        return self.kinematics.frame(self.frame_ids[name])
+
+    def series(self, robot: Robot, keep: Callable[[dict[str, Any]], bool]) -> list[FeatureSeries]:
+        """The feature series of the candidates whose entry ``keep`` accepts, computed in
+        blocks of samples whose temporaries stay in cache."""
+        chosen = [k for k, (entry, _) in enumerate(self.tasks) if keep(entry)]
+        n, nv = self.kinematics.samples, robot.nv
+        dims = [self.tasks[k][1].dim for k in chosen]
+        values = [np.empty((n, m)) for m in dims]
+        jacobians = [np.empty((n, m, nv)) for m in dims]
+        for start in range(0, n, TIME_BLOCK):
+            block = slice(start, start + TIME_BLOCK)
+            part = self.kinematics.block(block)
+            for k, value, jacobian in zip(chosen, values, jacobians, strict=True):
+                value[block], jacobian[block] = self.tasks[k][1].along(robot, part)
+        return [
+            FeatureSeries(self.tasks[k][0], value, jacobian, self.initial[k])
+            for k, value, jacobian in zip(chosen, values, jacobians, strict=True)
+        ]
+
+
+def candidate_kinematics(
+    robot: Robot,
+    motion: Motion,
+    candidates: list[dict[str, Any]],
+    frames: list[str],
+) -> CandidateKinematics:
+    """The non-gaze ``candidates`` as tasks, and one pass of kinematics over the motion's
+    samples (:func:`taskrec.kinematics.along_motion`) for their frames and ``frames``."""
+    data = robot.model.createData()
+    q = motion.q
+    robot.compute_kinematics(q[0], data)
+    tasks: list[tuple[dict[str, Any], Task]] = []
+    for entry in candidates:
+        if entry["kind"] == "gaze":
+            continue
+        try:
+            tasks.append((entry, build_task(robot, _task_entry(entry), data)))
+        except TaskSpecError as exc:
+            raise TaskSpecError(f"candidate '{entry['name']}': {exc}") from None
+    frame_ids = {name: robot.frame_id(name) for name in frames}
+    needed = {*frame_ids.values(), *(fid for _, task in tasks for fid in task.frame_ids)}
+    kinematics = along_motion(robot, q, needed, any(task.reads_com for _, task in tasks))
+    initial = [task.value(robot, data) for _, task in tasks]
+    return CandidateKinematics(kinematics, tasks, initial, frame_ids)
+
+
+def collect(
+    robot: Robot,
+    motion: Motion,
+    candidates: list[dict[str, Any]],
+    frames: list[str],
+) -> tuple[list[FeatureSeries], dict[str, FramePath]]:
+    """Feature series of the non-gaze ``candidates`` and the paths of ``frames`` (gaze and
+    contact candidates), from one pass of kinematics over the motion's samples."""
+    prepared = candidate_kinematics(robot, motion, candidates, frames)
+    paths = {name: prepared.path(name) for name in frames}
+    return prepared.series(robot, lambda entry: True), paths
+
+
+def feature_noise(jacobians: np.ndarray, sigma_q: np.ndarray) -> np.ndarray:
+    """Predicted noise σ of each feature component, shape ``(m,)``, from the Jacobians
+    ``(T, m, nv)`` and the encoder noise per velocity coordinate ``(nv,)`` (time average)."""
+    variance = np.einsum("tmv,v->tm", jacobians**2, sigma_q**2)
+    return np.sqrt(variance.mean(axis=0))
+
+
+def target_from_final(series: FeatureSeries, final: np.ndarray) -> Any:
+    """The task target whose error would vanish at the feature value ``final`` (see module doc):
+    a vector, a 3×3 rotation or a ``pin.SE3``."""
+    kind = series.kind
+    if kind == "orientation":
+        return series.initial @ pin.exp3(final)
+    if kind == "pose":
+        return series.initial * pin.exp6(final)
+    return np.asarray(series.initial) + final
+
+
+def target_json(kind: str, target: Any) -> Any:
+    """A target in the stack-file format of its kind."""
+    if target is None:
+        return None
+    if kind == "pose":
+        return {
+            "translation": np.asarray(target.translation).tolist(),
+            "rotation": np.asarray(target.rotation).tolist(),
+        }
+    return np.asarray(target).tolist()

@@ -1,0 +1,96 @@
+"""Priority order of the recognized tasks and their gains and targets (step 5 of
+:mod:`taskrec.recognition`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from taskrec.models.base import Fit
+from taskrec.recognition import projection as proj
+from taskrec.recognition.evidence import Candidate, Problem, consistency, fit_full
+
+
+@dataclass
+class Estimate:
+    priority: int
+    gain: float | None
+    final: np.ndarray | None
+    source: str
+
+
+def order(problem: Problem, tasks: list[Candidate]) -> tuple[list[Candidate], dict[str, Estimate]]:
+    """Priority order and gain/target estimates (module doc, step 5)."""
+    estimates: dict[str, Estimate] = {}
+    feasible, others = [], []
+    # A hold is realized exactly while the others move, which it constrains: it goes first.
+    for cand in sorted(tasks, key=lambda c: c.moving):
+        if not cand.moving:
+            feasible.append(cand)
+            continue
+        (feasible if cand.top is not None and cand.top.consistent else others).append(cand)
+    for cand in feasible:
+        estimates[cand.name] = top_estimate(cand)
+    ordered = list(feasible)
+    _, _, basis = problem.remaining(ordered)
+    level = 2
+    while others:
+        trials = [(c, consistency(problem, c, basis)) for c in others]
+        cand, test = min(trials, key=lambda x: x[1].residual / max(x[1].allowance, 1e-300))
+        others.remove(cand)
+        if cand.moving and test.gain > 0:
+            estimates[cand.name] = Estimate(level, test.gain, test.final, "hierarchy")
+        else:
+            estimates[cand.name] = fit_estimate(cand, level)
+        ordered.append(cand)
+        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+        level += 1
+    return ordered, estimates
+
+
+def top_estimate(cand: Candidate) -> Estimate:
+    """Estimate of a task of the top group: its exponential fit when that explains it fully,
+    else (a task the controller damps) the controller-law least squares."""
+    if cand.moving and not fit_full(cand) and cand.top is not None and cand.top.gain > 0:
+        return Estimate(1, cand.top.gain, cand.top.final, "hierarchy")
+    return fit_estimate(cand)
+
+
+def fit_estimate(cand: Candidate, priority: int = 1) -> Estimate:
+    """Estimate of a task at ``priority`` from its own temporal fit: gain [1/s] and final value
+    from the model (source ``fit``, or the model's name), or a hold when it does not move."""
+    if not cand.moving or cand.fit is None:
+        return Estimate(priority, None, None, "hold")
+    if cand.fit.model != "exponential":
+        return Estimate(priority, model_gain(cand.fit), model_final(cand.fit), cand.fit.model)
+    return Estimate(priority, model_gain(cand.fit), model_final(cand.fit), "fit")
+
+
+def model_gain(fit: Fit) -> float | None:
+    """The controller gain [1/s] a fit implies: the exponential model's discrete gain, or, for a
+    point-to-point model with a ``duration`` (minimum jerk), the gain whose exponential covers
+    95 % of the distance in that time (``3 / duration``); None when the model says neither."""
+    if "gain" in fit.params:
+        return float(fit.params["gain"])
+    if "duration" in fit.params:
+        _, duration = movement_span(fit)
+        return 3.0 / duration if duration > 0 else None
+    return None
+
+
+def movement_span(fit: Fit) -> tuple[float, float]:
+    """``(onset, duration)`` [s] of a point-to-point fit: per-axis fits give one onset ``t0`` and
+    one ``duration`` per axis, and the movement runs from the earliest onset to the latest end."""
+    onsets = np.atleast_1d(np.asarray(fit.params.get("t0", 0.0), dtype=float))
+    durations = np.atleast_1d(np.asarray(fit.params["duration"], dtype=float))
+    onset = float(onsets.min())
+    return onset, float(np.max(onsets + durations)) - onset
+
+
+def model_final(fit: Fit) -> np.ndarray:
+    """The feature value a fit ends at: ``target`` (exponential) or ``end`` (minimum jerk)."""
+    final = fit.params.get("target", fit.params.get("end"))
+    if final is None:
+        return np.asarray(fit.fitted[-1])
+    return np.asarray(final, dtype=float).reshape(-1)
