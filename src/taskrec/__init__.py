@@ -33,8 +33,9 @@ without loading Pinocchio, SciPy or matplotlib.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from taskrec import _lazy
 
 if TYPE_CHECKING:
     from taskrec.apps import viewer
@@ -117,18 +118,4 @@ _MODULES: dict[str, str] = {
 }
 
 __all__ = sorted([*_EXPORTS, *_MODULES])
-
-
-def __getattr__(name: str) -> Any:
-    if name in _MODULES:
-        value: Any = importlib.import_module(_MODULES[name])
-    elif name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    else:
-        raise AttributeError(f"module 'taskrec' has no attribute '{name}'")
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *__all__])
+__getattr__, __dir__ = _lazy.exports(__name__, _EXPORTS, _MODULES)

@@ -111,7 +111,7 @@ def along_motion(
         for fid, placement, jacobian in frames:
             placement[k] = placed[fid].homogeneous
             jacobian[k] = frame_jacobian(model, data, fid, local)
-        if with_com:
+        if com is not None and com_jacobian is not None:
             com_jacobian[k] = pin.jacobianCenterOfMass(model, data, q[k], False)
             com[k] = data.com[0]
     paths = {

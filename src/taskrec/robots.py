@@ -153,12 +153,12 @@ _ROBOTS: dict[str, _RobotSpec] = {
 
 
 #: The motion-capture humanoid of the DeepMimic clips (:mod:`taskrec.mocap`, extra ``mocap``).
-MOCAP_HUMANOID = "deepmimic_humanoid"
+_MOCAP_HUMANOID = "deepmimic_humanoid"
 
 
 def available_robots() -> list[str]:
     """Names accepted by :func:`load_robot` besides a URDF path."""
-    return sorted([*_ROBOTS, MOCAP_HUMANOID])
+    return sorted([*_ROBOTS, _MOCAP_HUMANOID])
 
 
 @cache
@@ -197,7 +197,7 @@ def load_robot(
     key = str(name_or_path)
     if key.lower() in _ROBOTS:
         return _load_named(key.lower())
-    if key.lower() == MOCAP_HUMANOID:
+    if key.lower() == _MOCAP_HUMANOID:
         from taskrec.mocap.humanoid import load_humanoid  # needs the optional pybullet
 
         return load_humanoid()

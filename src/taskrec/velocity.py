@@ -102,7 +102,7 @@ def _mad_sigma(fourth: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=4096)
-def velocity_noise_gain(window: int, dt: float, pos: int | None = None) -> float:
+def _velocity_noise_gain(window: int, dt: float, pos: int | None = None) -> float:
     """Standard deviation of the smoothed forward-difference velocity per unit encoder noise
     [1/s]: the norm of the combined filter ``savgol ∗ [1, -1] / Δt``, for the sample at
     position ``pos`` of the window (its centre when None; the ends of a record use the
@@ -114,14 +114,14 @@ def velocity_noise_gain(window: int, dt: float, pos: int | None = None) -> float
     return float(np.linalg.norm(combined) / dt)
 
 
-def noise_gains(window: int, dt: float, samples: int) -> np.ndarray:
-    """:func:`velocity_noise_gain` of every sample of a record of ``samples``, shape ``(T,)``."""
-    gains = np.full(samples, velocity_noise_gain(window, dt))
+def _noise_gains(window: int, dt: float, samples: int) -> np.ndarray:
+    """:func:`_velocity_noise_gain` of every sample of a record of ``samples``, shape ``(T,)``."""
+    gains = np.full(samples, _velocity_noise_gain(window, dt))
     half = window // 2
     if window > 1 and samples >= window:
         for k in range(half):
-            gains[k] = velocity_noise_gain(window, dt, pos=k)
-            gains[samples - 1 - k] = velocity_noise_gain(window, dt, pos=window - 1 - k)
+            gains[k] = _velocity_noise_gain(window, dt, pos=k)
+            gains[samples - 1 - k] = _velocity_noise_gain(window, dt, pos=window - 1 - k)
     return gains
 
 
@@ -143,7 +143,7 @@ def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) ->
         window = smoothing_window(v, sigma_q, dt)
     if window > 1:
         v = savgol_filter(v, window, SMOOTHING_ORDER, axis=0, mode="interp")
-    sigma_v = noise_gains(window, dt, len(t))[:, None] * sigma_q[None, :]
+    sigma_v = _noise_gains(window, dt, len(t))[:, None] * sigma_q[None, :]
     weights = np.diff(t, append=t[-1] + (t[-1] - t[-2]))
     return JointVelocity(v, sigma_q, sigma_v, int(window), weights, dt)
 
@@ -160,11 +160,11 @@ def _choose_window(sigma_q: np.ndarray, energy: float, dt: float, samples: int) 
     """Shortest odd window whose predicted noise energy is under the allowed share."""
     noise_power = float(np.sum(sigma_q**2))
     # The raw differences carry noise_power · 2/Δt²; what is left is the motion's own energy.
-    own = max(energy - noise_power * velocity_noise_gain(1, dt) ** 2, 0.0)
+    own = max(energy - noise_power * _velocity_noise_gain(1, dt) ** 2, 0.0)
     largest = max(3, min(samples // 4, 201))
     window = 1
     while window <= largest:
-        noise = noise_power * velocity_noise_gain(window, dt) ** 2
+        noise = noise_power * _velocity_noise_gain(window, dt) ** 2
         if noise <= NOISE_ENERGY_SHARE * own:
             return window
         window = window + 2 if window > 1 else SMOOTHING_ORDER + 3

@@ -147,7 +147,7 @@ class StackOfTasks:
         self._lower = lo[self._bounded_q]
         self._upper = hi[self._bounded_q]
         self._bounded_v = np.array(
-            [_velocity_index(robot.model, i) for i in self._bounded_q], dtype=int
+            [_velocity_index(robot.model, int(i)) for i in self._bounded_q], dtype=np.intp
         )
         vmax = np.asarray(robot.model.velocityLimit, dtype=float)[self._bounded_v]
         self._vmax = np.where((vmax > 0) & np.isfinite(vmax), vmax, np.inf)

@@ -78,6 +78,19 @@ def simulate(
         The motion, with ``t = k·dt``.
     """
     q = robot.check_configuration(q0, "initial configuration")
+    steps = _step_count(dt, duration)
+    check_gains(stack, dt)
+    _check_within_limits(robot, q)
+    timeline = Timeline(robot, stack, events, q, transition) if events else None
+    samples = _integrate(robot, q, stack, timeline, dt, steps, progress)
+    motion = Motion(np.arange(steps + 1) * dt, samples, robot.name, robot.joint_names)
+    if noise is not None:
+        motion = add_encoder_noise(robot, motion, noise)
+    return motion
+
+
+def _step_count(dt: float, duration: float) -> int:
+    """The number of control steps of a run, refusing a bad period or duration."""
     if not (np.isfinite(dt) and dt > 0):
         raise TaskrecError(f"dt must be a positive number of seconds, got {dt!r}")
     if not (np.isfinite(duration) and duration > 0):
@@ -89,7 +102,11 @@ def simulate(
         raise TaskrecError(
             f"{steps} steps (duration {duration:g} s / dt {dt:g} s) is more than {MAX_STEPS}"
         )
-    check_gains(stack, dt)
+    return int(steps)
+
+
+def _check_within_limits(robot: Robot, q: np.ndarray) -> None:
+    """Refuse an initial configuration outside the joint position limits."""
     lo, hi = position_limits(robot.model)
     outside = np.flatnonzero((q < lo) | (q > hi))
     if outside.size:
@@ -99,10 +116,22 @@ def simulate(
             + ", ".join(names[i] for i in outside[:4])
             + (" ..." if outside.size > 4 else "")
         )
+
+
+def _integrate(
+    robot: Robot,
+    q: np.ndarray,
+    stack: StackOfTasks,
+    timeline: Timeline | None,
+    dt: float,
+    steps: int,
+    progress: Callable[[int, int], None] | None,
+) -> np.ndarray:
+    """The configurations of ``steps`` control steps from ``q``, shape ``(steps + 1, nq)``."""
+    lo, hi = position_limits(robot.model)
     data = robot.model.createData()
     samples = np.empty((steps + 1, robot.nq))
     samples[0] = q
-    timeline = Timeline(robot, stack, events, q, transition) if events else None
     every = max(1, steps // 100)
     for k in range(steps):
         if timeline is None:
@@ -115,10 +144,7 @@ def simulate(
         samples[k + 1] = q
         if progress is not None and ((k + 1) % every == 0 or k + 1 == steps):
             progress(k + 1, steps)
-    motion = Motion(np.arange(steps + 1) * dt, samples, robot.name, robot.joint_names)
-    if noise is not None:
-        motion = add_encoder_noise(robot, motion, noise)
-    return motion
+    return samples
 
 
 def check_gains(stack: StackOfTasks, dt: float) -> None:

@@ -14,8 +14,9 @@ clip, the humanoid or a C3D file is loaded, and their absence is reported as a o
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from taskrec import _lazy
 
 if TYPE_CHECKING:
     from taskrec.mocap.deepmimic import available_clips, load_clip
@@ -36,11 +37,4 @@ _EXPORTS: dict[str, str] = {
 }
 
 __all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'taskrec.mocap' has no attribute '{name}'")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
+__getattr__, __dir__ = _lazy.exports(__name__, _EXPORTS)

@@ -188,7 +188,7 @@ def _quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
-def frames_to_configurations(frames: np.ndarray, model: pin.Model, path: Path) -> np.ndarray:
+def _frames_to_configurations(frames: np.ndarray, model: pin.Model, path: Path) -> np.ndarray:
     """Configurations ``(T, nq)`` (Pinocchio order, z-up world) of clip frames ``(T, 44)``.
 
     The root position and orientation are turned from the clip's y-up world to the z-up one; the
@@ -228,5 +228,5 @@ def load_clip(name_or_path: str | Path) -> Motion:
     frames = read_clip_frames(path)
     robot = load_humanoid()
     t = np.concatenate([[0.0], np.cumsum(frames[:-1, 0])])
-    q = frames_to_configurations(frames, robot.model, path)
+    q = _frames_to_configurations(frames, robot.model, path)
     return Motion(t, q, ROBOT_NAME, robot.joint_names)

@@ -142,6 +142,7 @@ def _read_shape(collision: ET.Element, scale: float, link: str) -> _Shape | None
         return None
     shape = geometry[0]
     placement = _origin(collision, scale, f"link {link} collision")
+    size: tuple[float, ...]
     if shape.tag == "sphere":
         size = (float(shape.get("radius", "0")),)
     elif shape.tag == "capsule":
@@ -318,17 +319,6 @@ def _model_from_tree(links: dict[str, _Link], joints: list[_Joint], urdf: Path) 
     frame = builder.attach_link(roots[0], root_id, pin.SE3.Identity(), root_frame)
     builder.add_subtree(roots[0], root_id, pin.SE3.Identity(), frame)
     return model
-
-
-def build_humanoid_model(urdf: Path, scale: float = URDF_SCALE) -> pin.Model:
-    """The Pinocchio model of a URDF with spherical joints, on a free-flyer root.
-
-    Lengths are multiplied by ``scale``, masses kept. Frames: ``root_joint`` (the free flyer) and
-    one body frame per URDF link, named after the link; no operational frames. Revolute joints
-    keep the URDF's position limits, not its velocity and effort ones (placeholders: 0.5 rad/s).
-    """
-    links, joints = _read_urdf(urdf, scale)
-    return _model_from_tree(links, joints, urdf)
 
 
 def _shape_centre(link: _Link) -> np.ndarray:

@@ -39,7 +39,7 @@ from taskrec.velocity import estimate_noise
 DURATION_STARTS = (1.0, 0.6, 1.6)
 
 
-def solve_endpoints(
+def _solve_endpoints(
     t: np.ndarray, y: np.ndarray, onset: float, duration: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Least-squares ``(x0, xf)`` (each ``(m,)``) for the timing ``(onset, duration)`` [s].
@@ -83,7 +83,7 @@ class FlashHoganModel(TemporalModel):
         t, y = check_reach(t, y)
         guess = estimate_reach(t, y)
         onset, duration, evaluations = self._search_timing(t, y, guess.onset, guess.duration)
-        start, end = solve_endpoints(t, y, onset, duration)
+        start, end = _solve_endpoints(t, y, onset, duration)
         kinematics = evaluate(t, onset, duration, start, end)
         fitted = kinematics[:, 0, :]
         rms, score = fit_quality(y, fitted)
@@ -121,7 +121,7 @@ class FlashHoganModel(TemporalModel):
             nonlocal evaluations
             evaluations += 1
             d = float(np.exp(theta[1]))
-            start, end = solve_endpoints(t, y, theta[0], d)
+            start, end = _solve_endpoints(t, y, theta[0], d)
             phi = minimum_jerk_position((t - theta[0]) / d)
             return (y - start - phi[:, None] * (end - start)).ravel()
 

@@ -241,7 +241,7 @@ class ProfileFit:
         return out
 
 
-def solve_start_and_jerk(
+def _solve_start_and_jerk(
     unit_position: np.ndarray, x: np.ndarray, penalty: float
 ) -> tuple[float, float]:
     """``(start, K1)`` minimizing ``Σ (x - start - K1 g)² + penalty K1²`` (``g``: the position
@@ -276,10 +276,11 @@ def fit_profile(
 
     def solve(theta: np.ndarray) -> tuple[JerkStages, float, float, np.ndarray]:
         """Unit profile (``K1 = 1``), start, ``K1`` and the misfit ``x - start - K1 g``."""
-        unit = JerkStages.from_durations(*np.exp(theta[1:]), 1.0)
+        t1, t2, t3 = np.exp(theta[1:])
+        unit = JerkStages.from_durations(float(t1), float(t2), float(t3), 1.0)
         g = unit.position(t - theta[0])
         penalty = n * jerk_weight**2 * (1.0 + unit.k2**2)
-        start, k1 = solve_start_and_jerk(g, x, penalty)
+        start, k1 = _solve_start_and_jerk(g, x, penalty)
         return unit, start, k1, x - start - k1 * g
 
     def residual(theta: np.ndarray) -> np.ndarray:

@@ -80,12 +80,12 @@ def minimum_jerk_position(tau: np.ndarray) -> np.ndarray:
     return s**3 * (10.0 + s * (-15.0 + 6.0 * s))
 
 
-def profile_time(level: float) -> float:
+def _profile_time(level: float) -> float:
     """Normalized time ``τ`` at which the Flash–Hogan profile reaches ``level`` ∈ (0, 1)."""
     return float(brentq(lambda s: float(minimum_jerk_position(s)) - level, 0.0, 1.0))
 
 
-_LEVEL_TIMES = tuple(profile_time(level) for level in PROGRESS_LEVELS)
+_LEVEL_TIMES = tuple(_profile_time(level) for level in PROGRESS_LEVELS)
 
 
 @dataclass(frozen=True)
@@ -128,7 +128,7 @@ def check_reach(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t, y
 
 
-def sample_durations(t: np.ndarray) -> np.ndarray:
+def _sample_durations(t: np.ndarray) -> np.ndarray:
     """Time each sample stands for [s], shape ``(T,)``: the interval to the next sample (the last
     sample repeats the last interval), so that the durations add up to the record's span plus
     one period."""
@@ -136,10 +136,10 @@ def sample_durations(t: np.ndarray) -> np.ndarray:
     return np.append(steps, steps[-1])
 
 
-def crossing_times(t: np.ndarray, progress: np.ndarray, levels: tuple[float, ...]) -> np.ndarray:
+def _crossing_times(t: np.ndarray, progress: np.ndarray, levels: tuple[float, ...]) -> np.ndarray:
     """Times [s] at which a (noisy, roughly monotone) progress signal crosses each level: the
     first time plus the total duration of the samples below the level."""
-    durations = sample_durations(t)
+    durations = _sample_durations(t)
     return np.array([t[0] + durations[progress < level].sum() for level in levels])
 
 
@@ -169,7 +169,7 @@ def estimate_reach(t: np.ndarray, y: np.ndarray) -> ReachEstimate:
     for _ in range(2):
         direction, amplitude = _direction(start, end, y)
         progress = (y - start) @ direction / amplitude
-        t10, t50, t90 = crossing_times(t, progress, PROGRESS_LEVELS)
+        t10, t50, t90 = _crossing_times(t, progress, PROGRESS_LEVELS)
         duration = float(np.clip((t90 - t10) / (tau90 - tau10), shortest, 2.0 * span + shortest))
         onset = float(np.clip(t50 - 0.5 * duration, t[0], t[-1]))
         before, after = t < onset, t > onset + duration

@@ -38,7 +38,7 @@ class Task(ABC):
 
     def __init__(self, name: str, gain: float) -> None:
         self.name = name
-        self.gain = check_gain(gain, name)
+        self.gain = _check_gain(gain, name)
 
     @property
     @abstractmethod
@@ -96,7 +96,7 @@ class Task(ABC):
         return f"{type(self).__name__}(name={self.name!r}, gain={self.gain:g})"
 
 
-def check_gain(gain: float, name: str) -> float:
+def _check_gain(gain: float, name: str) -> float:
     """Validate a gain [1/s]: finite and non-negative."""
     try:
         value = float(gain)

@@ -1,62 +1,27 @@
-"""Minimum-jerk models: the paper's four-stage jerk profile (eq. 10, 11) and Flash–Hogan's reach."""
+"""The paper's four-stage jerk profile (eq. 10) and its fit (eq. 11)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from _reaches import (
+    AMPLITUDE,
+    DIRECTION,
+    ONSET,
+    START,
+    T,
+    flash_hogan_reach,
+    random_valid_stages,
+    reach_stages,
+    stages_reach,
+)
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import minimize
 
 from taskrec.errors import TaskrecError
-from taskrec.models.exponential import ExponentialModel
 from taskrec.models.flash_hogan import FlashHoganModel
 from taskrec.models.jerk_stages import JerkStages, JerkStagesModel, fit_profile
-from taskrec.models.minimum_jerk import estimate_reach, minimum_jerk_profile
-
-RATE = 100.0  # the paper's motion-capture rate [Hz]
-T = np.arange(201) / RATE
-START = np.array([0.1, -0.2, 0.9])
-DIRECTION = np.array([0.6, 0.0, 0.8])
-AMPLITUDE = 0.3  # [m]
-ONSET = 0.35
-SHARES = (0.15, 0.4, 0.35)  # stage durations [s]: an acceleration shorter than the deceleration
-
-
-def reach_stages(shares: tuple[float, float, float] = SHARES) -> JerkStages:
-    """The four-stage profile with these durations that travels :data:`AMPLITUDE`."""
-    unit = JerkStages.from_durations(*shares, 1.0)
-    return JerkStages.from_durations(*shares, AMPLITUDE / unit.displacement)
-
-
-def stages_reach(sigma: float = 0.0, seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    y = START + np.outer(reach_stages().position(T - ONSET), DIRECTION)
-    return y + sigma * rng.standard_normal(y.shape)
-
-
-def flash_hogan_reach(
-    onset: float = 0.3, duration: float = 0.9, sigma: float = 0.0, seed: int = 0
-) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    phi = minimum_jerk_profile((T - onset) / duration)[0]
-    y = START + np.outer(phi, AMPLITUDE * DIRECTION)
-    return y + sigma * rng.standard_normal(y.shape)
-
-
-def decay(sigma: float = 0.0, seed: int = 0) -> np.ndarray:
-    """A robot task from ``t = 0``: ``x1 exp(-x2 t) + x3``, velocity largest at the start."""
-    rng = np.random.default_rng(seed)
-    y = START + np.outer(np.exp(-2.5 * T), AMPLITUDE * DIRECTION)
-    return y + sigma * rng.standard_normal(y.shape)
-
-
-def random_valid_stages(rng: np.random.Generator) -> JerkStages:
-    """``(t1, t2, K1, K2)`` drawn with ``K2`` strictly inside its valid interval, closed."""
-    t1, t2 = rng.uniform(0.02, 1.0, 2)
-    k1 = rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 100.0)
-    low, high = -t1 * (t1 + 2 * t2) / t2**2, -t1 / t2  # K2 / K1 bounds
-    return JerkStages.close(t1, t2, k1, k1 * rng.uniform(low + 1e-3 * (high - low), high - 1e-3))
-
+from taskrec.models.minimum_jerk import estimate_reach
 
 # --- eq. (10): the closed profile --------------------------------------------------------------
 
@@ -141,29 +106,6 @@ def test_non_positive_stage_durations_are_refused() -> None:
         JerkStages.from_durations(0.2, 0.5, -0.1, 1.0)
 
 
-def test_flash_hogan_profile_and_its_derivatives() -> None:
-    tau = np.linspace(-0.2, 1.2, 1401)
-    phi, d1, d2, d3 = minimum_jerk_profile(tau)
-    assert phi[tau <= 0].max() == 0 and phi[tau >= 1].min() == 1
-    assert d1.max() == pytest.approx(1.875)
-    step = tau[1] - tau[0]
-    for f, df in ((phi, d1), (d1, d2), (d2, d3)):
-        inside = (tau > 0.01) & (tau < 0.99)
-        np.testing.assert_allclose(np.gradient(f, step)[inside], df[inside], atol=1e-3)
-
-
-# --- first guess --------------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("sigma", [0.0, 5e-3])
-def test_first_guess_finds_onset_duration_and_plateaus(sigma: float) -> None:
-    guess = estimate_reach(T, flash_hogan_reach(sigma=sigma))
-    assert guess.onset == pytest.approx(0.3, abs=0.03)
-    assert guess.duration == pytest.approx(0.9, rel=0.05)
-    np.testing.assert_allclose(guess.start, START, atol=2e-3)
-    np.testing.assert_allclose(guess.end, START + AMPLITUDE * DIRECTION, atol=2e-3)
-    np.testing.assert_allclose(guess.direction, DIRECTION, atol=0.02)
-
 
 # --- each model on its own trajectories -------------------------------------------------------
 
@@ -204,60 +146,6 @@ def test_jerk_stages_fit_recovers_its_own_reach_under_1mm_noise(mode: str) -> No
     assert fit.residual_rms < 1.1e-3
 
 
-@pytest.mark.parametrize("sigma", [0.0, 1e-3])
-def test_flash_hogan_fit_recovers_its_own_reach(sigma: float) -> None:
-    fit = FlashHoganModel().fit(T, flash_hogan_reach(sigma=sigma, seed=6))
-    tolerance = 1e-9 if sigma == 0 else 1e-3
-    assert fit.params["t0"] == pytest.approx(0.3, abs=5 * tolerance)
-    assert fit.params["duration"] == pytest.approx(0.9, abs=5 * tolerance)
-    np.testing.assert_allclose(fit.params["start"], START, atol=tolerance)
-    np.testing.assert_allclose(fit.params["end"], START + AMPLITUDE * DIRECTION, atol=tolerance)
-    assert fit.params["peak_speed"] == pytest.approx(1.875 * AMPLITUDE / 0.9, rel=0.01)
-    assert fit.r2 > 0.999
-    assert fit.residual_rms < 1.1 * sigma + 1e-9
-
-
-def test_a_reach_that_starts_with_the_record_and_ends_after_it() -> None:
-    y = flash_hogan_reach(onset=0.0, duration=2.5, sigma=1e-4, seed=7)
-    fit = FlashHoganModel().fit(T, y)
-    assert fit.params["t0"] == pytest.approx(0.0, abs=0.01)
-    assert fit.params["duration"] == pytest.approx(2.5, rel=0.02)
-    assert JerkStagesModel("direction").fit(T, y).r2 > 0.999
-
-
-# --- which model explains which motion ----------------------------------------------------------
-
-
-@pytest.mark.parametrize("mode", ["axis", "direction"])
-def test_the_two_minimum_jerk_models_explain_each_other(mode: str) -> None:
-    assert JerkStagesModel(mode).fit(T, flash_hogan_reach(sigma=1e-3)).r2 >= 0.99
-    assert FlashHoganModel().fit(T, stages_reach(sigma=1e-3)).r2 >= 0.99
-    # Noise-free, each model is exact on its own profile and only close on the other's.
-    assert FlashHoganModel().fit(T, stages_reach()).score > 1e3 * (
-        JerkStagesModel(mode).fit(T, stages_reach()).score
-    )
-
-
-@pytest.mark.parametrize("sigma", [0.0, 1e-3])
-def test_an_exponential_decay_explains_a_reach_clearly_worse(sigma: float) -> None:
-    for reach in (flash_hogan_reach(sigma=sigma), stages_reach(sigma=sigma)):
-        own = min(
-            JerkStagesModel("direction").fit(T, reach).score, FlashHoganModel().fit(T, reach).score
-        )
-        exponential = ExponentialModel().fit(T, reach).score
-        assert exponential > 0.05
-        assert exponential > 100 * own
-
-
-@pytest.mark.parametrize("sigma", [0.0, 1e-3])
-def test_a_reach_from_rest_explains_an_exponential_decay_clearly_worse(sigma: float) -> None:
-    y = decay(sigma=sigma, seed=8)
-    exponential = ExponentialModel().fit(T, y).score
-    for model in (JerkStagesModel("axis"), JerkStagesModel("direction"), FlashHoganModel()):
-        score = model.fit(T, y).score
-        assert score > 3e-3, model.name
-        assert score > 10 * exponential, model.name
-
 
 # --- fit outputs and options --------------------------------------------------------------------
 
@@ -281,16 +169,6 @@ def test_extra_holds_the_jerk_profile_and_the_fitted_velocity() -> None:
     assert p["peak_speed"] == pytest.approx(stages.peak_velocity, rel=1e-3)
     np.testing.assert_allclose(p["direction"], DIRECTION, atol=1e-6)
 
-
-def test_flash_hogan_extra_holds_consistent_derivatives() -> None:
-    fit = FlashHoganModel().fit(T, flash_hogan_reach())
-    velocity, acceleration, jerk = (fit.extra[k] for k in ("velocity", "acceleration", "jerk"))
-    np.testing.assert_allclose(velocity, np.gradient(fit.fitted, T, axis=0), atol=2e-3)
-    inside = (T > 0.32) & (T < 1.18)  # away from the onset and the end, where the jerk jumps
-    derivative = np.gradient(velocity, T, axis=0)
-    np.testing.assert_allclose(acceleration[inside], derivative[inside], atol=2e-2)
-    np.testing.assert_allclose(jerk[inside], np.gradient(acceleration, T, axis=0)[inside], atol=0.2)
-    assert np.linalg.norm(velocity, axis=1).max() == pytest.approx(fit.params["peak_speed"], 1e-3)
 
 
 def eq11_objective(
@@ -349,29 +227,3 @@ def test_one_dimensional_trajectory() -> None:
         fit = model.fit(T, y[:, 2])
         assert fit.fitted.shape == (len(T), 1)
         assert fit.r2 > 0.9999
-
-
-@pytest.mark.parametrize("model", [JerkStagesModel(), FlashHoganModel()], ids=lambda m: m.name)
-def test_bad_trajectories_are_refused(model) -> None:
-    y = stages_reach()
-    with pytest.raises(TaskrecError, match="too few samples"):
-        model.fit(T[:5], y[:5])
-    bad = y.copy()
-    bad[10, 1] = np.nan
-    with pytest.raises(TaskrecError, match="NaN"):
-        model.fit(T, bad)
-    backwards = T.copy()
-    backwards[50] = backwards[49]
-    with pytest.raises(TaskrecError, match="not strictly increasing"):
-        model.fit(backwards, y)
-    with pytest.raises(TaskrecError, match="does not move"):
-        model.fit(T, np.tile(START, (len(T), 1)))
-    with pytest.raises(TaskrecError, match="do not match"):
-        model.fit(T, y[:-1])
-
-
-def test_bad_options_are_refused() -> None:
-    with pytest.raises(TaskrecError, match="unknown jerk-stages mode"):
-        JerkStagesModel("diagonal")
-    with pytest.raises(TaskrecError, match="regularization"):
-        JerkStagesModel(regularization=-1.0)
