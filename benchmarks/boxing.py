@@ -1,15 +1,15 @@
 """Labelling held-out boxing sequences with the transition model over recognized stacks.
 
 Run: ``python benchmarks/boxing.py`` (``--train N``, ``--test M``, ``--sigma S [S ...]``,
-``--seed K``, ``--punches P``, ``--dt DT``, ``--quick`` for a 4 + 2 smoke run, ``--save-model
-PATH`` to write the last trained model as JSON, ``--failures`` to list mislabelled segments,
-``--outlier W`` for the weight of the broad emission component, 0 for one Gaussian per state).
-Per encoder noise σ [rad], N + M sequences of P punches are drawn
-(:func:`taskrec.boxing.boxing_corpus`), simulated, segmented
-(:func:`taskrec.segmentation.segment`), each segment described from its recognized stack, the
-model trained on the first N (:class:`taskrec.transitions.TransitionModel`) and the last M
-labelled (:func:`taskrec.boxing.boxing_accuracy`). Printed per σ, with transitions (Viterbi) and
-without (each segment alone):
+``--seed K``, ``--punches P``, ``--dt DT``, ``--quick`` for a 4 + 2 smoke run,
+``--save-model PATH`` to write the last trained model as JSON, ``--failures`` to list
+mislabelled segments, ``--outlier W`` for the weight of the broad emission component, 0 for one
+Gaussian per state). Per encoder noise σ [rad], N + M sequences of P punches are drawn
+(:func:`taskrec.experiments.boxing.boxing_corpus`), simulated, segmented
+(:func:`taskrec.sequence.segmentation.segment`), each segment described from its recognized
+stack, the model trained on the first N (:class:`taskrec.sequence.transitions.TransitionModel`)
+and the last M labelled (:func:`taskrec.experiments.boxing.boxing_accuracy`). Printed per σ,
+with transitions (Viterbi) and without (each segment alone):
 
 * **labels**: share of held-out segments whose label (jab, cross, hook, uppercut, guard) is that
   of the true phase they overlap most;

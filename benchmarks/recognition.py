@@ -4,17 +4,17 @@ Run: ``python benchmarks/recognition.py`` (``--scenarios N``, ``--seed S``, ``--
 10-scenario smoke run, ``--failures`` to print every misrecognized or inaccurate scenario with
 hints of the recurring patterns, ``--jobs J`` worker processes, ``--undamped`` to draw only
 scenarios where the controller damps no moving task). The full run (50 scenarios) takes about
-4 minutes on 2 shared cores. Each scenario (:func:`taskrec.scenarios.random_scenario`: a
-random stack of 2–6 tasks below both feet, dt = 5 ms, 4 s) is observed with encoder noise
-σ ∈ {0, 1e-4, 1e-3} rad (:func:`taskrec.add_encoder_noise`), recognized with the default
-candidates and detected contacts (:func:`taskrec.recognize`), and replayed
-(:func:`taskrec.replay`). Printed per σ:
+4 minutes on 2 shared cores. Each scenario
+(:func:`taskrec.experiments.scenarios.random_scenario`: a random stack of 2–6 tasks below both
+feet, dt = 5 ms, 4 s) is observed with encoder noise σ ∈ {0, 1e-4, 1e-3} rad
+(:func:`taskrec.add_encoder_noise`), recognized with the default candidates and detected
+contacts (:func:`taskrec.recognize`), and replayed (:func:`taskrec.replay`). Printed per σ:
 
 * **precision** and **recall of the moving tasks**, over all scenarios: a recognized moving task
   matches a true moving task when kind, frames (or joints) and dims are equal. No equivalence is
-  counted for moving tasks (the scenarios exclude the combinations where one would be needed,
-  see :mod:`taskrec.scenarios`; a moving pose is not a moving position plus orientation: under
-  one gain its frame follows a screw, not a straight line);
+  counted for moving tasks (the scenarios exclude the combinations where one would be needed, see
+  :mod:`taskrec.experiments.scenarios`; a moving pose is not a moving position plus orientation:
+  under one gain its frame follows a screw, not a straight line);
 * **holds found**: the share of true holds recognized as holds of the same candidate; a pose hold
   also counts as found when the position and orientation holds of its frame are both recognized
   (the same rows, all held constant);
@@ -28,9 +28,9 @@ candidates and detected contacts (:func:`taskrec.recognize`), and replayed
 * **time per scenario**: recognition plus replay, median and largest.
 
 The same table follows for the scenarios where the controller damps no moving task: its damped
-pseudo-inverse (:class:`taskrec.controller.SolverSettings`) acts wherever a singular value of
-``J_i P_{i-1}`` is below 0.1, and there the motion does not follow ``ė = -λ e``, the model
-recognition inverts (:attr:`taskrec.scenarios.RandomScenario.conditioning`).
+pseudo-inverse (:class:`taskrec.control.controller.SolverSettings`) acts wherever a singular value
+of ``J_i P_{i-1}`` is below 0.1, and there the motion does not follow ``ė = -λ e``, the model
+recognition inverts (:attr:`taskrec.experiments.scenarios.RandomScenario.conditioning`).
 
 Then the targets with PASS/FAIL, on all scenarios and on the undamped ones: for σ ≤ 1e-4,
 precision and recall ≥ 0.98, median gain error ≤ 2 %, median target error ≤ 5 mm and

@@ -1,21 +1,21 @@
 """Segmentation accuracy on random scheduled motions of Talos (issue targets printed).
 
-Draws ``--count`` scheduled motions (:mod:`taskrec.scheduled_scenarios`: both feet fixed, torso
-upright and CoM held, hands and gaze driven by 2–4 events 0.6–1.0 s apart), segments each at
-σ ∈ {0, 1e-4, 1e-3} rad of joint encoder noise, and prints:
+Draws ``--count`` scheduled motions (:mod:`taskrec.experiments.scheduled_scenarios`: both feet
+fixed, torso upright and CoM held, hands and gaze driven by 2–4 events 0.6–1.0 s apart), segments
+each at σ ∈ {0, 1e-4, 1e-3} rad of joint encoder noise, and prints:
 
 * switches: found within tolerance (±50 ms noise-free, ±100 ms with noise), spurious ones (a
   switch matching no true one) as a share of the switches reported, median timing error;
 * stacks: precision and recall of each true segment's moving tasks against the segment that
   overlaps it most (tasks whose motion is ambiguous, 0.1–1 mm, count neither way);
 * seconds per motion;
-* the streaming recognizer (:class:`taskrec.stream.Recognizer`, ``--no-stream`` skips it)
-  against batch segmentation on the same motions: the share of batch segments the stream ends
-  with the same boundaries (±20 ms) and the same moving tasks, how long after each true switch
-  the stream first reports a moving task of the new segment, and its cost per sample;
-* the boxing corpus (:mod:`taskrec.boxing`): a transition model (HMM over recognized stacks)
-  trained on 20 generated sequences labels 10 held-out ones, at σ = 0 and 1e-3 (``--no-boxing``
-  skips it).
+* the streaming recognizer (:class:`taskrec.sequence.stream.Recognizer`, ``--no-stream`` skips it)
+  against batch segmentation on the same motions: the share of batch segments the stream ends with
+  the same boundaries (±20 ms) and the same moving tasks, how long after each true switch the
+  stream first reports a moving task of the new segment, and its cost per sample;
+* the boxing corpus (:mod:`taskrec.experiments.boxing`): a transition model (HMM over recognized
+  stacks) trained on 20 generated sequences labels 10 held-out ones, at σ = 0 and 1e-3
+  (``--no-boxing`` skips it).
 
 ``python benchmarks/segmentation.py [--count 30] [--jobs 2] [--seed 0] [--failures]``
 """
@@ -63,7 +63,7 @@ class Trial:
 
 
 def recognized_key(task: Any) -> str:
-    """The key of a recognized task, as :func:`taskrec.scheduled_scenarios.task_key`."""
+    """The key of a recognized task, as :func:`taskrec.experiments.scheduled_scenarios.task_key`."""
     return task_key({"kind": task.kind, "frames": task.frames, "dims": task.dims})
 
 

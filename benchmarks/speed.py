@@ -19,7 +19,8 @@ Recognition decides on a 50 ms grid (``RecognitionSettings.decision_step``) afte
 the velocities from every sample, so it computes the candidates' features at a tenth of the
 samples the floor does.
 
-Then the streaming recognizer (:class:`taskrec.stream.Recognizer`, one sample pushed at a time):
+Then the streaming recognizer (:class:`taskrec.sequence.stream.Recognizer`, one sample pushed at a
+time):
 
 * on the standard case, the time per pushed sample (amortized) and how long after the motion
   starts each of its moving tasks is first reported;
@@ -47,7 +48,6 @@ from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
-import taskrec.stream
 
 import taskrec
 from taskrec.control.simulate import EncoderNoise, add_encoder_noise
@@ -57,6 +57,7 @@ from taskrec.recognition.candidates import default_candidates
 from taskrec.recognition.features import collect
 from taskrec.recognition.gaze_fit import default_point, gaze_series
 from taskrec.robot import Robot
+from taskrec.sequence.stream import Recognizer, StreamEvent
 
 #: Largest cost growth per unit of length (or of candidates) that counts as linear: the
 #: issue's 600 s ≤ 70 × the 10 s case.
@@ -165,9 +166,9 @@ def recognition(robot: Robot, motion: Motion) -> tuple[float, float]:
     return seconds, float(peak)
 
 
-def streamed(robot: Robot, motion: Motion) -> tuple[float, list[taskrec.stream.StreamEvent]]:
+def streamed(robot: Robot, motion: Motion) -> tuple[float, list[StreamEvent]]:
     """Seconds to push every sample of ``motion`` (and flush), and the events."""
-    recognizer = taskrec.stream.Recognizer(robot)
+    recognizer = Recognizer(robot)
     events = []
     started = time.perf_counter()
     for t, q in zip(motion.t, motion.q, strict=True):

@@ -1,4 +1,5 @@
-"""The boxing corpus generator: reproducible, well-formed, Markov punch types, within limits."""
+"""The boxing corpus generator: reproducible, well-formed, Markov punch types, within limits
+(:mod:`taskrec.experiments.boxing.corpus` and :mod:`taskrec.experiments.boxing.punches`)."""
 
 from __future__ import annotations
 
@@ -18,12 +19,10 @@ from taskrec.experiments.boxing import (
     PUNCH_TRANSITIONS,
     PUNCHES,
     BoxingSettings,
-    DescribedSequence,
     boxing_corpus,
     boxing_sequence,
     guard_points,
     label_of,
-    train_model,
 )
 from taskrec.motion import Motion
 from taskrec.robot import Robot, limit_margin, position_limits
@@ -141,30 +140,3 @@ def test_bad_settings_are_one_line_errors(talos: Robot, settings: BoxingSettings
 def test_an_empty_corpus_is_refused() -> None:
     with pytest.raises(TaskrecError, match="at least one sequence"):
         boxing_corpus(0)
-
-
-def test_transitions_are_counted_on_the_true_phases_emissions_on_the_segments(
-    talos: Robot,
-) -> None:
-    """A missed switch merges a return into the next punch's segment: its transitions come
-    from the true phases; a phase with no segment anywhere falls back to the segments."""
-    settings = BoxingSettings(punches=2)
-    only_jab = (1.0, 0.0, 0.0, 0.0)
-    jabs = BoxingSettings(punches=2, start=only_jab, transitions=(only_jab,) * 4)
-    first = boxing_sequence(1, jabs, talos)  # guard:start, jab, guard:jab, jab, guard:jab
-    second = boxing_sequence(2, settings, talos)
-    merged = [s for k, s in enumerate(first.states) if k != 2]  # guard:jab missed once
-    items = [
-        DescribedSequence(first, [], np.zeros((len(merged), 6)), merged),
-        DescribedSequence(second, [], np.ones((len(second.states), 6)), second.states),
-    ]
-    model = train_model(items, prior=1e-9)
-    jab, back = model.states.index("jab"), model.states.index("guard:jab")
-    assert model.transitions[jab, jab] < 1e-6  # jab→jab only in the merged segments
-    assert model.transitions[jab, back] == pytest.approx(1.0)
-    # Without any guard:jab segment, the first sequence's chain is its segments' states.
-    alone = [s for s in first.states if s != "guard:jab"]
-    items = [DescribedSequence(first, [], np.zeros((len(alone), 6)), alone)]
-    model = train_model(items, prior=1e-9)
-    jab = model.states.index("jab")
-    assert model.transitions[jab, jab] == pytest.approx(1.0)
