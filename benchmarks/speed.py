@@ -118,8 +118,8 @@ def kinematic_floor(robot: Robot, motion: Motion) -> float:
     ``Jlog6`` per sample for orientations and poses), and the gaze's image-plane position of a
     point 1 m ahead. In chunks of :data:`FLOOR_CHUNK` samples, so that memory stays bounded."""
     entries = default_candidates(robot)
-    gazes = [entry for entry in entries if entry["kind"] == "gaze"]
-    frames = sorted({entry["frames"][0] for entry in gazes})
+    gazes = [entry for entry in entries if entry.kind == "gaze"]
+    frames = sorted({entry.frames[0] for entry in gazes})
     started = time.perf_counter()
     for first in range(0, len(motion), FLOOR_CHUNK):
         part = Motion(
@@ -130,7 +130,7 @@ def kinematic_floor(robot: Robot, motion: Motion) -> float:
         )
         _, paths = collect(robot, part, entries, frames)
         for entry in gazes:
-            path = paths[entry["frames"][0]]
+            path = paths[entry.frames[0]]
             gaze_series(entry, path, default_point(path))
     return time.perf_counter() - started
 
@@ -140,7 +140,7 @@ def frame_floor(robot: Robot, motion: Motion) -> float:
     value or Jacobian): a lower bound of any recognition."""
     model, data = robot.model, robot.model.createData()
     frames = sorted(
-        {robot.frame_id(f) for entry in default_candidates(robot) for f in entry.get("frames", [])}
+        {robot.frame_id(f) for entry in default_candidates(robot) for f in entry.frames}
         | {robot.frame_id(c) for c in ("left_foot", "right_foot")}
     )
     started = time.perf_counter()
@@ -317,7 +317,7 @@ def report_candidates(robot: Robot, motion: Motion, repeat: int) -> None:
     (the half keeps the stack's own tasks): the cost should grow linearly with their number."""
     library = default_candidates(robot)
     truth = {"position:right_hand", "position:left_hand", "gaze:head", "orientation:torso"}
-    ordered = [c for c in library if c["name"] in truth or c["kind"] == "com"]
+    ordered = [c for c in library if c.name in truth or c.kind == "com"]
     ordered += [c for c in library if c not in ordered]
     print(f"\n{'candidates':>10} {'recognition [s]':>16} {'s per candidate':>16}")
     rows = []

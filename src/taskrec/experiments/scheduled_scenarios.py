@@ -29,7 +29,7 @@ import numpy as np
 from taskrec.control.schedule import Timeline
 from taskrec.control.simulate import task_errors
 from taskrec.control.stackfile import Scenario, scenario_from_dict
-from taskrec.experiments.scenarios import LIMIT_MARGIN, contact_drift
+from taskrec.experiments.scenario_checks import LIMIT_MARGIN, contact_drift
 from taskrec.motion import Motion
 from taskrec.robot import Robot, limit_margin
 
@@ -110,7 +110,7 @@ def random_scheduled(robot: Robot, rng: np.random.Generator) -> ScheduledScenari
         if contact_drift(errors, len(CONTACTS), scenario.stack) > 1e-3:
             continue
         switches = sorted({e.time for e in scenario.events})
-        segments = truth(robot, scenario, motion, switches)
+        segments = _truth(robot, scenario, motion, switches)
         if any(not s.moving for s in segments):
             continue  # a segment where nothing moves cannot show its stack
         return ScheduledScenario(content, scenario, motion, switches, segments, attempt)
@@ -129,35 +129,68 @@ def _offset(rng: np.random.Generator, hand: str) -> np.ndarray:
     return direction * rng.uniform(*OFFSET_RANGE)
 
 
-def _draw(rng: np.random.Generator, start: dict[str, np.ndarray]) -> dict[str, Any]:
-    """Stack-file content of a random schedule; ``start``: each hand's initial position [m]."""
+class _Targets:
+    """Successive targets [m] of each hand: offsets from its initial position (``start``), each
+    at least :data:`MIN_STEP` from the hand's previous target, so that the change shows."""
 
-    last = {hand: start[hand] for hand in _HANDS}
+    def __init__(self, rng: np.random.Generator, start: dict[str, np.ndarray]) -> None:
+        self.rng = rng
+        self.start = start
+        self.last = {hand: start[hand] for hand in _HANDS}
 
-    def target(hand: str) -> list[float]:
-        # A new target at least MIN_STEP from the previous one, so the change shows.
+    def next(self, hand: str) -> list[float]:
+        """A new target of ``hand``, rounded to 0.1 mm."""
         while True:
-            point = start[hand] + _offset(rng, hand)
-            if np.linalg.norm(point - last[hand]) >= MIN_STEP:
-                last[hand] = point
-                return point.round(4).tolist()
+            point = self.start[hand] + _offset(self.rng, hand)
+            if np.linalg.norm(point - self.last[hand]) >= MIN_STEP:
+                self.last[hand] = point
+                return list(point.round(4).tolist())
 
-    first = [h for h in _HANDS if rng.random() < 0.6] or [_HANDS[int(rng.integers(2))]]
-    tasks: list[dict[str, Any]] = [
-        {"name": "torso", "kind": "orientation", "frames": ["torso"], "gain": 5.0},
-    ]
-    for hand in first:
-        tasks.append(
-            {
-                "name": hand,
-                "kind": "position",
-                "frames": [hand],
-                "gain": round(float(rng.uniform(*GAIN_RANGE)), 2),
-                "target": target(hand),
-            }
-        )
-    tasks.append({"name": "balance", "kind": "com", "dims": [0, 1], "gain": 5.0})
-    active = set(first)
+
+def _gain(rng: np.random.Generator) -> float:
+    """A gain [1/s] uniform in :data:`GAIN_RANGE`, rounded to 0.01."""
+    return round(float(rng.uniform(*GAIN_RANGE)), 2)
+
+
+def _hand_task(hand: str, gain: float, target: list[float]) -> dict[str, Any]:
+    """The stack-file entry of a hand's position task."""
+    return {"name": hand, "kind": "position", "frames": [hand], "gain": gain, "target": target}
+
+
+def _gaze_event(rng: np.random.Generator, time: float) -> dict[str, Any]:
+    """An event at ``time`` [s] pushing a gaze at a point 2 m ahead, to a random side."""
+    side = float(rng.choice([-1.0, 1.0]))
+    point = [2.0, side * float(rng.uniform(0.3, 0.8)), float(rng.uniform(0.8, 1.6))]
+    look = {
+        "name": "look",
+        "kind": "gaze",
+        "frames": ["head"],
+        "gain": _gain(rng),
+        "point": [round(x, 3) for x in point],
+    }
+    return {"at": time, "push": look}
+
+
+def _hand_event(
+    rng: np.random.Generator, time: float, targets: _Targets, active: set[str]
+) -> dict[str, Any]:
+    """An event at ``time`` [s] for a random hand: push its task when it has none (``active``
+    gains it), else re-target it, with a new gain half of the time."""
+    hand = _HANDS[int(rng.integers(2))]
+    if hand not in active:
+        active.add(hand)
+        return {"at": time, "push": _hand_task(hand, _gain(rng), targets.next(hand))}
+    event: dict[str, Any] = {"at": time, "set": hand, "target": targets.next(hand)}
+    if rng.random() < 0.5:
+        event["gain"] = _gain(rng)
+    return event
+
+
+def _events(
+    rng: np.random.Generator, targets: _Targets, active: set[str]
+) -> tuple[list[dict[str, Any]], float]:
+    """The schedule's events (module doc) and the time of the last one [s]; at most one
+    pushes a gaze."""
     events: list[dict[str, Any]] = []
     time = 0.0
     gaze = False
@@ -165,42 +198,23 @@ def _draw(rng: np.random.Generator, start: dict[str, np.ndarray]) -> dict[str, A
         time = round(time + float(rng.uniform(*EVENT_GAP)), 3)
         roll = rng.random()
         if not gaze and roll < 0.2:
-            side = float(rng.choice([-1.0, 1.0]))
-            point = [2.0, side * float(rng.uniform(0.3, 0.8)), float(rng.uniform(0.8, 1.6))]
-            events.append(
-                {
-                    "at": time,
-                    "push": {
-                        "name": "look",
-                        "kind": "gaze",
-                        "frames": ["head"],
-                        "gain": round(float(rng.uniform(*GAIN_RANGE)), 2),
-                        "point": [round(x, 3) for x in point],
-                    },
-                }
-            )
+            events.append(_gaze_event(rng, time))
             gaze = True
-            continue
-        hand = _HANDS[int(rng.integers(2))]
-        if hand not in active:
-            events.append(
-                {
-                    "at": time,
-                    "push": {
-                        "name": hand,
-                        "kind": "position",
-                        "frames": [hand],
-                        "gain": round(float(rng.uniform(*GAIN_RANGE)), 2),
-                        "target": target(hand),
-                    },
-                }
-            )
-            active.add(hand)
-            continue
-        event: dict[str, Any] = {"at": time, "set": hand, "target": target(hand)}
-        if rng.random() < 0.5:
-            event["gain"] = round(float(rng.uniform(*GAIN_RANGE)), 2)
-        events.append(event)
+        else:
+            events.append(_hand_event(rng, time, targets, active))
+    return events, time
+
+
+def _draw(rng: np.random.Generator, start: dict[str, np.ndarray]) -> dict[str, Any]:
+    """Stack-file content of a random schedule; ``start``: each hand's initial position [m]."""
+    targets = _Targets(rng, start)
+    first = [h for h in _HANDS if rng.random() < 0.6] or [_HANDS[int(rng.integers(2))]]
+    tasks: list[dict[str, Any]] = [
+        {"name": "torso", "kind": "orientation", "frames": ["torso"], "gain": 5.0},
+    ]
+    tasks += [_hand_task(hand, _gain(rng), targets.next(hand)) for hand in first]
+    tasks.append({"name": "balance", "kind": "com", "dims": [0, 1], "gain": 5.0})
+    events, time = _events(rng, targets, set(first))
     return {
         "robot": "talos",
         "posture": "half_sitting",
@@ -212,7 +226,7 @@ def _draw(rng: np.random.Generator, start: dict[str, np.ndarray]) -> dict[str, A
     }
 
 
-def truth(
+def _truth(
     robot: Robot, scenario: Scenario, motion: Motion, switches: list[float]
 ) -> list[TrueSegment]:
     """The true segments of a scheduled motion (see the module doc)."""

@@ -1,8 +1,10 @@
 """Candidate tasks: the library recognition chooses from.
 
-A candidate is a task without gain or target: ``{kind, frames | joints, dims}``, exactly the keys a
-stack-file entry uses for what the task acts on (:mod:`taskrec.tasks.spec`); recognition finds the
-gain and the target. A candidate file (YAML or JSON) is a list of such entries.
+A candidate is a task without gain or target (:class:`Candidate`: ``kind``, ``frames`` or
+``joints``, ``dims``), exactly what a stack-file entry says about what the task acts on
+(:mod:`taskrec.tasks.spec`); recognition finds the gain and the target. A candidate file (YAML or
+JSON) is a list of such entries; mappings are parsed into :class:`Candidate` once, here
+(:func:`check_candidates`), and recognition works on the dataclass.
 
 The default library of a humanoid (:func:`default_candidates`): both hands (position,
 orientation, pose), the head (position, orientation, gaze), both feet (position, pose), both elbows
@@ -14,9 +16,12 @@ Candidates on contact frames are dropped by recognition (a contact does not move
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from taskrec.errors import TaskrecError, TaskSpecError
@@ -26,7 +31,50 @@ from taskrec.tasks.spec import TASK_KINDS, task_name
 _CANDIDATE_KEYS = {"name", "kind", "frames", "joints", "dims"}
 
 
-def candidate_name(entry: dict[str, Any]) -> str:
+@dataclass(frozen=True)
+class Candidate:
+    """A candidate task: what it acts on, without gain or target.
+
+    Attributes:
+        kind: Task kind (a key of :data:`taskrec.tasks.spec.TASK_KINDS`).
+        name: Unique readable name (:func:`_candidate_name`: ``kind:frames`` by default).
+        frames: Frame aliases or names it acts on (one; two for a relative position; none for
+            the CoM and postures).
+        joints: Joint names of a posture candidate.
+        dims: Axes (0, 1, 2 = x, y, z) of a position-like candidate; None for all three.
+    """
+
+    kind: str
+    name: str
+    frames: tuple[str, ...] = ()
+    joints: tuple[str, ...] = ()
+    dims: tuple[int, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in TASK_KINDS:
+            known = ", ".join(TASK_KINDS)
+            raise TaskSpecError(
+                f"candidate '{self.name}': unknown kind {self.kind!r} (known: {known})"
+            )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The candidate as a stack-file style entry: ``name``, ``kind``, and ``frames``,
+        ``joints`` and ``dims`` (lists) when it has them."""
+        entry: dict[str, Any] = {"name": self.name, "kind": self.kind}
+        if self.frames:
+            entry["frames"] = list(self.frames)
+        if self.joints:
+            entry["joints"] = list(self.joints)
+        if self.dims is not None:
+            entry["dims"] = list(self.dims)
+        return entry
+
+
+#: What the edge accepts as a candidate: the dataclass or its mapping form.
+CandidateLike = Candidate | Mapping[str, Any]
+
+
+def _candidate_name(entry: Mapping[str, Any]) -> str:
     """A readable unique name: ``kind:frames`` plus the axes when ``dims`` is a subset."""
     if entry.get("name"):
         return str(entry["name"])
@@ -39,45 +87,88 @@ def candidate_name(entry: dict[str, Any]) -> str:
     return name
 
 
-def check_candidates(robot: Robot, entries: Any) -> list[dict[str, Any]]:
-    """Validate a candidate list against ``robot``; return normalized copies with a ``name``.
+def _names(entry: Mapping[str, Any], key: str) -> tuple[str, ...]:
+    """The ``frames`` or ``joints`` of an entry (a single frame may be given as a string)."""
+    value = entry.get(key)
+    if value is None:
+        return ()
+    if isinstance(value, str) and key == "frames":
+        return (value,)
+    if isinstance(value, str) or not isinstance(value, Sequence):
+        kind = entry.get("kind")
+        raise TaskSpecError(
+            f"candidate of kind '{kind}': {key} must be a list of names, not {value!r}"
+        )
+    return tuple(value)
+
+
+def _dims(entry: Mapping[str, Any]) -> tuple[int, ...] | None:
+    """The ``dims`` of an entry, or None when absent (validated against the kind later, when
+    the candidate's task is built, :func:`taskrec.tasks.base.check_dims`)."""
+    dims = entry.get("dims")
+    if dims is None:
+        return None
+    if isinstance(dims, str | bytes) or not isinstance(dims, Sequence | np.ndarray):
+        kind = entry.get("kind")
+        raise TaskSpecError(
+            f"candidate of kind '{kind}': dims must be a list of axis indices 0, 1, 2"
+        )
+    return tuple(dims)
+
+
+def as_candidate(entry: CandidateLike) -> Candidate:
+    """``entry`` as a :class:`Candidate` (a mapping is parsed: known kind and keys, frames given
+    as one string become a list); the robot is not consulted (:func:`check_candidates` does)."""
+    if isinstance(entry, Candidate):
+        return entry
+    if not isinstance(entry, Mapping):
+        raise TaskSpecError(f"a candidate must be a mapping, got {entry!r}")
+    kind = entry.get("kind")
+    if kind not in TASK_KINDS:
+        known = ", ".join(TASK_KINDS)
+        raise TaskSpecError(f"candidate {entry!r}: unknown kind {kind!r} (known: {known})")
+    extra = set(entry) - _CANDIDATE_KEYS
+    if extra:
+        keys = ", ".join(sorted(map(str, extra)))
+        raise TaskSpecError(
+            f"candidate '{task_name(entry)}': unexpected key(s) {keys} (a candidate has "
+            "kind, frames or joints, and dims; recognition finds gain and target)"
+        )
+    frames = _names(entry, "frames")
+    named = {**entry, "frames": list(frames)} if "frames" in entry else entry
+    return Candidate(
+        kind=str(kind),
+        name=_candidate_name(named),  # a single frame given as a string is named as a list
+        frames=frames,
+        joints=_names(entry, "joints"),
+        dims=_dims(entry),
+    )
+
+
+def check_candidates(robot: Robot, entries: Any) -> list[Candidate]:
+    """Validate a candidate list (:class:`Candidate` objects or their mappings) against
+    ``robot``.
 
     Raises :class:`TaskSpecError` naming the first bad entry (unknown kind, key, frame or joint,
     a gain or target given, duplicated names)."""
-    if not isinstance(entries, list) or not entries:
+    if not isinstance(entries, list | tuple) or not entries:
         raise TaskSpecError("candidates must be a non-empty list of {kind, frames|joints, dims}")
-    out: list[dict[str, Any]] = []
+    out: list[Candidate] = []
     seen: set[str] = set()
     for entry in entries:
-        if not isinstance(entry, dict):
-            raise TaskSpecError(f"a candidate must be a mapping, got {entry!r}")
-        kind = entry.get("kind")
-        if kind not in TASK_KINDS:
-            known = ", ".join(TASK_KINDS)
-            raise TaskSpecError(f"candidate {entry!r}: unknown kind {kind!r} (known: {known})")
-        extra = set(entry) - _CANDIDATE_KEYS
-        if extra:
-            keys = ", ".join(sorted(map(str, extra)))
-            raise TaskSpecError(
-                f"candidate '{task_name(entry)}': unexpected key(s) {keys} (a candidate has "
-                "kind, frames or joints, and dims; recognition finds gain and target)"
-            )
-        clean = dict(entry)
-        if isinstance(clean.get("frames"), str):
-            clean["frames"] = [clean["frames"]]
-        for frame in clean.get("frames", []):
+        candidate = as_candidate(entry)
+        for frame in candidate.frames:
             robot.frame_name(frame)  # unknown frames fail here, with the robot's aliases
-        for joint in clean.get("joints", []):
+        for joint in candidate.joints:
             robot.joint_id(joint)
-        clean["name"] = candidate_name(entry)
-        if clean["name"] in seen:
-            raise TaskSpecError(f"candidate '{clean['name']}' is listed twice")
-        seen.add(clean["name"])
-        out.append(clean)
+        if candidate.name in seen:
+            raise TaskSpecError(f"candidate '{candidate.name}' is listed twice")
+        seen.add(candidate.name)
+        out.append(candidate)
     return out
 
 
-def load_candidates(path: str | Path, robot: Robot) -> list[dict[str, Any]]:
+def load_candidates(path: str | Path, robot: Robot) -> list[Candidate]:
     """Read and validate a candidate file (YAML or JSON list)."""
     path = Path(path)
     text = path.read_text(encoding="utf-8-sig")
@@ -94,7 +185,7 @@ def load_candidates(path: str | Path, robot: Robot) -> list[dict[str, Any]]:
         raise TaskSpecError(f"{path}: {exc}") from None
 
 
-def default_candidates(robot: Robot) -> list[dict[str, Any]]:
+def default_candidates(robot: Robot) -> list[Candidate]:
     """The default candidate library of a humanoid (see the module doc), for the frames and
     joints ``robot`` has."""
     entries: list[dict[str, Any]] = []
@@ -130,7 +221,7 @@ def default_candidates(robot: Robot) -> list[dict[str, Any]]:
     for pair in (("left_hand", "right_hand"), ("left_foot", "right_foot")):
         if set(pair) <= has:
             entries.append({"kind": "relative_position", "frames": list(pair)})
-    for part, joints in (("neck", neck_joints(robot)), ("torso", torso_joints(robot))):
+    for part, joints in (("neck", _neck_joints(robot)), ("torso", _torso_joints(robot))):
         if joints:
             entries.append({"name": f"posture:{part}", "kind": "posture", "joints": joints})
     return check_candidates(robot, entries)
@@ -150,14 +241,14 @@ def _one_dof_chain(robot: Robot, frame_from: str | None, frame_to: str) -> list[
     return list(reversed(chain)) if jid == stop else []
 
 
-def neck_joints(robot: Robot) -> list[str]:
+def _neck_joints(robot: Robot) -> list[str]:
     """The one-dof joints between the torso and the head (empty when the model has none)."""
     if not {"torso", "head"} <= set(robot.aliases):
         return []
     return _one_dof_chain(robot, "torso", "head")
 
 
-def torso_joints(robot: Robot) -> list[str]:
+def _torso_joints(robot: Robot) -> list[str]:
     """The one-dof joints between the pelvis and the torso."""
     if not {"torso", "pelvis"} <= set(robot.aliases):
         return []

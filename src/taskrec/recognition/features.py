@@ -2,7 +2,7 @@
 
 For every candidate, recognition needs the trajectory of its feature and its Jacobian at every
 sample. Both come from one pass over the motion: the kinematics of each sample are computed once
-(:meth:`taskrec.robots.Robot.compute_kinematics`) and every candidate reads them.
+(:meth:`taskrec.robot.Robot.compute_kinematics`) and every candidate reads them.
 
 The feature of a candidate is its task error with the target put at the initial value, so it
 starts at 0 and lives in a vector space even for Lie-group features:
@@ -13,7 +13,7 @@ starts at 0 and lives in a vector space even for Lie-group features:
   decaying from 1 to 0, so ``log3(R_0ᵀ R(t)) = e_0 (a(t) - 1)`` decays exponentially too, and the
   fitted final value ``x3`` gives the target ``R* = R_0 exp3(x3)`` (``M* = M_0 exp6(x3)``);
 * gaze: the image-plane position ``(y/x, z/x)`` of a point that is itself fitted
-  (:mod:`taskrec.gaze_fit`), so its series is built after that fit.
+  (:mod:`taskrec.recognition.gaze_fit`), so its series is built after that fit.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ import pinocchio as pin
 from taskrec.errors import TaskSpecError
 from taskrec.kinematics import FramePath, MotionKinematics, along_motion
 from taskrec.motion import Motion
+from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.projection import TIME_BLOCK
 from taskrec.robot import Robot
 from taskrec.tasks import build_task
@@ -39,31 +40,31 @@ class FeatureSeries:
     """One candidate's feature along a motion.
 
     Attributes:
-        entry: The candidate entry (kind, frames or joints, dims, name).
+        candidate: The candidate (kind, frames or joints, dims, name).
         values: The feature (see the module doc), shape ``(T, m)``, ``values[0] = 0``.
         jacobians: ``∂values/∂q`` in the tangent space, shape ``(T, m, nv)``.
         initial: The task's value at ``q_0`` (vector, 3×3 rotation or ``pin.SE3``).
         sigma: Predicted standard deviation of each feature component due to encoder noise,
             shape ``(m,)``, in the feature's units.
-        extra: Kind-specific data (the gaze point).
+        point: The gazed world point of a gaze candidate [m], shape ``(3,)``; None otherwise.
     """
 
-    entry: dict[str, Any]
+    candidate: Candidate
     values: np.ndarray
     jacobians: np.ndarray
     initial: Any
     sigma: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    extra: dict[str, Any] = field(default_factory=dict)
+    point: np.ndarray | None = None
 
     @property
     def name(self) -> str:
         """The candidate's name (``position:right_hand``...)."""
-        return str(self.entry["name"])
+        return self.candidate.name
 
     @property
     def kind(self) -> str:
         """The candidate's task kind (``position``, ``gaze``...)."""
-        return str(self.entry["kind"])
+        return self.candidate.kind
 
     @property
     def dim(self) -> int:
@@ -71,10 +72,10 @@ class FeatureSeries:
         return int(self.values.shape[1])
 
 
-def _task_entry(entry: dict[str, Any]) -> dict[str, Any]:
+def _task_entry(candidate: Candidate) -> dict[str, Any]:
     """A stack-file entry for a candidate: gain 1, target held at the initial value."""
-    keys = ("kind", "frames", "joints", "dims")
-    out = {k: entry[k] for k in keys if k in entry}
+    out = candidate.to_dict()
+    del out["name"]
     out["gain"] = 1.0
     return out
 
@@ -87,13 +88,13 @@ class CandidateKinematics:
 
     Attributes:
         kinematics: The frames' paths and the CoM along the motion.
-        tasks: ``(entry, task)`` of each non-gaze candidate, target at the initial value.
+        tasks: ``(candidate, task)`` of each non-gaze candidate, target at the initial value.
         initial: Each task's value at the first sample.
         frame_ids: The frame id of each name whose path was asked for.
     """
 
     kinematics: MotionKinematics
-    tasks: list[tuple[dict[str, Any], Task]]
+    tasks: list[tuple[Candidate, Task]]
     initial: list[Any]
     frame_ids: dict[str, int]
 
@@ -101,10 +102,10 @@ class CandidateKinematics:
         """The path of a frame asked for by name."""
         return self.kinematics.frame(self.frame_ids[name])
 
-    def series(self, robot: Robot, keep: Callable[[dict[str, Any]], bool]) -> list[FeatureSeries]:
-        """The feature series of the candidates whose entry ``keep`` accepts, computed in
-        blocks of samples whose temporaries stay in cache."""
-        chosen = [k for k, (entry, _) in enumerate(self.tasks) if keep(entry)]
+    def series(self, robot: Robot, keep: Callable[[Candidate], bool]) -> list[FeatureSeries]:
+        """The feature series of the candidates that ``keep`` accepts, computed in blocks of
+        samples whose temporaries stay in cache."""
+        chosen = [k for k, (candidate, _) in enumerate(self.tasks) if keep(candidate)]
         n, nv = self.kinematics.samples, robot.nv
         dims = [self.tasks[k][1].dim for k in chosen]
         values = [np.empty((n, m)) for m in dims]
@@ -123,7 +124,7 @@ class CandidateKinematics:
 def candidate_kinematics(
     robot: Robot,
     motion: Motion,
-    candidates: list[dict[str, Any]],
+    candidates: list[Candidate],
     frames: list[str],
 ) -> CandidateKinematics:
     """The non-gaze ``candidates`` as tasks, and one pass of kinematics over the motion's
@@ -131,14 +132,14 @@ def candidate_kinematics(
     data = robot.model.createData()
     q = motion.q
     robot.compute_kinematics(q[0], data)
-    tasks: list[tuple[dict[str, Any], Task]] = []
-    for entry in candidates:
-        if entry["kind"] == "gaze":
+    tasks: list[tuple[Candidate, Task]] = []
+    for candidate in candidates:
+        if candidate.kind == "gaze":
             continue
         try:
-            tasks.append((entry, build_task(robot, _task_entry(entry), data)))
+            tasks.append((candidate, build_task(robot, _task_entry(candidate), data)))
         except TaskSpecError as exc:
-            raise TaskSpecError(f"candidate '{entry['name']}': {exc}") from None
+            raise TaskSpecError(f"candidate '{candidate.name}': {exc}") from None
     frame_ids = {name: robot.frame_id(name) for name in frames}
     needed = {*frame_ids.values(), *(fid for _, task in tasks for fid in task.frame_ids)}
     kinematics = along_motion(robot, q, needed, any(task.reads_com for _, task in tasks))
@@ -149,14 +150,14 @@ def candidate_kinematics(
 def collect(
     robot: Robot,
     motion: Motion,
-    candidates: list[dict[str, Any]],
+    candidates: list[Candidate],
     frames: list[str],
 ) -> tuple[list[FeatureSeries], dict[str, FramePath]]:
     """Feature series of the non-gaze ``candidates`` and the paths of ``frames`` (gaze and
     contact candidates), from one pass of kinematics over the motion's samples."""
     prepared = candidate_kinematics(robot, motion, candidates, frames)
     paths = {name: prepared.path(name) for name in frames}
-    return prepared.series(robot, lambda entry: True), paths
+    return prepared.series(robot, lambda candidate: True), paths
 
 
 def feature_noise(jacobians: np.ndarray, sigma_q: np.ndarray) -> np.ndarray:

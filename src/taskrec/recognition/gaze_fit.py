@@ -27,6 +27,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
 from taskrec.kinematics import FramePath
+from taskrec.recognition.candidates import Candidate, CandidateLike, as_candidate
 from taskrec.recognition.features import FeatureSeries
 
 #: Depths [m] along the final optical axis the fit starts from.
@@ -59,7 +60,7 @@ class GazePoint:
     cost: float
 
 
-def image_positions(path: FramePath, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _image_positions(path: FramePath, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(s, local)``: image-plane positions ``(T, 2)`` and local coordinates ``(T, 3)`` of a
     world point seen from the frame along ``path``."""
     local = np.einsum("tij,ti->tj", path.rotations, point[None, :] - path.translations)
@@ -74,7 +75,7 @@ def _rate(log_rate: float) -> float:
 
 
 def _residual(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
-    s, local = image_positions(path, x[:3])
+    s, local = _image_positions(path, x[:3])
     decay = np.exp(-_rate(x[3]) * t)
     amplitude = decay @ s / max(float(decay @ decay), 1e-300)
     residual = s - decay[:, None] * amplitude[None, :]
@@ -90,7 +91,7 @@ def _jacobian(t: np.ndarray, path: FramePath, x: np.ndarray) -> np.ndarray:
     ``r = M s`` (``M = I - d dᵀ / dᵀd``, the amplitude projected out) divided by the spread
     ``σ = ‖s - s̄‖``: ``∂(r/σ)/∂p = M ∂s/∂p / σ - r (∂σ/∂p) / σ²`` and
     ``∂(r/σ)/∂log λ = -(d' aᵀ + d a'ᵀ) / σ`` with ``d' = -λ t d``."""
-    s, local = image_positions(path, x[:3])
+    s, local = _image_positions(path, x[:3])
     rotations = path.rotations
     in_front = local[:, 0] > MIN_DEPTH
     depth = np.where(in_front, local[:, 0], MIN_DEPTH)
@@ -139,10 +140,10 @@ def fit_gaze_point(t: np.ndarray, path: FramePath) -> GazePoint:
     return best
 
 
-def gaze_series(entry: dict, path: FramePath, point: np.ndarray) -> FeatureSeries:
+def gaze_series(candidate: CandidateLike, path: FramePath, point: np.ndarray) -> FeatureSeries:
     """The gaze candidate's feature series for a known point: ``s_k - s_0`` and its Jacobian
-    (see :class:`taskrec.tasks.GazeTask`)."""
-    s, local = image_positions(path, point)
+    (see :class:`taskrec.tasks.GazeTask`); ``candidate`` may be given in its mapping form."""
+    s, local = _image_positions(path, point)
     x, y, z = local[:, 0], local[:, 1], local[:, 2]
     d_image = np.zeros((len(s), 2, 3))
     d_image[:, 0, 0], d_image[:, 0, 1] = -y / x**2, 1.0 / x
@@ -153,7 +154,7 @@ def gaze_series(entry: dict, path: FramePath, point: np.ndarray) -> FeatureSerie
     d_point[:, 1] += p[:, 2] * w[:, 0] - p[:, 0] * w[:, 2]
     d_point[:, 2] += p[:, 0] * w[:, 1] - p[:, 1] * w[:, 0]
     jac = np.einsum("tij,tjv->tiv", d_image, d_point)
-    return FeatureSeries(entry, s - s[0], jac, s[0].copy(), extra={"point": point.copy()})
+    return FeatureSeries(as_candidate(candidate), s - s[0], jac, s[0].copy(), point=point.copy())
 
 
 def default_point(path: FramePath, depth: float = 1.0) -> np.ndarray:
@@ -162,7 +163,7 @@ def default_point(path: FramePath, depth: float = 1.0) -> np.ndarray:
 
 
 def refine_depth(
-    entry: dict,
+    candidate: Candidate,
     path: FramePath,
     point: np.ndarray,
     residual: Callable[[FeatureSeries], tuple[float, float]],
@@ -181,11 +182,12 @@ def refine_depth(
     direction = offset / distance
 
     def cost(log_depth: float) -> float:
-        return residual(gaze_series(entry, path, origin + np.exp(log_depth) * direction))[0]
+        series = gaze_series(candidate, path, origin + np.exp(log_depth) * direction)
+        return residual(series)[0]
 
     low, high = np.log(DEPTH_RANGE[0]), np.log(DEPTH_RANGE[1])
     found = minimize_scalar(cost, bounds=(low, high), method="bounded", options={"xatol": 0.05})
-    fitted, noise = residual(gaze_series(entry, path, np.asarray(point, dtype=float)))
+    fitted, noise = residual(gaze_series(candidate, path, np.asarray(point, dtype=float)))
     if fitted - float(found.fun) <= noise:
         return np.asarray(point, dtype=float)
     return origin + float(np.exp(found.x)) * direction

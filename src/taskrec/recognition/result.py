@@ -6,7 +6,8 @@ JSON layout (``RecognitionResult.to_json``)::
      "tasks": [{"name", "kind", "frames", "joints", "dims", "gain", "target", "point",
                 "score", "moving", "priority", ...}, ...],
      "remaining_motion": [after each task, in priority order],
-     "stop": {"criterion", "value", "threshold"}}
+     "stop": {"criterion", "value", "threshold"}, "complete": true, "info": {...},
+     "settings": {"significance", "floor", ..., "controller": {...}}}
 
 ``kind``, ``frames``, ``joints`` and ``dims`` are as in stack files; ``gain`` is the discrete
 controller gain [1/s] at the motion's period (null for a hold, whose gain the motion does not
@@ -30,6 +31,11 @@ from typing import Any
 
 from taskrec.errors import TaskrecError
 from taskrec.outputs import write_file
+from taskrec.recognition.settings import (
+    RecognitionSettings,
+    settings_from_dict,
+    settings_to_dict,
+)
 
 #: Gain [1/s] a replayed hold gets: any gain keeps a zero error at zero.
 HOLD_GAIN = 10.0
@@ -91,6 +97,8 @@ class RecognitionResult:
             motion's energy).
         complete: False when motion remains that no candidate explains.
         info: Run details (noise estimate, smoothing window, detected contacts, ...).
+        settings: The thresholds recognition used (None when not recorded, as in results
+            written before they were).
     """
 
     robot: str
@@ -100,10 +108,11 @@ class RecognitionResult:
     stop: dict[str, Any]
     complete: bool = True
     info: dict[str, Any] = field(default_factory=dict)
+    settings: RecognitionSettings | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON-ready dictionary (see the module doc)."""
-        return {
+        """The JSON-ready dictionary (see the module doc; ``settings`` only when recorded)."""
+        out = {
             "robot": self.robot,
             "contacts": list(self.contacts),
             "tasks": [asdict(task) for task in self.tasks],
@@ -112,6 +121,9 @@ class RecognitionResult:
             "complete": self.complete,
             "info": dict(self.info),
         }
+        if self.settings is not None:
+            out["settings"] = settings_to_dict(self.settings)
+        return out
 
     def to_json(self, indent: int | None = 2) -> str:
         """The result as JSON text."""
@@ -135,7 +147,8 @@ class RecognitionResult:
 
     @classmethod
     def from_dict(cls, content: Any) -> RecognitionResult:
-        """Rebuild a result from :meth:`to_dict` output, or raise a clear error."""
+        """Rebuild a result from :meth:`to_dict` output, or raise a clear error (a result
+        without ``settings`` gets None)."""
         if not isinstance(content, dict) or not {"robot", "contacts", "tasks"} <= set(content):
             raise TaskrecError("not a recognition result (needs robot, contacts and tasks)")
         try:
@@ -150,7 +163,13 @@ class RecognitionResult:
             stop=dict(content.get("stop", {})),
             complete=bool(content.get("complete", True)),
             info=dict(content.get("info", {})),
+            settings=_settings(content.get("settings")),
         )
+
+
+def _settings(data: Any) -> RecognitionSettings | None:
+    """The recorded settings of a result's mapping, or None when it records none."""
+    return None if data is None else settings_from_dict(data, "settings")
 
 
 def save_result(result: RecognitionResult, path: str | Path, overwrite: bool = False) -> Path:

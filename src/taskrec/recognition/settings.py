@@ -1,11 +1,37 @@
 """The thresholds of recognition, in one frozen dataclass (how each is used:
-:mod:`taskrec.recognition`)."""
+:mod:`taskrec.recognition`), and their file form.
+
+A settings file is a YAML or JSON mapping with any subset of the fields of
+:class:`RecognitionSettings` (missing ones keep their defaults); the controller's damping law
+is a nested mapping ``controller:`` with fields of
+:class:`~taskrec.control.controller.SolverSettings`::
+
+    significance: 3.0
+    floor: 0.002
+    decision_step: 0.05
+    controller:
+      damping: 0.1
+
+:func:`settings_from_dict` checks every field once, at this edge, and raises
+:class:`SettingsError` with a one-line message naming the file and the field.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import json
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 from taskrec.control.controller import SolverSettings
+from taskrec.errors import TaskrecError
+
+
+class SettingsError(TaskrecError):
+    """A recognition-settings mapping or file that is malformed or out of range."""
 
 
 @dataclass(frozen=True)
@@ -39,3 +65,154 @@ class RecognitionSettings:
     window: int | None = None
     decision_step: float = 0.05
     controller: SolverSettings = field(default_factory=SolverSettings)
+
+
+# Range of each float field: (lowest allowed, whether the lowest itself is allowed, highest
+# allowed exclusive or None).
+_FloatRange = tuple[float, bool, float | None]
+
+_RECOGNITION_FLOATS: dict[str, _FloatRange] = {
+    "significance": (0.0, False, None),
+    "floor": (0.0, True, 1.0),
+    "moving_snr": (0.0, True, None),
+    "resolution": (0.0, True, None),
+    "feasibility": (0.0, True, None),
+    "decision_step": (0.0, True, None),
+}
+_SOLVER_FLOATS: dict[str, _FloatRange] = {
+    "rank_tolerance": (0.0, True, None),
+    "damping": (0.0, True, None),
+    "damping_threshold": (0.0, False, None),
+}
+_SOLVER_BOOLS = ("joint_limits", "velocity_limits")
+
+
+def settings_to_dict(settings: RecognitionSettings) -> dict[str, Any]:
+    """JSON-able mapping of every field of ``settings`` (``controller`` as a nested mapping);
+    :func:`settings_from_dict` reads it back to equal settings."""
+    return dataclasses.asdict(settings)
+
+
+def settings_from_dict(data: Mapping[str, Any], source: str) -> RecognitionSettings:
+    """Recognition settings from a (possibly partial) mapping, checked field by field.
+
+    Args:
+        data: Fields of :class:`RecognitionSettings`; missing ones keep their defaults, and
+            ``controller`` is a (possibly partial) mapping of
+            :class:`~taskrec.control.controller.SolverSettings` fields.
+        source: Where the mapping comes from (a file name), named in error messages.
+
+    Raises:
+        SettingsError: Not a mapping, an unknown field, a value of the wrong type, or out of
+            range (e.g. a negative floor, an even window).
+    """
+    if not isinstance(data, Mapping):
+        raise SettingsError(f"{source}: recognition settings must be a mapping of fields")
+    known = set(_RECOGNITION_FLOATS) | {"window", "controller"}
+    _refuse_unknown(data, known, source, "")
+    values: dict[str, Any] = {
+        name: _float_field(data[name], source, name, bounds)
+        for name, bounds in _RECOGNITION_FLOATS.items()
+        if name in data
+    }
+    if "window" in data:
+        values["window"] = _window_field(data["window"], source)
+    if "controller" in data:
+        values["controller"] = _solver_from_dict(data["controller"], source)
+    return RecognitionSettings(**values)
+
+
+def load_settings(path: str | Path) -> RecognitionSettings:
+    """Recognition settings read from a YAML (``.yaml``/``.yml``) or JSON file (any other
+    suffix is read as YAML, of which JSON is a subset); see :func:`settings_from_dict`.
+
+    Raises:
+        SettingsError: Unreadable or unparsable file, or invalid settings.
+    """
+    import yaml
+
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SettingsError(f"{path}: cannot read settings file ({exc.strerror})") from exc
+    try:
+        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+    except (ValueError, yaml.YAMLError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SettingsError(f"{path}: not valid YAML/JSON ({first})") from exc
+    if data is None:
+        data = {}
+    return settings_from_dict(data, str(path))
+
+
+def _solver_from_dict(data: Any, source: str) -> SolverSettings:
+    """The ``controller`` mapping of a settings mapping, checked field by field."""
+    if not isinstance(data, Mapping):
+        raise SettingsError(f"{source}: field 'controller' must be a mapping of solver settings")
+    _refuse_unknown(data, set(_SOLVER_FLOATS) | set(_SOLVER_BOOLS), source, "controller.")
+    values: dict[str, Any] = {
+        name: _float_field(data[name], source, f"controller.{name}", bounds)
+        for name, bounds in _SOLVER_FLOATS.items()
+        if name in data
+    }
+    for name in _SOLVER_BOOLS:
+        if name in data:
+            if not isinstance(data[name], bool):
+                raise SettingsError(
+                    f"{source}: field 'controller.{name}' must be true or false, not {data[name]!r}"
+                )
+            values[name] = data[name]
+    return SolverSettings(**values)
+
+
+def _refuse_unknown(data: Mapping[str, Any], known: set[str], source: str, prefix: str) -> None:
+    """Raise :class:`SettingsError` naming the first key of ``data`` not in ``known``."""
+    for key in data:
+        if key not in known:
+            raise SettingsError(
+                f"{source}: unknown field '{prefix}{key}' (known: {', '.join(sorted(known))})"
+            )
+
+
+def _float_field(value: Any, source: str, name: str, bounds: _FloatRange) -> float:
+    """``value`` as a finite float within ``bounds``.
+
+    Numbers are accepted as ints or floats, and as numeric strings because YAML 1.1 reads an
+    exponent without a dot (``2e-3``) as a string; booleans are refused."""
+    number = _as_number(value)
+    if number is None:
+        raise SettingsError(f"{source}: field '{name}' must be a number, not {value!r}")
+    low, low_allowed, high = bounds
+    below = number < low or (number == low and not low_allowed)
+    if not math.isfinite(number) or below or (high is not None and number >= high):
+        lower = f">= {low:g}" if low_allowed else f"> {low:g}"
+        upper = "" if high is None else f" and < {high:g}"
+        raise SettingsError(
+            f"{source}: field '{name}' must be finite, {lower}{upper}, not {number!r}"
+        )
+    return number
+
+
+def _as_number(value: Any) -> float | None:
+    """``value`` as a float when it is an int, a float or a numeric string, else None."""
+    if isinstance(value, bool):
+        return None
+    if not isinstance(value, (int, float, str)):
+        return None
+    try:
+        return float(value)
+    except (ValueError, OverflowError):
+        return None
+
+
+def _window_field(value: Any, source: str) -> int | None:
+    """The Savitzky–Golay window: None (chosen from the noise) or an odd positive int."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1 or value % 2 == 0:
+        raise SettingsError(
+            f"{source}: field 'window' must be null or an odd positive number of samples, "
+            f"not {value!r}"
+        )
+    return value

@@ -1,4 +1,4 @@
-"""Build tasks from stack-file entries (plain dicts, as read from YAML or JSON).
+"""Build tasks from stack-file entries (mappings, as read from YAML or JSON).
 
 An entry names its ``kind`` and what it acts on, its ``gain`` [1/s], and its target, either
 absolute (``target``) or relative to the feature's value at the initial configuration
@@ -22,6 +22,7 @@ kind                          acts on                target / offset
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -64,7 +65,7 @@ _KEYS: dict[str, set[str]] = {
 _FRAME_COUNT = {"position": 1, "orientation": 1, "pose": 1, "relative_position": 2, "gaze": 1}
 
 
-def task_name(entry: dict[str, Any]) -> str:
+def task_name(entry: Mapping[str, Any]) -> str:
     """The name an entry's task gets: its ``name`` or ``kind:frame[,frame]``."""
     if entry.get("name"):
         return str(entry["name"])
@@ -75,10 +76,10 @@ def task_name(entry: dict[str, Any]) -> str:
     return f"{kind}:{','.join(map(str, frames))}" if frames else kind
 
 
-def build_task(robot: Robot, entry: dict[str, Any], data0: pin.Data) -> Task:
+def build_task(robot: Robot, entry: Mapping[str, Any], data0: pin.Data) -> Task:
     """Build the task an entry describes; ``data0`` holds the kinematics of the initial
     configuration (for ``offset`` targets and held values)."""
-    if not isinstance(entry, dict):
+    if not isinstance(entry, Mapping):
         raise TaskSpecError(f"a task entry must be a mapping, got {entry!r}")
     kind = entry.get("kind")
     if not isinstance(kind, str) or kind not in TASK_KINDS:
@@ -98,14 +99,14 @@ def build_task(robot: Robot, entry: dict[str, Any], data0: pin.Data) -> Task:
 
     if kind == "position":
         dims = check_dims(entry.get("dims"), name)
-        task: Task = PositionTask(robot, frames[0], np.zeros(len(dims)), gain, dims, name)
+        task: Task = PositionTask(robot, frames[0], [0.0] * len(dims), gain, dims, name)
     elif kind == "com":
         dims = check_dims(entry.get("dims"), name)
-        task = ComTask(robot, np.zeros(len(dims)), gain, dims, name)
+        task = ComTask(robot, [0.0] * len(dims), gain, dims, name)
     elif kind == "relative_position":
         dims = check_dims(entry.get("dims"), name)
         task = RelativePositionTask(
-            robot, frames[0], frames[1], np.zeros(len(dims)), gain, dims, name
+            robot, frames[0], frames[1], [0.0] * len(dims), gain, dims, name
         )
     elif kind == "orientation":
         task = OrientationTask(robot, frames[0], np.eye(3), gain, name)
@@ -121,14 +122,16 @@ def build_task(robot: Robot, entry: dict[str, Any], data0: pin.Data) -> Task:
         joints = entry.get("joints")
         if not isinstance(joints, list) or not joints:
             raise TaskSpecError(f"task '{name}': a posture task needs 'joints: [name, ...]'")
-        task = PostureTask(robot, joints, np.zeros(len(joints)), gain, name)
+        task = PostureTask(robot, joints, [0.0] * len(joints), gain, name)
 
     initial = task.value(robot, data0)
     task.set_target_from_value(_target(task, initial, entry, name))
     return task
 
 
-def _frames(entry: dict[str, Any], kind: str, name: str) -> list[str]:
+def _frames(entry: Mapping[str, Any], kind: str, name: str) -> list[str]:
+    """The entry's frames (one name may be given as a string), checked to be as many as
+    ``kind`` needs."""
     count = _FRAME_COUNT.get(kind, 0)
     frames = entry.get("frames", [])
     if isinstance(frames, str):
@@ -138,7 +141,7 @@ def _frames(entry: dict[str, Any], kind: str, name: str) -> list[str]:
     return [str(f) for f in frames]
 
 
-def _target(task: Task, initial: Any, entry: dict[str, Any], name: str) -> Any:
+def _target(task: Task, initial: Any, entry: Mapping[str, Any], name: str) -> Any:
     """The absolute target of ``task`` from the entry's ``target`` or ``offset``."""
     what = f"task '{name}'"
     if isinstance(task, OrientationTask):

@@ -16,9 +16,10 @@ from taskrec.experiments.paper.data import Experiment, ProjectedMotion
 from taskrec.motion import Motion
 from taskrec.recognition import projection as proj
 from taskrec.recognition.candidates import check_candidates
+from taskrec.recognition.constraints import prior_constraints
 from taskrec.recognition.features import FeatureSeries, collect
 from taskrec.recognition.gaze_fit import gaze_series
-from taskrec.recognition.pipeline import limit_samples, prior_constraints
+from taskrec.recognition.observation import limit_samples
 from taskrec.recognition.result import RecognitionResult, RecognizedTask
 from taskrec.robot import Robot, position_limits
 from taskrec.velocity import joint_velocities

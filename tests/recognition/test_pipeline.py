@@ -1,54 +1,29 @@
-"""Recognition on simulated motions: the right tasks, gains, targets, holds and priorities."""
+"""Recognition of simulated stacks end to end (:func:`taskrec.recognition.pipeline.recognize`)."""
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from _recognition_cases import (
+    FEET,
+    look_alike_motions,
+    moving_names,
+    simulate_example,
+    simulate_tasks,
+)
 
 import taskrec
-from taskrec.control.examples import example_stack
-from taskrec.control.stackfile import scenario_from_dict
-from taskrec.errors import MotionError, RobotError, StillMotionError, TaskrecError, TaskSpecError
+from taskrec.errors import MotionError, StillMotionError, TaskrecError
 from taskrec.experiments.scenarios import random_scenario, scenario_rng
 from taskrec.motion import Motion
-from taskrec.recognition.result import RecognitionResult
-
-FEET = ["left_foot", "right_foot"]
-
-
-def simulate_tasks(
-    robot: taskrec.Robot, tasks: list[dict[str, Any]], noise: float = 0.0, duration: float = 3.0
-) -> Motion:
-    scenario = scenario_from_dict(
-        {"robot": "talos", "dt": 0.005, "duration": duration, "contacts": FEET, "tasks": tasks}
-    )
-    motion = taskrec.simulate(robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
-    if noise:
-        motion = taskrec.add_encoder_noise(robot, motion, taskrec.EncoderNoise(noise, seed=3))
-    return motion
-
-
-def simulate_example(robot: taskrec.Robot, name: str, noise: float = 0.0) -> Motion:
-    scenario = taskrec.load_stack_file(example_stack(name))
-    motion = taskrec.simulate(robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
-    if noise:
-        motion = taskrec.add_encoder_noise(robot, motion, taskrec.EncoderNoise(noise, seed=1))
-    return motion
-
-
-def moving_names(result: RecognitionResult) -> set[str]:
-    return {task.name for task in result.moving}
 
 
 @pytest.fixture(scope="module")
 def look_alike(talos: taskrec.Robot) -> dict[str, Motion]:
-    return {
-        name: simulate_example(talos, f"paper_reach_{name}.yaml") for name in ("no_task", "task")
-    }
+    return look_alike_motions(talos)
 
 
 @pytest.mark.parametrize("noise", [0.0, 1e-3])
@@ -284,20 +259,6 @@ def test_a_hold_below_a_damped_task_is_a_hold_though_it_moves_a_little(
     assert not head.moving and head.gain is None
 
 
-def test_result_json_has_the_documented_fields_and_round_trips(
-    talos: taskrec.Robot, look_alike: dict[str, Motion]
-) -> None:
-    result = taskrec.recognize(talos, look_alike["no_task"])
-    content = json.loads(result.to_json())
-    assert {"robot", "contacts", "tasks", "remaining_motion", "stop"} <= set(content)
-    task = content["tasks"][0]
-    fields = {"name", "kind", "frames", "joints", "dims", "gain", "target", "point", "score"}
-    assert fields | {"moving", "priority"} <= set(task)
-    assert task["dims"] == [0, 1, 2] and task["frames"] == ["right_hand"]
-    assert {"criterion", "value", "threshold"} <= set(content["stop"])
-    assert RecognitionResult.from_dict(content).to_json() == result.to_json()
-
-
 def test_given_candidates_restrict_the_answer_and_say_when_they_fall_short(
     talos: taskrec.Robot, look_alike: dict[str, Motion]
 ) -> None:
@@ -305,30 +266,6 @@ def test_given_candidates_restrict_the_answer_and_say_when_they_fall_short(
     result = taskrec.recognize(talos, look_alike["task"], candidates=only_left)
     assert [t.name for t in result.tasks] == ["position:left_hand"]
     assert not result.complete  # the right hand's motion is explained by no candidate
-
-
-def test_replay_re_executes_the_recognized_stack(
-    talos: taskrec.Robot, look_alike: dict[str, Motion]
-) -> None:
-    motion = look_alike["task"]
-    report = taskrec.replay(talos, taskrec.recognize(talos, motion), motion)
-    assert report.joint_rms < 1e-3 and report.base_rms < 1e-3
-    assert set(report.task_rms) == {"position:right_hand", "position:left_hand"}
-    assert max(report.task_rms.values()) < 1e-3
-    assert np.array_equal(report.motion.t, motion.t)
-
-
-def test_replay_of_a_wrong_stack_does_not_reproduce_the_motion(
-    talos: taskrec.Robot, look_alike: dict[str, Motion]
-) -> None:
-    motion = look_alike["task"]
-    right = taskrec.replay(talos, taskrec.recognize(talos, motion), motion)
-    wrong = taskrec.recognize(talos, look_alike["no_task"])  # the right hand only
-    report = taskrec.replay(talos, wrong, motion)
-    assert report.joint_rms > 20 * right.joint_rms
-
-
-# ---- inputs that make no sense are refused ---------------------------------------------------
 
 
 def test_a_motion_that_does_not_move_is_refused(talos: taskrec.Robot) -> None:
@@ -348,23 +285,6 @@ def test_a_motion_of_another_robot_is_refused(look_alike: dict[str, Motion]) -> 
     romeo = taskrec.load_robot("romeo")
     with pytest.raises(TaskrecError, match="motion is for robot 'talos', not 'romeo'"):
         taskrec.recognize(romeo, look_alike["task"])
-
-
-@pytest.mark.parametrize(
-    ("candidates", "message"),
-    [
-        ([{"kind": "position", "frames": ["nose"]}], "unknown frame 'nose'"),
-        ([{"kind": "position", "frames": ["left_hand"], "gain": 2}], "unexpected key"),
-        ([{"kind": "teleport", "frames": ["left_hand"]}], "unknown kind"),
-        ([], "non-empty list"),
-        ([{"kind": "position", "frames": ["left_hand"]}] * 2, "listed twice"),
-    ],
-)
-def test_bad_candidates_are_refused(
-    talos: taskrec.Robot, look_alike: dict[str, Motion], candidates: list, message: str
-) -> None:
-    with pytest.raises((TaskSpecError, RobotError), match=message):
-        taskrec.recognize(talos, look_alike["task"], candidates=candidates)
 
 
 def test_a_contact_that_moves_is_refused(
@@ -390,27 +310,6 @@ def test_a_gaze_is_not_taken_for_the_neck_posture_it_moves(talos) -> None:
     moving = [t.name for t in result.moving]
     assert "gaze:head" in moving
     assert "posture:neck" not in moving
-
-
-def test_gaze_fit_jacobian_matches_finite_differences() -> None:
-    """The analytic Jacobian of the gaze fit's residual, in front of and behind the frame."""
-    import pinocchio as pin
-
-    from taskrec.kinematics import FramePath
-    from taskrec.recognition.gaze_fit import _jacobian, _residual
-
-    rng = np.random.default_rng(0)
-    samples = 30
-    rotations = np.array([pin.exp3(rng.normal(scale=0.3, size=3)) for _ in range(samples)])
-    path = FramePath(rotations, rng.normal(scale=0.1, size=(samples, 3)), np.zeros((samples, 6, 5)))
-    t = np.arange(samples) * 0.02
-    for x in (np.array([1.5, 0.2, -0.1, np.log(2.0)]), np.array([-0.5, 0.1, 0.0, 0.3])):
-        numeric = np.zeros((3 * samples, 4))
-        for i in range(4):
-            step = np.zeros(4)
-            step[i] = 1e-7
-            numeric[:, i] = (_residual(t, path, x + step) - _residual(t, path, x - step)) / 2e-7
-        np.testing.assert_allclose(_jacobian(t, path, x), numeric, atol=1e-6)
 
 
 def test_a_gaze_turning_the_neck_alone_is_not_taken_for_the_neck_posture(talos) -> None:

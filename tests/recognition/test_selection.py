@@ -1,4 +1,4 @@
-"""The choice among eligible candidates (:func:`taskrec.selection.best_candidate`)."""
+"""The choice among eligible candidates (:func:`taskrec.recognition.selection.best_candidate`)."""
 
 from __future__ import annotations
 
@@ -6,14 +6,15 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from taskrec.recognition.evidence import Candidate
+from taskrec.recognition.candidates import Candidate
+from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.features import FeatureSeries
 from taskrec.recognition.selection import TIE, best_candidate
 
 
-def hold(name: str, kind: str = "orientation") -> Candidate:
-    series = FeatureSeries({"name": name, "kind": kind}, np.zeros((4, 3)), np.zeros((4, 3, 5)), 0)
-    return Candidate(series, None, False)
+def hold(name: str, kind: str = "orientation") -> CandidateState:
+    series = FeatureSeries(Candidate(kind, name), np.zeros((4, 3)), np.zeros((4, 3, 5)), 0)
+    return CandidateState(series, None, False)
 
 
 def test_equal_shares_go_to_the_candidate_listed_first() -> None:

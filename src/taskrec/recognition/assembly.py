@@ -1,0 +1,63 @@
+"""The recognition result from the ordered tasks (the end of
+:mod:`taskrec.recognition.pipeline`): each task's kind, gain, target and bookkeeping, and the
+share of the motion left after the contacts and each task in turn."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from taskrec.recognition import projection as proj
+from taskrec.recognition.evidence import CandidateState
+from taskrec.recognition.features import target_from_final, target_json
+from taskrec.recognition.priority import HOLD, Estimate
+from taskrec.recognition.problem import Problem
+from taskrec.recognition.result import RecognizedTask
+
+#: Kinds whose ``dims`` the result reports (all three axes when the candidate names none).
+_DIMS_KINDS = ("position", "com", "relative_position")
+
+
+def recognized_task(cand: CandidateState, estimate: Estimate) -> RecognizedTask:
+    """The result entry of a task: its candidate, its estimate, its fit and bookkeeping; a
+    task is moving unless its estimate is a hold (:mod:`taskrec.recognition.holds`)."""
+    series, candidate = cand.series, cand.series.candidate
+    kind = series.kind
+    if estimate.final is None:
+        target = series.initial
+    else:
+        target = target_from_final(series, np.asarray(estimate.final))
+    point = series.point
+    dims: list[int] = []
+    if kind in _DIMS_KINDS:
+        dims = list(candidate.dims) if candidate.dims is not None else [0, 1, 2]
+    rate = cand.fit.params.get("rate") if cand.fit is not None else None
+    return RecognizedTask(
+        name=series.name,
+        kind=kind,
+        frames=list(candidate.frames),
+        joints=list(candidate.joints),
+        dims=dims,
+        gain=estimate.gain,
+        target=None if kind == "gaze" else target_json(kind, target),
+        point=None if point is None else np.asarray(point).tolist(),
+        score=None if cand.fit is None else float(cand.fit.score),
+        moving=cand.moving and estimate.source != HOLD,
+        priority=estimate.priority,
+        rate=None if rate is None else float(rate),
+        explained=float(cand.explained),
+        selected=cand.selected,
+        estimate=estimate.source,
+    )
+
+
+def remaining_history(problem: Problem, ordered: list[CandidateState]) -> list[float]:
+    """``∫‖P q̇‖² dt / ∫‖q̇‖² dt`` after the prior constraints and after each task of
+    ``ordered`` in turn (``len(ordered) + 1`` shares)."""
+    shares = []
+    basis = problem.basis0
+    shares.append(proj.energy(problem.weights, proj.coordinates(basis, problem.v)) / problem.total)
+    for cand in ordered:
+        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+        u = proj.coordinates(basis, problem.v)
+        shares.append(proj.energy(problem.weights, u) / problem.total)
+    return shares

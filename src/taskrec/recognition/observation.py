@@ -1,0 +1,72 @@
+"""Step 1 of recognition (:mod:`taskrec.recognition.pipeline`): what the motion shows before any
+task is looked for — its joint velocities and their noise (:mod:`taskrec.velocity`), estimated
+from every sample and kept on the decision grid, and the samples where a joint sits at a
+position limit."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from taskrec.motion import Motion
+from taskrec.recognition.settings import RecognitionSettings
+from taskrec.robot import Robot, position_limits
+from taskrec.velocity import JointVelocity, decision_grid, joint_velocities, on_grid
+
+
+@dataclass
+class Observation:
+    """A motion's velocities on the decision grid.
+
+    Attributes:
+        motion: The motion's samples on the decision grid.
+        full_rate: The joint velocities estimated from every sample.
+        grid: Indices of the decision samples in the full-rate motion, shape ``(T,)``.
+        velocity: ``full_rate`` on the decision grid.
+        at_limit: Per joint that reaches a position limit, the decision samples whose velocity
+            it constrains, shape ``(T,)`` (bool; :func:`limit_samples`).
+    """
+
+    motion: Motion
+    full_rate: JointVelocity
+    grid: np.ndarray
+    velocity: JointVelocity
+    at_limit: dict[str, np.ndarray]
+
+    @property
+    def t(self) -> np.ndarray:
+        """Times of the decision samples from the first one [s], shape ``(T,)``."""
+        return self.motion.t - self.motion.t[0]
+
+
+def observe(robot: Robot, motion: Motion, settings: RecognitionSettings) -> Observation:
+    """Velocities of ``motion`` (checked against ``robot``) and its decision grid (spacing
+    ``settings.decision_step``), with the samples at joint limits."""
+    full_rate = joint_velocities(robot, motion, settings.window)
+    grid = decision_grid(len(motion), motion.dt, settings.decision_step)
+    velocity = on_grid(full_rate, grid)
+    at_limit = limit_samples(robot, motion, full_rate)
+    on_decisions = {name: flags[grid] for name, flags in at_limit.items()}
+    decided = Motion(motion.t[grid], motion.q[grid], motion.robot, motion.joint_names)
+    return Observation(decided, full_rate, grid, velocity, on_decisions)
+
+
+def limit_samples(robot: Robot, motion: Motion, velocity: JointVelocity) -> dict[str, np.ndarray]:
+    """For each 1-DoF joint that reaches a position limit (within 3 σ of its noise), the samples
+    whose velocity it constrains, shape ``(T,)`` (bool): those at the limit and the ones just
+    before, since the forward difference ``v_k`` of the step that reaches it is clamped."""
+    lower, upper = position_limits(robot.model)
+    out: dict[str, np.ndarray] = {}
+    for jid in range(1, robot.model.njoints):
+        joint = robot.model.joints[jid]
+        if joint.nq != 1:
+            continue
+        iq, iv = joint.idx_q, joint.idx_v
+        tol = max(1e-9, 3.0 * float(velocity.sigma_q[iv]))
+        q = motion.q[:, iq]
+        at_limit = (q <= lower[iq] + tol) | (q >= upper[iq] - tol)
+        at_limit[:-1] |= at_limit[1:]
+        if np.any(at_limit):
+            out[robot.model.names[jid]] = at_limit
+    return out

@@ -1,0 +1,103 @@
+"""What the selection works on: the motion's velocities, their weights and noise, the null space
+of the prior constraints, and the significance thresholds (the last paragraph of
+:mod:`taskrec.recognition.pipeline`), with a cache of the null spaces of task sets."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from taskrec.recognition import projection as proj
+from taskrec.recognition.energy_shares import shares
+from taskrec.recognition.features import FeatureSeries
+from taskrec.recognition.settings import RecognitionSettings
+
+
+class HasSeries(Protocol):
+    """Anything carrying a candidate's feature series (a
+    :class:`taskrec.recognition.evidence.CandidateState`)."""
+
+    @property
+    def series(self) -> FeatureSeries:
+        """The candidate's feature series."""
+        ...
+
+
+#: ``(E, threshold, Z)`` of a set of tasks (:meth:`Problem.remaining`).
+Remaining = tuple[float, float, proj.NullSpace]
+#: A cached chain: the Jacobians it was built from, its null space, and its
+#: :data:`Remaining` once asked for.
+_Chain = tuple[tuple[np.ndarray, ...], proj.NullSpace, Remaining | None]
+
+
+@dataclass
+class Problem:
+    """What the selection works on: velocities, weights, noise and the prior null space.
+
+    Attributes:
+        v: Joint velocities on the decision grid [rad/s], shape ``(T, nv)``.
+        weights: Integration weights of the samples [s], shape ``(T,)``.
+        sigma_v: Velocity noise σ per sample and coordinate [rad/s], shape ``(T, nv)``.
+        basis0: Null space of the prior constraints (contacts, joints at a limit).
+        total: ``E_0 = ∫‖q̇‖² dt`` within ``basis0``'s ambient space [rad²/s].
+        settings: The thresholds.
+        noise_total: What noise alone gives to ``total``.
+        window: Savitzky–Golay window of the velocities (1: not smoothed).
+    """
+
+    v: np.ndarray
+    weights: np.ndarray
+    sigma_v: np.ndarray
+    basis0: proj.NullSpace
+    total: float
+    settings: RecognitionSettings
+    noise_total: float = 0.0
+    window: int = 1
+    #: Null spaces of task chains (:meth:`remaining`), keyed by their Jacobians' identities;
+    #: each entry keeps those Jacobians alive, so that an identity is never reused.
+    _chains: dict[tuple[int, ...], _Chain] = field(default_factory=dict, repr=False)
+
+    def threshold(self, noise: float) -> float:
+        """Energy [rad²/s] a share must exceed to be significant, given the energy ``noise``
+        alone would give it: ``κ · noise + ε · total``."""
+        return self.settings.significance * noise + self.settings.floor * self.total
+
+    def remaining(self, tasks: Sequence[HasSeries]) -> Remaining:
+        """``(E, threshold, Z)`` once ``tasks`` are added to the prior constraints.
+
+        The null space of a set of tasks does not depend on their order, so they are added in
+        a canonical one (by name, then gaze point), and every chain built is kept with its
+        prefixes: the selection and the simplification ask for overlapping sets many times."""
+        tasks = sorted(tasks, key=_canonical)
+        key = tuple(id(task.series.jacobians) for task in tasks)
+        found = self._chains.get(key)
+        if found is not None and found[2] is not None:
+            return found[2]
+        start = max(k for k in range(len(key) + 1) if k == 0 or key[:k] in self._chains)
+        basis = self._chains[key[:start]][1] if start else self.basis0
+        for k in range(start, len(tasks)):
+            basis = proj.reduce(basis, proj.row_space(tasks[k].series.jacobians, basis))
+            jacobians = tuple(task.series.jacobians for task in tasks[: k + 1])
+            self._chains[key[: k + 1]] = (jacobians, basis, None)
+        u = proj.coordinates(basis, self.v)
+        noise = proj.noise_energy(self.weights, basis, self.sigma_v)
+        out = (proj.energy(self.weights, u), self.threshold(noise), basis)
+        if tasks:
+            self._chains[key] = (self._chains[key][0], basis, out)
+        return out
+
+    def explains(self, cand: HasSeries, basis: proj.NullSpace) -> bool:
+        """True when ``cand`` would remove a significant part of the motion left by ``basis``."""
+        u = proj.coordinates(basis, self.v)
+        gain, noise = shares(self.weights, basis, u, [cand.series.jacobians], self.sigma_v)
+        return float(gain[0]) > self.threshold(float(noise[0]))
+
+
+def _canonical(cand: HasSeries) -> tuple[str, tuple[float, ...]]:
+    """A candidate's place in the canonical order of :meth:`Problem.remaining`."""
+    point = cand.series.point
+    name = cand.series.name
+    return name, () if point is None else tuple(np.asarray(point, dtype=float).tolist())

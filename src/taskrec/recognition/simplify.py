@@ -1,0 +1,287 @@
+"""The simplification of the selected set (step 4 of :mod:`taskrec.recognition.pipeline`).
+
+The selection is greedy, so a task selected early can become redundant. Four passes, each a
+function from a task list to a task list, make the set minimal and simple:
+
+1. :func:`drop_redundant`: drop each task whose removal leaves no significant motion, possibly
+   with another task swapped for a variant (a gaze point at another depth);
+2. :func:`merge_pairs`: merge two tasks into one candidate that explains them both (position and
+   orientation of a frame into its pose, two hand positions into their relative position);
+3. :func:`shrink`: replace a task by a smaller candidate on the same frame, joints or CoM
+   (``com`` by ``com[xy]``, a pose by a position, a head orientation by a gaze), or by one as
+   large and simpler (a relative position by a hand's position), when that explains as well;
+4. :func:`better_fits`: replace a moving task by a look-alike its model fits
+   :data:`BETTER_FIT` times better, with the holds of still features that look-alike needs.
+
+Every change must leave the motion explained, and a candidate brought in must be a hold or be
+explained down to the noise. A candidate that takes a task's place takes its bookkeeping
+(``explained``, ``selected``).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+
+from taskrec.recognition.evidence import CandidateState, fully_explained
+from taskrec.recognition.law import consistency
+from taskrec.recognition.problem import Problem
+from taskrec.recognition.selection import complexity
+
+#: A look-alike that explains the same motion with a fit this many times better (1 - R²)
+#: replaces a selected task: noise-free, a gaze decays as an exponential and the neck joints
+#: it moves do not, quite; under noise both scores are the noise's and nothing is swapped.
+BETTER_FIT = 100.0
+
+#: ``variants(c)``: the same candidate with other values of a parameter its fit leaves loose.
+Variants = Callable[[CandidateState], list[CandidateState]]
+
+
+def _no_variants(cand: CandidateState) -> list[CandidateState]:
+    """No variants for any candidate."""
+    return []
+
+
+def simplify(
+    problem: Problem,
+    pool: list[CandidateState],
+    tasks: list[CandidateState],
+    variants: Variants | None = None,
+) -> list[CandidateState]:
+    """Make the selected ``tasks`` minimal and simple: the four passes of the module doc, in
+    order, over candidates of ``pool``.
+
+    ``variants(c)`` gives the same candidate with other values of a parameter its fit leaves
+    loose (a gaze point's depth, :mod:`taskrec.recognition.gaze_fit`): a task may be dropped, or
+    replaced by a smaller one, with a variant put in place of the candidate it names."""
+    alternatives = variants or _no_variants
+    tasks = drop_redundant(problem, tasks, alternatives)
+    tasks = merge_pairs(problem, pool, tasks)
+    tasks = shrink(problem, pool, tasks, alternatives)
+    return better_fits(problem, pool, tasks)
+
+
+def anchors(cand: CandidateState) -> set[str]:
+    """What a candidate acts on: its frames, its joints, or the centre of mass."""
+    candidate = cand.series.candidate
+    if candidate.kind == "com":
+        return {"com"}
+    if candidate.kind == "posture":
+        return {f"joint:{j}" for j in candidate.joints}
+    return {f"frame:{f}" for f in candidate.frames}
+
+
+def redundant(problem: Problem, cand: CandidateState, rest: list[CandidateState]) -> bool:
+    """True when ``cand`` explains nothing significant once ``rest`` is in place."""
+    return not problem.explains(cand, problem.remaining(rest)[2])
+
+
+def follows_law(problem: Problem, cand: CandidateState, above: list[CandidateState]) -> bool:
+    """A moving candidate explained down to the noise, or that follows the controller's law
+    below the tasks ``above`` (a task low in the stack is disturbed by the ones above it and
+    is no exponential, but follows the law in the directions they leave it)."""
+    if fully_explained(cand):
+        return True
+    if not above:
+        return False
+    return consistency(problem, cand.series, problem.remaining(above)[2]).consistent
+
+
+def _acceptable(cand: CandidateState, tasks: list[CandidateState]) -> bool:
+    """A candidate that may be brought into ``tasks``: not in them (by name), and a hold or
+    explained down to the noise."""
+    return all(c.name != cand.name for c in tasks) and (not cand.moving or fully_explained(cand))
+
+
+def _take_place(new: CandidateState, old: CandidateState) -> None:
+    """Give ``new``, which replaces ``old`` in the set, the bookkeeping of ``old``."""
+    new.explained, new.selected = old.explained, old.selected
+
+
+def _contains(tasks: list[CandidateState], cand: CandidateState) -> bool:
+    """True when ``cand`` itself (not only its name) is one of ``tasks``."""
+    return any(c is cand for c in tasks)
+
+
+# --- pass 1: drop ------------------------------------------------------------------------------
+
+
+def drop_redundant(
+    problem: Problem, tasks: list[CandidateState], variants: Variants = _no_variants
+) -> list[CandidateState]:
+    """``tasks`` without the redundant ones: holds first, then the worst-fitted and least
+    explaining moving tasks, each dropped when the others explain what it does, or when they do
+    once one of them is swapped for a variant (the variant takes the swapped task's place)."""
+    tasks = list(tasks)
+    for cand in sorted(tasks, key=lambda c: (c.moving, -c.score, c.explained)):
+        if not _contains(tasks, cand):
+            continue
+        rest = [c for c in tasks if c is not cand]
+        if not rest:
+            continue
+        if redundant(problem, cand, rest):
+            tasks = rest
+        elif cand.moving:
+            swapped = _swap_making_redundant(problem, cand, rest, variants)
+            if swapped is not None:
+                for old, new in zip(rest, swapped, strict=True):
+                    if new is not old:
+                        _take_place(new, old)
+                tasks = swapped
+    return tasks
+
+
+def _swap_making_redundant(
+    problem: Problem, cand: CandidateState, rest: list[CandidateState], variants: Variants
+) -> list[CandidateState] | None:
+    """``rest`` with a member swapped for one of its variants explained down to the noise, so
+    that ``cand`` becomes redundant; None when no such swap exists."""
+    for k, member in enumerate(rest):
+        versions = [v for v in variants(member) if fully_explained(v)]
+        if not versions:
+            continue
+        others = rest[:k] + rest[k + 1 :]
+        for version in versions:
+            if redundant(problem, cand, [*others, version]):
+                return [*rest[:k], version, *rest[k + 1 :]]
+    return None
+
+
+# --- pass 2: merge -----------------------------------------------------------------------------
+
+
+def merge_pairs(
+    problem: Problem, pool: list[CandidateState], tasks: list[CandidateState]
+) -> list[CandidateState]:
+    """``tasks`` with pairs merged, as long as one can be: two tasks are replaced by a
+    candidate of ``pool`` on exactly their frames, joints or CoM, no larger than both together,
+    that makes both redundant (it explains the sum of their shares, and is selected when the
+    first of them was)."""
+    tasks = list(tasks)
+    while (merged := _merge_once(problem, pool, tasks)) is not None:
+        tasks = merged
+    return tasks
+
+
+def _merge_once(
+    problem: Problem, pool: list[CandidateState], tasks: list[CandidateState]
+) -> list[CandidateState] | None:
+    """``tasks`` with the first mergeable pair merged (:func:`merge_pairs`), or None."""
+    for first, second in itertools.combinations(list(tasks), 2):
+        union = anchors(first) | anchors(second)
+        for other in pool:
+            if not _acceptable(other, tasks) or anchors(other) != union:
+                continue
+            if other.series.dim > first.series.dim + second.series.dim:
+                continue
+            trial = [c for c in tasks if c is not first and c is not second] + [other]
+            if redundant(problem, first, trial) and redundant(problem, second, trial):
+                other.explained = first.explained + second.explained
+                other.selected = min(first.selected, second.selected)
+                return trial
+    return None
+
+
+# --- pass 3: shrink ----------------------------------------------------------------------------
+
+
+def shrink(
+    problem: Problem,
+    pool: list[CandidateState],
+    tasks: list[CandidateState],
+    variants: Variants = _no_variants,
+) -> list[CandidateState]:
+    """``tasks`` with each task, in turn, replaced by the first smaller candidate of ``pool``
+    (fewer components, or as many and simpler) on a common frame, joint or the CoM, or one of
+    its variants, that follows the law below the other tasks and makes it redundant."""
+    tasks = list(tasks)
+    for i, cand in enumerate(list(tasks)):
+        replaced = _shrink_one(problem, pool, tasks, i, cand, variants)
+        if replaced is not None:
+            tasks = replaced
+    return tasks
+
+
+def _shrink_one(
+    problem: Problem,
+    pool: list[CandidateState],
+    tasks: list[CandidateState],
+    i: int,
+    cand: CandidateState,
+    variants: Variants,
+) -> list[CandidateState] | None:
+    """``tasks`` with ``tasks[i]`` (originally ``cand``) replaced by a smaller candidate
+    (:func:`shrink`), or None."""
+    rest = [*tasks[:i], *tasks[i + 1 :]]
+    for smaller in sorted(pool, key=lambda c: c.series.dim):
+        if (smaller.series.dim, complexity(smaller)) >= (cand.series.dim, complexity(cand)):
+            continue  # smaller, or as large and simpler (a hand for a relative position)
+        if any(c.name == smaller.name for c in tasks):
+            continue
+        if not anchors(smaller) & anchors(cand):
+            continue
+        for version in [smaller, *variants(smaller)]:
+            if version.moving and not follows_law(problem, version, rest):
+                continue
+            trial = [*tasks[:i], version, *tasks[i + 1 :]]
+            if redundant(problem, cand, trial):
+                _take_place(version, cand)
+                return trial
+    return None
+
+
+# --- pass 4: better fits -----------------------------------------------------------------------
+
+
+def better_fits(
+    problem: Problem, pool: list[CandidateState], tasks: list[CandidateState]
+) -> list[CandidateState]:
+    """``tasks`` with each moving task, in turn, replaced by a look-alike of ``pool`` its model
+    fits far better, with the holds of ``pool`` it needs (:func:`_better_fit`)."""
+    tasks = list(tasks)
+    holds = sorted((c for c in pool if not c.moving), key=lambda c: c.series.dim)
+    for cand in list(tasks):
+        if not cand.moving or not _contains(tasks, cand):
+            continue
+        i = next(k for k, c in enumerate(tasks) if c is cand)
+        swapped = _better_fit(problem, cand, i, tasks, pool, holds)
+        if swapped is not None:
+            tasks = swapped
+    return tasks
+
+
+def _better_fit(
+    problem: Problem,
+    cand: CandidateState,
+    i: int,
+    tasks: list[CandidateState],
+    pool: list[CandidateState],
+    holds: list[CandidateState],
+) -> list[CandidateState] | None:
+    """``tasks`` with ``tasks[i] = cand`` replaced by a look-alike of the same size, and no
+    more complex, whose model fits :data:`BETTER_FIT` times better and that explains the same
+    motion, alone or below holds of features that do not move (a gaze explains a neck that
+    turns alone only while the torso is held, which a still torso shows no sign of); only the
+    holds it needs are kept."""
+    for other in pool:
+        if other.series.dim != cand.series.dim or not _acceptable(other, tasks):
+            continue
+        if not other.moving or complexity(other) > complexity(cand):
+            continue  # never a combined feature for a single one (Occam)
+        if other.score * BETTER_FIT >= cand.score:
+            continue
+        free = [h for h in holds if all(c.name != h.name for c in tasks)]
+        for added in ([], free):
+            trial = [*tasks[:i], *added, other, *tasks[i + 1 :]]
+            if not redundant(problem, cand, trial):
+                continue
+            for hold in list(added):  # keep only the holds it needs
+                fewer = [c for c in trial if c is not hold]
+                if redundant(problem, cand, fewer):
+                    trial = fewer
+            _take_place(other, cand)
+            for hold in trial:
+                if _contains(added, hold):
+                    hold.selected = cand.selected
+            return trial
+    return None
