@@ -8,15 +8,14 @@ reported as a one-line :class:`~taskrec.errors.MotionError` naming the file.
 ``.npz`` files hold the arrays ``t``, ``q``, ``robot`` (0-d string) and ``joint_names`` (1-D
 strings, the joint layout of ``q``'s columns). ``.csv`` files start with ``# robot: NAME`` and
 ``# joints: a,b,...`` comment lines, then a header ``t,<configuration names>`` (see
-:meth:`taskrec.robots.Robot.configuration_names`) and one row per sample. On reading, the CSV
-columns are matched to the model by name, so their order does not matter.
+:meth:`taskrec.robot.Robot.configuration_names`) and one row per sample. On reading, the CSV
+columns are matched to the model by name, so their order does not matter (the format's lines
+are read by :mod:`taskrec.motion_csv`, which the stream of :mod:`taskrec.sequence.stream` reads
+through too).
 """
 
 from __future__ import annotations
 
-import io
-import zipfile
-import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,11 +23,11 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import MotionError
+from taskrec.motion_csv import column_order, csv_text, few_names, read_csv_file
+from taskrec.motion_npz import npz_bytes, read_npz
 from taskrec.outputs import write_file
 from taskrec.robot import Robot
 from taskrec.robots import available_robots, load_robot
-
-_NPZ_KEYS = ("t", "q", "robot", "joint_names")
 
 
 @dataclass(eq=False)
@@ -140,15 +139,7 @@ def save_motion(
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".npz":
-        buf = io.BytesIO()
-        np.savez(
-            buf,
-            t=motion.t,
-            q=motion.q,
-            robot=np.array(motion.robot, dtype=str),
-            joint_names=np.array(motion.joint_names, dtype=str),
-        )
-        content = buf.getvalue()
+        content = npz_bytes(motion.t, motion.q, motion.robot, motion.joint_names)
     elif suffix == ".csv":
         content = _csv_text(motion, robot).encode("utf-8")
     else:
@@ -167,12 +158,12 @@ def load_motion(path: str | Path, robot: Robot | None = None) -> Motion:
         raise MotionError(f"motion file not found: {path}")
     suffix = path.suffix.lower()
     if suffix == ".npz":
-        t, q, name, joints = _read_npz(path)
+        t, q, name, joints = read_npz(path)
         robot = _resolve_robot(path, name, robot)
     elif suffix == ".csv":
-        name, joints, header, data = _read_csv(path)
-        robot = _resolve_robot(path, name, robot)
-        t, q = _csv_columns(path, robot, joints, header, data)
+        preamble, header, data = read_csv_file(path)
+        robot = _resolve_robot(path, preamble.robot, robot)
+        t, q = _csv_columns(path, robot, preamble.joints, header, data)
         name, joints = robot.name, robot.joint_names
     else:
         raise MotionError(f"unknown motion file type '{path.suffix}' for {path} (use .npz or .csv)")
@@ -196,15 +187,10 @@ def _joint_set_problem(names: list[str], robot: Robot) -> str:
     extra = [n for n in names if n not in want]
     parts = []
     if missing:
-        parts.append("missing " + _few(missing))
+        parts.append("missing " + few_names(missing))
     if extra:
-        parts.append("unexpected " + _few(extra))
+        parts.append("unexpected " + few_names(extra))
     return "; ".join(parts)
-
-
-def _few(names: list[str], n: int = 5) -> str:
-    more = f" (and {len(names) - n} more)" if len(names) > n else ""
-    return ", ".join(names[:n]) + more
 
 
 def _resolve_robot(path: Path, name: str | None, robot: Robot | None) -> Robot:
@@ -220,82 +206,6 @@ def _resolve_robot(path: Path, name: str | None, robot: Robot | None) -> Robot:
     return load_robot(name)
 
 
-def _read_npz(path: Path) -> tuple[np.ndarray, np.ndarray, str, list[str]]:
-    try:
-        z = np.load(path, allow_pickle=False)
-        if not isinstance(z, np.lib.npyio.NpzFile):
-            raise MotionError(f"{path} holds a single array, not a motion .npz archive")
-        with z:
-            missing = [k for k in _NPZ_KEYS if k not in z.files]
-            if missing:
-                raise MotionError(f"{path} lacks the array(s) {', '.join(missing)}")
-            arrays = {k: z[k] for k in _NPZ_KEYS}
-    except MotionError:
-        raise
-    except (zipfile.BadZipFile, zlib.error, OSError, ValueError, EOFError) as exc:
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-        raise MotionError(
-            f"cannot read {path} (corrupt, truncated or not a motion): {first}"
-        ) from None
-    robot, joints = arrays["robot"], arrays["joint_names"]
-    if robot.dtype.kind != "U" or robot.ndim != 0:
-        raise MotionError(f"{path}: 'robot' must be a single string")
-    if joints.dtype.kind != "U" or joints.ndim != 1:
-        raise MotionError(f"{path}: 'joint_names' must be a 1-D array of strings")
-    for k in ("t", "q"):
-        if arrays[k].dtype.kind not in "fiu":
-            raise MotionError(f"{path}: '{k}' must hold numbers, got dtype {arrays[k].dtype}")
-    return arrays["t"], arrays["q"], str(robot[()]), [str(n) for n in joints]
-
-
-def _read_csv(path: Path) -> tuple[str | None, list[str] | None, list[str], np.ndarray]:
-    """Robot name and joints from the comment lines, the header's column names, the numbers."""
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()  # -sig: drop a BOM
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MotionError(f"cannot read {path}: {exc}") from None
-    meta: dict[str, str] = {}
-    k = 0
-    while k < len(lines) and (lines[k].startswith("#") or not lines[k].strip()):
-        key, _, value = lines[k].lstrip("#").partition(":")
-        if value:
-            meta[key.strip().lower()] = value.strip()
-        k += 1
-    if k == len(lines):
-        raise MotionError(f"{path} is empty (no header line)")
-    header = [c.strip() for c in lines[k].split(",")]
-    rows = [ln for ln in lines[k + 1 :] if ln.strip() and not ln.startswith("#")]
-    if not rows:
-        raise MotionError(f"{path} has no data rows")
-    try:
-        data = np.loadtxt(rows, delimiter=",", ndmin=2, dtype=float)
-    except ValueError:
-        data = None
-    if data is None or data.shape[1] != len(header):
-        raise MotionError(f"{path}: {_bad_row(rows, len(header))}")
-    joints = meta.get("joints")
-    return (
-        meta.get("robot") or None,
-        [j.strip() for j in joints.split(",")] if joints else None,
-        header,
-        data,
-    )
-
-
-def _bad_row(rows: list[str], width: int) -> str:
-    """Describe the first data row that is not ``width`` numbers."""
-    for i, row in enumerate(rows, start=1):
-        cells = row.split(",")
-        if len(cells) != width:
-            return f"data row {i} has {len(cells)} values, the header {width} (truncated file?)"
-        for cell in cells:
-            try:
-                float(cell)
-            except ValueError:
-                return f"data row {i} has a non-numeric value {cell.strip()!r}"
-    return "unreadable data rows"
-
-
 def _csv_columns(
     path: Path, robot: Robot, joints: list[str] | None, header: list[str], data: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -305,21 +215,16 @@ def _csv_columns(
     if joints is not None and _joint_set_problem(joints, robot):
         problem = _joint_set_problem(joints, robot)
         raise MotionError(f"{path}: '# joints:' does not match robot '{robot.name}': {problem}")
-    cols = header[1:]
-    if len(set(cols)) != len(cols):
-        raise MotionError(f"{path}: duplicate column names in the header")
-    names = robot.configuration_names()
-    index = {c: i + 1 for i, c in enumerate(cols)}
-    missing = [n for n in names if n not in index]
-    if missing:
-        raise MotionError(f"{path}: missing column(s) {_few(missing)}")
-    extra = [c for c in cols if c not in set(names)]
-    if extra:
-        raise MotionError(f"{path}: unexpected column(s) {_few(extra)}")
-    return data[:, 0], data[:, [index[n] for n in names]]
+    try:
+        order = column_order(header[1:], robot)
+    except MotionError as exc:
+        raise MotionError(f"{path}: {exc}") from None
+    return data[:, 0], data[:, [1 + i for i in order]]
 
 
 def _csv_text(motion: Motion, robot: Robot | None) -> str:
+    """The motion as a motion CSV; ``robot`` (or the registry robot the motion names) names
+    its columns."""
     if robot is None:
         if motion.robot not in available_robots():
             raise MotionError(f"cannot name the CSV columns of robot '{motion.robot}'; pass robot=")
@@ -330,10 +235,4 @@ def _csv_text(motion: Motion, robot: Robot | None) -> str:
     for jname in motion.joint_names:  # the motion's own layout, joint by joint
         joint = model.joints[model.getJointId(jname)]
         cols += names[joint.idx_q : joint.idx_q + joint.nq]
-    if any(c in s for s in [motion.robot, *cols] for c in ",\n\r"):
-        raise MotionError("a robot or joint name contains a comma or newline; use .npz")
-    buf = io.StringIO()
-    buf.write(f"# robot: {motion.robot}\n# joints: {','.join(motion.joint_names)}\n")
-    buf.write("t," + ",".join(cols) + "\n")
-    np.savetxt(buf, np.column_stack([motion.t, motion.q]), fmt="%.17g", delimiter=",")
-    return buf.getvalue()
+    return csv_text(motion.robot, motion.joint_names, cols, motion.t, motion.q)

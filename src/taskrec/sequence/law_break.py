@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import f as fisher
 
 #: Relative precision to which a feature velocity follows its law in noise-free data.
 LAW_PRECISION = 1e-3
@@ -69,7 +68,7 @@ class BreakTest:
     effective_samples: float
 
 
-def fit_law(s: np.ndarray, sdot: np.ndarray) -> LawFit:
+def _fit_law(s: np.ndarray, sdot: np.ndarray) -> LawFit:
     """Least-squares fit of ``ṡ = a + b s`` with ``a`` per axis and ``b`` shared; ``s``, ``sdot``
     of shape ``(n, m)``."""
     s_c = s - s.mean(axis=0)
@@ -80,7 +79,7 @@ def fit_law(s: np.ndarray, sdot: np.ndarray) -> LawFit:
     return LawFit(float(np.sum(residuals**2)), residuals, slope)
 
 
-def lag_one_correlation(residuals: list[np.ndarray]) -> float:
+def _lag_one_correlation(residuals: list[np.ndarray]) -> float:
     """Pooled lag-one autocorrelation of residual series (each ``(n, m)``), in ``[0, 1)``."""
     num = sum(float(np.sum(r[1:] * r[:-1])) for r in residuals if len(r) > 1)
     den = sum(float(np.sum(r**2)) for r in residuals)
@@ -89,7 +88,7 @@ def lag_one_correlation(residuals: list[np.ndarray]) -> float:
     return float(np.clip(num / den, 0.0, 0.999))
 
 
-def follows_law(fit: LawFit, sdot: np.ndarray, noise: float) -> bool:
+def _follows_law(fit: LawFit, sdot: np.ndarray, noise: float) -> bool:
     """True when the feature is driven by a law on a side: its rate ``sdot`` (``(n, m)``)
     varies by more than :data:`STILL_FACTOR` times the expected noise energy ``noise``, and
     ``fit`` explains all but :data:`LAW_FIT` of that variation beyond the noise. A feature
@@ -115,7 +114,7 @@ def chow_test(
     the ``guard`` rows at each end and before ``split`` (where a smoothing filter of half-width
     ``guard`` mixes the two sides), nor the ``lead`` first rows (the transition of the switch
     that starts the left side). With ``noise``, the predicted noise variance of ``sdot``
-    (``(n, m)``), a task that follows a law on neither side (:func:`follows_law`), or whose
+    (``(n, m)``), a task that follows a law on neither side (``_follows_law``), or whose
     sides' misfit beyond the noise exceeds what the break costs, gives no evidence (p = 1)."""
     n_rows = len(s)
     start = max(guard, lead)
@@ -127,14 +126,15 @@ def chow_test(
     p = m + 1
     if len(left_s) < 2 * p or len(right_s) < 2 * p:
         return BreakTest(0.0, 1.0, 0.0)
-    left, right = fit_law(left_s, left_d), fit_law(right_s, right_d)
+    left, right = _fit_law(left_s, left_d), _fit_law(right_s, right_d)
     if noise is not None:
         left_noise = float(np.sum(noise[left_rows]))
         right_noise = float(np.sum(noise[right_rows]))
         # A task pushed or removed follows its law on one side only; the other may be still.
-        if not (follows_law(left, left_d, left_noise) or follows_law(right, right_d, right_noise)):
+        driven = _follows_law(left, left_d, left_noise) or _follows_law(right, right_d, right_noise)
+        if not driven:
             return BreakTest(0.0, 1.0, 0.0)
-    both = fit_law(np.vstack([left_s, right_s]), np.vstack([left_d, right_d]))
+    both = _fit_law(np.vstack([left_s, right_s]), np.vstack([left_d, right_d]))
     n = len(left_s) + len(right_s)
     if noise is not None:
         # What the sides leave beyond the noise is the law's own misfit (a dragged feature's);
@@ -142,7 +142,7 @@ def chow_test(
         misfit = max(left.rss + right.rss - left_noise - right_noise, 0.0)
         if both.rss - left.rss - right.rss <= misfit:
             return BreakTest(0.0, 1.0, 0.0)
-    rho = lag_one_correlation([left.residuals, right.residuals])
+    rho = _lag_one_correlation([left.residuals, right.residuals])
     effective = max(n * (1.0 - rho) / (1.0 + rho), 2.0 * p + 1.0)
     dof = m * effective - 2 * p
     scale = float(np.mean(np.vstack([left_d, right_d]) ** 2))
@@ -150,4 +150,6 @@ def chow_test(
     gain = max(both.rss - left.rss - right.rss, 0.0) / (m * n)
     # Correlated residuals: the χ² of the gain is inflated by N / N_eff; undo it.
     statistic = gain / variance * (m * effective) / p
+    from scipy.stats import f as fisher  # scipy is imported where it is used (start-up time)
+
     return BreakTest(float(statistic), float(fisher.sf(statistic, p, dof)), float(effective))

@@ -2,7 +2,7 @@
 
 Between two changes of the stack the controller is a fixed feedback law, so the joint
 trajectory is smooth; when a task is pushed, removed or re-targeted the law changes: with an
-abrupt switch the joint velocity jumps, with a continuous one (:mod:`taskrec.schedule`) its
+abrupt switch the joint velocity jumps, with a continuous one (:mod:`taskrec.control.schedule`) its
 slope does. At every sample ``k`` we test, per joint, a change in the linear trend of the
 velocity: fit a line to ``v`` over the ``2h`` samples around ``k`` and two lines, left and right
 of ``k``; the drop of the residual sum of squares is the generalized likelihood ratio of a
@@ -17,8 +17,8 @@ Candidates are the peaks (``scipy.signal.find_peaks``) of the statistic over lon
 (sensitive), placed where the statistic over short windows (precise) peaks nearby, above a
 threshold that holds both the noise level (a χ² quantile) and the smooth motion's own departure
 from a local line (a multiple of what the statistic's median has above the noise's): these are
-only candidates, which
-:mod:`taskrec.segmentation` keeps or discards by whether a recognized task's control law breaks.
+only candidates, which :mod:`taskrec.sequence.segmentation` keeps or discards by whether a
+recognized task's control law breaks.
 """
 
 from __future__ import annotations
@@ -27,8 +27,6 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks
-from scipy.stats import chi2
 
 #: Shortest half-window [samples] of the two-sided test.
 MIN_HALF_WINDOW = 4
@@ -94,6 +92,8 @@ def break_statistic(
 @functools.lru_cache(maxsize=256)
 def _noise_quantiles(dof: int, false_alarm: float) -> tuple[float, float]:
     """The χ² median and ``1 - false_alarm`` quantile for ``dof`` degrees of freedom."""
+    from scipy.stats import chi2  # scipy is imported where it is used (start-up time)
+
     return float(chi2.median(dof)), float(chi2.isf(false_alarm, dof))
 
 
@@ -140,6 +140,8 @@ def candidate_switches(
     :func:`exceedance` (long windows: sensitive) above 1 and at least ``min_gap`` samples
     apart, each placed at the ``fine`` exceedance's (short windows: precise) largest value
     within the coarse half-window, when that value is above 1."""
+    from scipy.signal import find_peaks
+
     if coarse.value.size == 0:
         return np.zeros(0, dtype=int)
     coarse_ratio = exceedance(coarse, false_alarm, contrast)

@@ -2,18 +2,19 @@
 
 Section V.B of the paper: a long motion is a sequence of stack-of-tasks instances, and which
 instance follows which is itself structured (a jab is often followed by a cross). After
-:func:`taskrec.segmentation.segment` has cut a motion into segments and recognized each one's
-stack, this module labels the segments with stack-instance **states** using
+:func:`taskrec.sequence.segmentation.segment` has cut a motion into segments and recognized each
+one's stack, this module labels the segments with stack-instance **states** using
 
 * **emissions**: a descriptor of each segment computed from its recognized stack
   (:func:`segment_descriptors`: where the recognized stack takes each tracked frame over the
-  segment, found by re-executing it, :mod:`taskrec.replay`), modelled per state by a Gaussian
-  with a diagonal covariance (a variance floor keeps a state seen once or a coordinate that never
-  varies from becoming a Dirac) and, with a small weight ``outlier``, a broad Gaussian around the
-  same mean (standard deviation ``outlier_std``). Recognition sometimes adds a spurious task
-  whose replay throws a hand far off (an elbow target 0.7 m above the elbow, fitted on a short
-  segment); the broad component keeps such a segment from going to whichever state is least
-  improbable under tight Gaussians, and lets its neighbours, through the transitions, decide;
+  segment, found by re-executing it, :mod:`taskrec.recognition.replay`), modelled per state by a
+  Gaussian with a diagonal covariance (a variance floor keeps a state seen once or a coordinate
+  that never varies from becoming a Dirac) and, with a small weight ``outlier``, a broad
+  Gaussian around the same mean (standard deviation ``outlier_std``). Recognition sometimes adds
+  a spurious task whose replay throws a hand far off (an elbow target 0.7 m above the elbow,
+  fitted on a short segment); the broad component keeps such a segment from going to whichever
+  state is least improbable under tight Gaussians, and lets its neighbours, through the
+  transitions, decide;
 * **transitions**: start and transition probabilities estimated from the training sequences'
   state sequences (their segments' states, or given chains such as the true phase sequences),
   by counts plus a small Dirichlet prior (:func:`estimate_transitions`);
@@ -27,89 +28,60 @@ that shows what the transitions add.
 Training segments get their state from the ground truth by time overlap
 (:func:`align_states`): a segment takes the state of the true phase it overlaps most. Models are
 saved as JSON with plain lists (:func:`save_model`, :func:`load_model`).
+
+Decoding needs hmmlearn, an optional dependency (``pip install 'taskrec[sequence]'``). The
+estimates are in :mod:`taskrec.sequence.training`, the descriptors in
+:mod:`taskrec.sequence.descriptors` and the ground-truth alignment in
+:mod:`taskrec.sequence.alignment`; their public names are importable from here.
 """
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from taskrec.control.simulate import simulate
 from taskrec.errors import TaskrecError
-from taskrec.motion import Motion
 from taskrec.outputs import write_file
-from taskrec.recognition.replay import replay_stack
-from taskrec.recognition.result import RecognitionResult
-from taskrec.robot import Robot, position_limits
-from taskrec.sequence.segmentation import Segment
+from taskrec.sequence.alignment import align_states, time_accuracy
+from taskrec.sequence.descriptors import MAX_GAIN_STEP, segment_descriptors
+from taskrec.sequence.hmm import hmmlearn_model, log_gaussian
+from taskrec.sequence.training import (
+    DEFAULT_MIN_VARIANCE,
+    DEFAULT_PRIOR,
+    estimate_transitions,
+    state_moments,
+    training_descriptors,
+)
 
-#: Dirichlet pseudo-count added to every start and transition count.
-DEFAULT_PRIOR = 0.01
-#: Variance floor [descriptor units², m² for hand displacements] of each Gaussian coordinate:
-#: a standard deviation of 1 cm.
-DEFAULT_MIN_VARIANCE = 1e-4
+__all__ = [
+    "DEFAULT_MIN_VARIANCE",
+    "DEFAULT_OUTLIER",
+    "DEFAULT_OUTLIER_STD",
+    "DEFAULT_PRIOR",
+    "MAX_GAIN_STEP",
+    "MODEL_FORMAT",
+    "TransitionModel",
+    "align_states",
+    "estimate_transitions",
+    "load_model",
+    "save_model",
+    "segment_descriptors",
+    "time_accuracy",
+]
+
 #: Weight of each state's broad outlier component.
 DEFAULT_OUTLIER = 0.01
 #: Standard deviation [descriptor units, m for hand displacements] of the outlier component:
 #: about the reach of a punch.
 DEFAULT_OUTLIER_STD = 0.3
-#: Largest ``gain x dt`` a replayed task gets (:func:`segment_descriptors`).
-MAX_GAIN_STEP = 0.5
 #: Version of the JSON layout written by :meth:`TransitionModel.to_dict`.
 MODEL_FORMAT = "taskrec-transitions-1"
-
-
-def estimate_transitions(
-    sequences: Sequence[Sequence[str]],
-    states: Sequence[str] | None = None,
-    prior: float = DEFAULT_PRIOR,
-) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """Start and transition probabilities of a Markov chain from state sequences.
-
-    ``start[i] ∝ prior + #(sequences starting in i)`` and
-    ``transitions[i, j] ∝ prior + #(i immediately followed by j)``, each row normalized.
-
-    Args:
-        sequences: State sequences (each non-empty), e.g. ``[["a", "b"], ["b", "b", "a"]]``.
-        states: The states, in the order of the returned arrays; the sorted set of those in
-            ``sequences`` when None. A label not among them is refused.
-        prior: Pseudo-count (> 0, so that no transition has probability 0).
-
-    Returns:
-        ``(states, start, transitions)`` with ``start`` of shape ``(n,)`` and ``transitions`` of
-        shape ``(n, n)`` (rows: from, columns: to).
-    """
-    if not sequences or any(len(s) == 0 for s in sequences):
-        raise TaskrecError("no state sequences to estimate transitions from (empty corpus)")
-    if not (math.isfinite(prior) and prior > 0):
-        raise TaskrecError(f"the transition prior must be a positive count, got {prior!r}")
-    names = sorted({s for seq in sequences for s in seq}) if states is None else list(states)
-    if len(set(names)) != len(names) or not names:
-        raise TaskrecError("states must be distinct and at least one")
-    index = {name: i for i, name in enumerate(names)}
-    n = len(names)
-    start = np.full(n, float(prior))
-    counts = np.full((n, n), float(prior))
-    for seq in sequences:
-        codes = [_code(index, label) for label in seq]
-        start[codes[0]] += 1.0
-        for a, b in itertools.pairwise(codes):
-            counts[a, b] += 1.0
-    return names, start / start.sum(), counts / counts.sum(axis=1, keepdims=True)
-
-
-def _code(index: dict[str, int], label: str) -> int:
-    try:
-        return index[label]
-    except (KeyError, TypeError):
-        raise TaskrecError(f"unknown state {label!r} (known: {', '.join(index)})") from None
 
 
 @dataclass
@@ -206,37 +178,15 @@ class TransitionModel:
         Returns:
             The model over the states seen in training (sorted by name).
         """
-        if not descriptors or len(descriptors) != len(states):
-            raise TaskrecError(
-                f"need as many descriptor arrays as state sequences, at least one "
-                f"(got {len(descriptors)} and {len(states)})"
-            )
-        arrays = [np.atleast_2d(np.asarray(x, float)) for x in descriptors]
-        dims = {a.shape[1] for a in arrays}
-        if len(dims) != 1:
-            raise TaskrecError(f"descriptors of different sizes: {sorted(dims)}")
-        for a, s in zip(arrays, states, strict=True):
-            if a.shape[0] != len(s):
-                raise TaskrecError(f"{a.shape[0]} descriptors for {len(s)} states in a sequence")
-        if not (math.isfinite(min_variance) and min_variance > 0):
-            raise TaskrecError(f"min_variance must be > 0, got {min_variance!r}")
+        x = training_descriptors(descriptors, states, min_variance)
         names = sorted({label for seq in states for label in seq})
         names, start, transitions = estimate_transitions(
             states if chains is None else chains, names, prior
         )
-        x = np.concatenate(arrays)
         labels = np.array([label for seq in states for label in seq])
+        means, variances, frequencies = state_moments(x, labels, names, min_variance)
         d = x.shape[1]
-        means = np.empty((len(names), d))
-        variances = np.empty((len(names), d))
-        counts = np.empty(len(names))
-        for i, name in enumerate(names):
-            rows = x[labels == name]
-            counts[i] = len(rows)
-            means[i] = rows.mean(axis=0)
-            variances[i] = np.maximum(rows.var(axis=0), min_variance)
         feature_names = list(features) if features is not None else [f"x{i}" for i in range(d)]
-        frequencies = counts / counts.sum()
         return cls(
             names,
             start,
@@ -264,37 +214,19 @@ class TransitionModel:
         the broad component when ``outlier > 0``), shape ``(n, n_states)`` (``descriptors``:
         shape ``(n, d)``)."""
         x = self._check(descriptors)
-        tight = _log_gaussian(x, self.means, self.variances)
+        tight = log_gaussian(x, self.means, self.variances)
         if self.outlier == 0:
             return tight
-        broad = _log_gaussian(x, self.means, np.full_like(self.variances, self.outlier_std**2))
+        broad = log_gaussian(x, self.means, np.full_like(self.variances, self.outlier_std**2))
         return np.logaddexp(np.log1p(-self.outlier) + tight, np.log(self.outlier) + broad)
 
     def hmm(self) -> Any:
         """The hmmlearn model with these parameters (nothing left to initialize or re-estimate):
         a ``GaussianHMM`` (diagonal covariances), or with ``outlier > 0`` a ``GMMHMM`` whose
         two components per state are the Gaussian and the broad one."""
-        from hmmlearn.hmm import GMMHMM, GaussianHMM
-
-        n, d = self.means.shape
-        model: Any
-        if self.outlier == 0:
-            model = GaussianHMM(n_components=n, covariance_type="diag", init_params="", params="")
-            model.means_ = self.means.copy()
-            model.covars_ = self.variances.copy()
-        else:
-            model = GMMHMM(
-                n_components=n, n_mix=2, covariance_type="diag", init_params="", params=""
-            )
-            model.weights_ = np.tile([1.0 - self.outlier, self.outlier], (n, 1))
-            model.means_ = np.stack([self.means, self.means], axis=1)
-            model.covars_ = np.stack(
-                [self.variances, np.full_like(self.variances, self.outlier_std**2)], axis=1
-            )
-        model.n_features = d
-        model.startprob_ = self.start.copy()
-        model.transmat_ = self.transitions.copy()
-        return model
+        return hmmlearn_model(
+            self.start, self.transitions, self.means, self.variances, self.outlier, self.outlier_std
+        )
 
     def decode(self, descriptors: np.ndarray) -> tuple[list[str], float]:
         """The most probable state sequence (Viterbi) and its log probability.
@@ -368,13 +300,6 @@ class TransitionModel:
             raise TaskrecError(f"transition model: bad values ({exc})") from None
 
 
-def _log_gaussian(x: np.ndarray, means: np.ndarray, variances: np.ndarray) -> np.ndarray:
-    """``log N(x_k; μ_i, diag σ²_i)`` for every row ``k`` of ``x`` (shape ``(n, d)``) and
-    state ``i`` (``means``, ``variances``: shape ``(m, d)``); shape ``(n, m)``."""
-    diff = x[:, None, :] - means[None, :, :]
-    return -0.5 * np.sum(diff**2 / variances[None] + np.log(2 * np.pi * variances[None]), axis=2)
-
-
 def save_model(model: TransitionModel, path: str | Path, overwrite: bool = False) -> Path:
     """Write ``model`` as JSON (plain lists), atomically; refuses to replace a file unless
     ``overwrite``."""
@@ -393,98 +318,3 @@ def load_model(path: str | Path) -> TransitionModel:
         return TransitionModel.from_dict(content)
     except TaskrecError as exc:
         raise TaskrecError(f"{path}: {exc}") from None
-
-
-def segment_descriptors(
-    robot: Robot, motion: Motion, segments: Sequence[Segment], frames: Sequence[str]
-) -> np.ndarray:
-    """Where each segment's recognized stack takes each frame, from the segment's start.
-
-    The segment's recognized stack (contacts, then its tasks in priority order, holds included)
-    is re-executed from the segment's first configuration for the segment's duration
-    (:func:`taskrec.replay.replay_stack`, gains capped at ``MAX_GAIN_STEP / dt``); a frame's
-    descriptor is its position at the end of
-    that replay minus its position at the start [m], world frame. A frame that no recognized
-    task moves stays (almost) still, giving ~0. Working from the executed stack rather than from
-    one task's target makes the descriptor independent of how the stack expresses a hand's
-    motion (its position or pose, or its position relative to the other hand).
-
-    Args:
-        robot: The robot.
-        motion: The segmented motion.
-        segments: Its segments (:attr:`taskrec.segmentation.SegmentationResult.segments`).
-        frames: Frames to follow, e.g. ``["left_hand", "right_hand"]``.
-
-    Returns:
-        Shape ``(len(segments), 3 * len(frames))``: per segment, each frame's (x, y, z)
-        displacement in turn.
-    """
-    if not segments:
-        raise TaskrecError("no segments to describe")
-    ids = [robot.frame_id(f) for f in frames]
-    lower, upper = position_limits(robot.model)
-    data = robot.model.createData()
-    out = np.zeros((len(segments), 3 * len(ids)))
-    for k, seg in enumerate(segments):
-        q0 = np.clip(motion.q[seg.first], lower, upper)
-        duration = float(motion.t[seg.last] - motion.t[seg.first])
-        if not seg.result.tasks or duration <= 0:
-            continue
-        stack = replay_stack(robot, _replayable(seg.result, motion.dt), q0, motion.dt)
-        replayed = simulate(robot, q0, stack, motion.dt, duration)
-        robot.compute_kinematics(replayed.q[0], data)
-        before = [data.oMf[i].translation.copy() for i in ids]
-        robot.compute_kinematics(replayed.q[-1], data)
-        out[k] = np.concatenate(
-            [data.oMf[i].translation - b for i, b in zip(ids, before, strict=True)]
-        )
-    return out
-
-
-def _replayable(result: RecognitionResult, dt: float) -> RecognitionResult:
-    """``result`` with every gain at most ``MAX_GAIN_STEP / dt``: a fit on a few noisy samples
-    can give a gain the discrete loop cannot run (``gain x dt >= 1``); such a task reaches its
-    target within a few steps, as it does at the largest runnable gain."""
-    limit = MAX_GAIN_STEP / dt
-    if all(t.gain is None or t.gain <= limit for t in result.tasks):
-        return result
-    tasks = [
-        t if t.gain is None or t.gain <= limit else replace(t, gain=limit) for t in result.tasks
-    ]
-    return replace(result, tasks=tasks)
-
-
-def align_states(
-    segments: Sequence[Segment], phases: Sequence[tuple[float, float, str]]
-) -> list[str]:
-    """The ground-truth state of each segment: that of the phase it overlaps most in time.
-
-    Args:
-        segments: Recognized segments (``start``, ``end`` [s]).
-        phases: True phases as ``(start, end, state)`` [s], contiguous, in time order.
-    """
-    if not phases:
-        raise TaskrecError("no ground-truth phases to align segments with")
-    out = []
-    for seg in segments:
-        overlaps = [max(0.0, min(seg.end, b) - max(seg.start, a)) for a, b, _ in phases]
-        out.append(phases[int(np.argmax(overlaps))][2])
-    return out
-
-
-def time_accuracy(
-    segments: Sequence[Segment],
-    labels: Sequence[str],
-    phases: Sequence[tuple[float, float, str]],
-) -> tuple[float, float]:
-    """Time [s] during which a segment's label equals the true phase's, and the total time
-    the segments cover [s] (their ratio is the time-weighted accuracy)."""
-    if len(labels) != len(segments):
-        raise TaskrecError(f"{len(labels)} labels for {len(segments)} segments")
-    right = 0.0
-    for seg, label in zip(segments, labels, strict=True):
-        for a, b, truth in phases:
-            if truth == label:
-                right += max(0.0, min(seg.end, b) - max(seg.start, a))
-    total = sum(seg.end - seg.start for seg in segments)
-    return right, total

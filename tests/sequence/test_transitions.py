@@ -1,68 +1,18 @@
-"""The transition model over recognized stacks: estimation, Viterbi, JSON, and the boxing corpus."""
+"""The transition model: Viterbi, the outlier component, fitting, JSON, and the boxing corpus."""
 
 from __future__ import annotations
 
 import itertools
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from taskrec.errors import TaskrecError
 from taskrec.experiments.boxing import BoxingSettings, boxing_accuracy
-from taskrec.motion import Motion
-from taskrec.recognition.result import RecognitionResult, RecognizedTask
-from taskrec.robot import Robot
-from taskrec.sequence.segmentation import Segment
-from taskrec.sequence.transitions import (
-    TransitionModel,
-    align_states,
-    estimate_transitions,
-    load_model,
-    save_model,
-    segment_descriptors,
-    time_accuracy,
-)
-
-
-def test_transition_counts_on_a_hand_made_example() -> None:
-    sequences = [["a", "b", "b", "c"], ["b", "a", "b", "c"]]
-    states, start, matrix = estimate_transitions(sequences, prior=1.0)
-    assert states == ["a", "b", "c"]
-    # starts: a once, b once, c never; plus 1 each.
-    np.testing.assert_allclose(start, [2 / 5, 2 / 5, 1 / 5])
-    # a→b twice; b→b once, b→c twice, b→a once; nothing leaves c; plus 1 each.
-    np.testing.assert_allclose(
-        matrix, [[1 / 5, 3 / 5, 1 / 5], [2 / 7, 2 / 7, 3 / 7], [1 / 3, 1 / 3, 1 / 3]]
-    )
-
-
-def test_given_states_fix_the_order_and_a_tiny_prior_gives_frequencies() -> None:
-    states, start, matrix = estimate_transitions([["x", "y", "x", "x"]], ["y", "x", "z"], 1e-9)
-    assert states == ["y", "x", "z"]
-    np.testing.assert_allclose(start, [0, 1, 0], atol=1e-8)
-    np.testing.assert_allclose(matrix[1], [0.5, 0.5, 0], atol=1e-8)  # x→y, x→x
-    np.testing.assert_allclose(matrix[0], [0, 1, 0], atol=1e-8)  # y→x
-    np.testing.assert_allclose(matrix[2], [1 / 3] * 3)  # z never seen: the prior alone
-
-
-@pytest.mark.parametrize(
-    ("sequences", "states", "prior", "message"),
-    [
-        ([], None, 0.01, "empty corpus"),
-        ([["a"], []], None, 0.01, "empty corpus"),
-        ([["a", "q"]], ["a", "b"], 0.01, "unknown state 'q'"),
-        ([["a"]], None, 0.0, "positive count"),
-    ],
-)
-def test_bad_label_sequences_are_one_line_errors(
-    sequences: list[list[str]], states: list[str] | None, prior: float, message: str
-) -> None:
-    with pytest.raises(TaskrecError, match=message) as info:
-        estimate_transitions(sequences, states, prior)
-    assert "\n" not in str(info.value)
+from taskrec.sequence.transitions import TransitionModel, load_model, save_model
 
 
 def _toy_model(outlier: float = 0.0) -> TransitionModel:
@@ -182,23 +132,6 @@ def test_json_round_trip_and_bad_files(tmp_path: Path) -> None:
         assert "\n" not in str(info.value) and name in str(info.value)
 
 
-def _segment(start: float, end: float) -> Segment:
-    empty = RecognitionResult("talos", [], [], [1.0], {})
-    return Segment(start, end, empty, 0, 0)
-
-
-def test_segments_take_the_state_they_overlap_most() -> None:
-    phases = [(0.0, 1.0, "a"), (1.0, 2.0, "b"), (2.0, 3.0, "c")]
-    segments = [_segment(0.0, 1.04), _segment(1.04, 1.5), _segment(1.5, 2.7), _segment(2.7, 3.0)]
-    states = align_states(segments, phases)
-    assert states == ["a", "b", "c", "c"]
-    right, total = time_accuracy(segments, states, phases)
-    assert total == pytest.approx(3.0)
-    assert right == pytest.approx(3.0 - 0.04 - 0.5)  # late switch to b, early switch to c
-    with pytest.raises(TaskrecError, match="no ground-truth"):
-        align_states(segments, [])
-
-
 def test_boxing_end_to_end_held_out_labels(tmp_path: Path) -> None:
     """Train on 4 noise-free sequences of 3 punches, label 2 held-out ones (dt = 10 ms,
     ~25 s): at least 95 % of the held-out segments get their true label, and the saved model
@@ -223,36 +156,6 @@ def test_boxing_end_to_end_held_out_labels(tmp_path: Path) -> None:
     assert model.classify(x) == model.states  # each state's mean is its own best match
 
 
-def test_descriptors_replay_a_stack_whose_fitted_gain_the_loop_cannot_run(talos: Robot) -> None:
-    """A noisy fit can give a gain x dt >= 1 (a com gain of 153 1/s at dt = 10 ms); the
-    replay caps it instead of refusing, and the hand it moves ends at its target."""
-    q0 = talos.posture("half_sitting")
-    data = talos.compute_kinematics(q0)
-    hand = data.oMf[talos.frame_id("right_hand")].translation
-    com = pin.centerOfMass(talos.model, data, q0)
-    tasks = [
-        RecognizedTask("com", "com", [], [], [0, 1, 2], 153.0, com.tolist(), None, 0.0, True, 1),
-        RecognizedTask(
-            "position:right_hand",
-            "position",
-            ["right_hand"],
-            [],
-            [0, 1, 2],
-            20.0,
-            (hand + np.array([0.1, 0.0, 0.05])).tolist(),
-            None,
-            0.0,
-            True,
-            2,
-        ),
-    ]
-    result = RecognitionResult("talos", ["left_foot", "right_foot"], tasks, [1.0, 0.5, 0.0], {})
-    t = np.arange(101) * 0.01
-    motion = Motion(t, np.repeat(q0[None], len(t), axis=0), "talos", talos.joint_names)
-    x = segment_descriptors(talos, motion, [Segment(0.0, 1.0, result, 0, 100)], ["right_hand"])
-    np.testing.assert_allclose(x[0], [0.1, 0.0, 0.05], atol=2e-3)
-
-
 def test_chains_give_the_transitions_and_must_use_known_states() -> None:
     x = [np.array([[0.0], [1.0], [1.1]])]
     split = [["a", "b", "b"]]  # a segmentation that split b in two
@@ -263,3 +166,14 @@ def test_chains_give_the_transitions_and_must_use_known_states() -> None:
     np.testing.assert_allclose(default.transitions[1], [0, 1], atol=1e-8)  # b→b
     with pytest.raises(TaskrecError, match="unknown state 'c'"):
         TransitionModel.fit(x, split, chains=[["a", "c"]])
+
+
+def test_decoding_without_hmmlearn_is_a_one_line_error_naming_the_extra(monkeypatch) -> None:
+    model = _toy_model()
+    monkeypatch.setitem(sys.modules, "hmmlearn", None)
+    monkeypatch.setitem(sys.modules, "hmmlearn.hmm", None)
+    with pytest.raises(TaskrecError, match=r"pip install 'taskrec\[sequence\]'") as info:
+        model.decode(np.zeros((2, model.means.shape[1])))
+    assert "\n" not in str(info.value)
+    # Labelling each segment alone needs no hmmlearn.
+    assert len(model.classify(np.zeros((2, model.means.shape[1])))) == 2

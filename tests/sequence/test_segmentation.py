@@ -1,4 +1,4 @@
-"""Segmentation: candidate switches, the law-break test, and segments of scheduled motions."""
+"""Segmentation: segments of scheduled motions, their stacks, and ``taskrec segment``."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.stats import chi2
 
 import taskrec
 from taskrec.apps.cli import main
@@ -15,65 +14,11 @@ from taskrec.control.simulate import EncoderNoise, add_encoder_noise
 from taskrec.control.stackfile import load_stack_file
 from taskrec.errors import MotionError
 from taskrec.motion import Motion, save_motion
-from taskrec.sequence.law_break import chow_test
-from taskrec.sequence.segmentation import remaining_speed, segment
-from taskrec.sequence.switches import break_statistic, candidate_switches, change_basis, threshold
+from taskrec.recognition.settings import RecognitionSettings, settings_from_dict
+from taskrec.sequence.segmentation import SegmentationSettings, remaining_speed, segment
 
 STACKS = Path(taskrec.__file__).parent / "data" / "stacks"
 FEET = ["left_foot", "right_foot"]
-
-
-def test_change_basis_is_orthonormal_and_blind_to_a_single_line() -> None:
-    q = change_basis(6)
-    np.testing.assert_allclose(q.T @ q, np.eye(2), atol=1e-12)
-    x = np.arange(12.0)
-    np.testing.assert_allclose(q.T @ (3.0 - 0.7 * x), 0.0, atol=1e-12)
-    kink = np.where(x < 6, 0.0, x - 5.0)
-    assert np.linalg.norm(q.T @ kink) > 1.0
-
-
-def test_break_statistic_is_chi2_under_forward_difference_noise() -> None:
-    rng = np.random.default_rng(0)
-    sigma, dt = 1e-3, 0.005
-    q = sigma * rng.standard_normal((20001, 3))
-    v = np.diff(q, axis=0) / dt
-    stat = break_statistic(v, np.full(3, np.sqrt(2) * sigma / dt), 8)
-    inner = stat.value[8:-8]
-    # Mean of a χ² with 6 degrees of freedom, to sampling error; without the lag-one
-    # correction it would be off by the filters' response to differenced noise.
-    assert abs(inner.mean() - 6.0) < 0.15
-    assert np.mean(inner > chi2.isf(1e-3, 6)) < 3e-3
-
-
-def test_candidates_are_placed_at_a_kink_of_the_velocity() -> None:
-    t = np.arange(600) * 0.005
-    v = np.column_stack([np.where(t < 1.5, 0.2, 0.2 + 3.0 * (t - 1.5)), np.zeros_like(t)])
-    sigma = np.full(2, 1e-3)
-    coarse, fine = break_statistic(v, sigma, 12), break_statistic(v, sigma, 4)
-    peaks = candidate_switches(coarse, fine, 60)
-    assert t[peaks].tolist() == [1.5]
-    assert threshold(coarse) >= chi2.isf(1e-6, 4)
-
-
-def test_chow_test_finds_a_new_target_and_not_a_continuing_law() -> None:
-    rng = np.random.default_rng(1)
-    t = np.arange(200) * 0.005
-    e = np.column_stack([np.exp(-3 * t), 0.5 * np.exp(-3 * t)])
-    same = e, -3 * e + 1e-4 * rng.standard_normal(e.shape)
-    assert chow_test(*same, 100).p_value > 1e-3
-    retarget = e.copy()
-    retarget[100:] = e[100:] + np.array([0.2, 0.0])  # target moved at sample 100
-    sdot = -3 * (retarget - np.where(np.arange(200)[:, None] >= 100, [0.2, 0.0], 0.0))
-    test = chow_test(retarget, sdot + 1e-4 * rng.standard_normal(e.shape), 100)
-    assert test.p_value < 1e-12
-
-
-def test_a_slowly_curving_misfit_gives_no_break() -> None:
-    # A feature that does not follow the law at all, but smoothly: correlated residuals.
-    t = np.arange(300) * 0.005
-    s = np.column_stack([np.sin(2 * t), np.cos(1.3 * t)])
-    sdot = np.column_stack([2 * np.cos(2 * t), -1.3 * np.sin(1.3 * t)])
-    assert chow_test(s, sdot, 150).p_value > 1e-6
 
 
 @pytest.fixture(scope="module")
@@ -203,3 +148,13 @@ def test_a_re_target_under_heavy_noise_is_kept() -> None:
     result = segment(robot, add_encoder_noise(robot, drawn.motion, noise), contacts=FEET)
     assert len(result.switch_times) == len(drawn.switches)
     np.testing.assert_allclose(result.switch_times, drawn.switches, atol=0.1)
+
+
+def test_the_json_records_every_setting_the_recognition_ones_included() -> None:
+    scenario = load_stack_file(STACKS / "paper_scale_test.yaml")
+    motion = taskrec.simulate(scenario.robot, scenario.q0, scenario.stack, 0.005, 1.0)
+    settings = SegmentationSettings(min_segment=0.25, recognition=RecognitionSettings(floor=3e-3))
+    result = segment(scenario.robot, motion, contacts=["left_foot"], settings=settings)
+    recorded = json.loads(result.to_json())["info"]["settings"]
+    assert recorded["min_segment"] == 0.25
+    assert settings_from_dict(recorded["recognition"], "json") == settings.recognition

@@ -1,5 +1,5 @@
 """Streaming recognition: events as samples arrive, agreement with batch segmentation, bounded
-memory, bad samples, the CSV stream and ``recognize --follow``."""
+memory, bad samples, and ``recognize --follow``."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from taskrec.control.stackfile import load_stack_file
 from taskrec.errors import MotionError
 from taskrec.motion import save_motion
 from taskrec.sequence.segmentation import segment
-from taskrec.sequence.stream import Recognizer, StreamSettings, csv_samples
+from taskrec.sequence.stream import Recognizer, StreamSettings
 
 STACKS = Path(taskrec.__file__).parent / "data" / "stacks"
 FEET = ["left_foot", "right_foot"]
@@ -116,27 +116,6 @@ def test_unknown_contact_or_candidate_is_refused_at_once(talos):
         Recognizer(talos, contacts=["nose"])
     with pytest.raises(taskrec.TaskrecError):
         Recognizer(talos, candidates=[{"kind": "position", "frames": ["nose"]}])
-
-
-def test_csv_samples_map_columns_and_name_bad_lines(talos):
-    names = talos.configuration_names()
-    q = talos.posture()
-    order = list(reversed(range(len(names))))
-    header = "t," + ",".join(names[i] for i in order)
-    line = "0.0," + ",".join(repr(float(q[i])) for i in order)
-    robot, samples = csv_samples(["# robot: talos", header, line], None, taskrec.load_robot)
-    t, config = next(samples)
-    assert robot.name == "talos" and t == 0.0
-    np.testing.assert_array_equal(config, q)
-    _, samples = csv_samples([header, "0.0,1.0"], talos, taskrec.load_robot)
-    with pytest.raises(MotionError, match="line 2: 2 values"):
-        next(samples)
-    with pytest.raises(MotionError, match="names no robot"):
-        csv_samples([header], None, taskrec.load_robot)
-    with pytest.raises(MotionError, match="line 1: header does not match"):
-        csv_samples(["t,a,b"], talos, taskrec.load_robot)
-    with pytest.raises(MotionError, match="not 'talos'"):
-        csv_samples(["# robot: ur5", header], talos, taskrec.load_robot)
 
 
 def test_recognize_follow_prints_events_and_writes_segments(
