@@ -37,8 +37,8 @@ def main() -> None:
                 started = time.perf_counter()
                 fit = model.fit(t, y)
                 times.append(time.perf_counter() - started)
-                errors.append(abs(fit.params["rate"] / rate - 1))
-                guesses.append(abs(fit.params["first_guess"] / rate - 1))
+                errors.append(abs(fit.params.rate / rate - 1))
+                guesses.append(abs(fit.params.first_guess / rate - 1))
                 evals.append(fit.evaluations)
             print(
                 f"{sigma:>8g} {name:<14} {np.median(times) * 1e3:>10.2f} "

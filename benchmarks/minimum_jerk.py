@@ -28,10 +28,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from taskrec.models.base import Fit, TemporalModel
+from taskrec.models.base import Fit, ReachParams, TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.models.flash_hogan import FlashHoganModel
-from taskrec.models.jerk_stages import JerkStages, JerkStagesModel
+from taskrec.models.jerk_stages import JerkStages, JerkStagesModel, JerkStagesParams
 from taskrec.models.minimum_jerk import minimum_jerk_profile
 
 RATE, SPAN = 100.0, 2.0
@@ -97,29 +97,33 @@ def jerk_stages_errors(fit: Fit, truth: dict) -> dict[str, float]:
     """Onset and duration errors [ms], relative jerk errors, end error [mm]."""
     stages, u = truth["stages"], truth["direction"]
     p = fit.params
-    if p["mode"] == "axis":
-        axis = int(np.argmax(np.abs(u)))
-        p = {key: p[key][axis] if key.startswith(("t", "K")) else p[key] for key in p}
-        scale = u[axis]
-    else:
-        scale = 1.0
-    errors = {"t0 [ms]": abs(p["t0"] - truth["t0"]) * 1e3}
+    assert isinstance(p, JerkStagesParams)
+    axis = int(np.argmax(np.abs(u))) if p.mode == "axis" else None
+    scale = u[axis] if axis is not None else 1.0
+
+    def value(key: str) -> float:
+        """The fitted stage parameter ``key``, on the axis that moves most in ``"axis"`` mode."""
+        v = getattr(p, key)
+        return float(v[axis]) if axis is not None else float(v)
+
+    errors = {"t0 [ms]": abs(value("t0") - truth["t0"]) * 1e3}
     for i in (1, 2, 3):
-        errors[f"t{i} [ms]"] = abs(p[f"t{i}"] - getattr(stages, f"t{i}")) * 1e3
+        errors[f"t{i} [ms]"] = abs(value(f"t{i}") - getattr(stages, f"t{i}")) * 1e3
     for i in (1, 2, 3):
         true_jerk = getattr(stages, f"k{i}") * scale
-        errors[f"K{i} rel"] = abs(p[f"K{i}"] / true_jerk - 1.0)
-    errors["end [mm]"] = float(np.linalg.norm(fit.params["end"] - truth["end"])) * 1e3
+        errors[f"K{i} rel"] = abs(value(f"K{i}") / true_jerk - 1.0)
+    errors["end [mm]"] = float(np.linalg.norm(p.end - truth["end"])) * 1e3
     return errors
 
 
 def flash_hogan_errors(fit: Fit, truth: dict) -> dict[str, float]:
     """Onset and duration errors [ms], end error [mm]."""
     p = fit.params
+    assert isinstance(p, ReachParams)
     return {
-        "t0 [ms]": abs(p["t0"] - truth["t0"]) * 1e3,
-        "D [ms]": abs(p["duration"] - truth["duration"]) * 1e3,
-        "end [mm]": float(np.linalg.norm(p["end"] - truth["end"])) * 1e3,
+        "t0 [ms]": abs(p.t0 - truth["t0"]) * 1e3,
+        "D [ms]": abs(p.duration - truth["duration"]) * 1e3,
+        "end [mm]": float(np.linalg.norm(p.end - truth["end"])) * 1e3,
     }
 
 

@@ -39,8 +39,8 @@ def test_both_fits_recover_rate_and_target_under_noise(method, rate, sigma) -> N
     rng = np.random.default_rng(1)
     y = decay(rate) + sigma * rng.standard_normal((len(T), 3))
     fit = ExponentialModel(method).fit(T, y)
-    assert fit.params["rate"] == pytest.approx(rate, rel=0.01)
-    np.testing.assert_allclose(fit.params["target"], TARGET, atol=max(5 * sigma, 1e-9) + 1e-4)
+    assert fit.params.rate == pytest.approx(rate, rel=0.01)
+    np.testing.assert_allclose(fit.params.target, TARGET, atol=max(5 * sigma, 1e-9) + 1e-4)
     assert fit.residual_rms < 1.5 * sigma + 1e-9
     assert fit.fitted.shape == y.shape
 
@@ -50,7 +50,7 @@ def test_varpro_and_full_least_squares_agree() -> None:
     y = decay(3.0) + 1e-3 * rng.standard_normal((len(T), 3))
     a = ExponentialModel("varpro").fit(T, y)
     b = ExponentialModel("least_squares").fit(T, y)
-    assert a.params["rate"] == pytest.approx(b.params["rate"], rel=1e-4)
+    assert a.params.rate == pytest.approx(b.params.rate, rel=1e-4)
     assert a.score == pytest.approx(b.score, rel=1e-3)
 
 
@@ -59,9 +59,9 @@ def test_controller_gain_accounts_for_discrete_decay() -> None:
     k = np.arange(len(T))
     y = ((1 - gain * DT) ** k)[:, None] * AMPLITUDE + TARGET
     fit = ExponentialModel().fit(T, y)
-    assert fit.params["gain"] == pytest.approx(gain, rel=1e-6)
+    assert fit.params.gain == pytest.approx(gain, rel=1e-6)
     # exp-rate and controller gain differ by ~2.5 % at 10 1/s and 200 Hz.
-    assert fit.params["rate"] / gain - 1 == pytest.approx(0.0258, abs=1e-3)
+    assert fit.params.rate / gain - 1 == pytest.approx(0.0258, abs=1e-3)
 
 
 def test_score_separates_an_exponential_from_a_minimum_jerk_reach() -> None:

@@ -32,11 +32,11 @@ def test_flash_hogan_profile_and_its_derivatives() -> None:
 def test_flash_hogan_fit_recovers_its_own_reach(sigma: float) -> None:
     fit = FlashHoganModel().fit(T, flash_hogan_reach(sigma=sigma, seed=6))
     tolerance = 1e-9 if sigma == 0 else 1e-3
-    assert fit.params["t0"] == pytest.approx(0.3, abs=5 * tolerance)
-    assert fit.params["duration"] == pytest.approx(0.9, abs=5 * tolerance)
-    np.testing.assert_allclose(fit.params["start"], START, atol=tolerance)
-    np.testing.assert_allclose(fit.params["end"], START + AMPLITUDE * DIRECTION, atol=tolerance)
-    assert fit.params["peak_speed"] == pytest.approx(1.875 * AMPLITUDE / 0.9, rel=0.01)
+    assert fit.params.t0 == pytest.approx(0.3, abs=5 * tolerance)
+    assert fit.params.duration == pytest.approx(0.9, abs=5 * tolerance)
+    np.testing.assert_allclose(fit.params.start, START, atol=tolerance)
+    np.testing.assert_allclose(fit.params.end, START + AMPLITUDE * DIRECTION, atol=tolerance)
+    assert fit.params.peak_speed == pytest.approx(1.875 * AMPLITUDE / 0.9, rel=0.01)
     assert fit.r2 > 0.999
     assert fit.residual_rms < 1.1 * sigma + 1e-9
 
@@ -50,4 +50,4 @@ def test_flash_hogan_extra_holds_consistent_derivatives() -> None:
     derivative = np.gradient(velocity, T, axis=0)
     np.testing.assert_allclose(acceleration[inside], derivative[inside], atol=2e-2)
     np.testing.assert_allclose(jerk[inside], np.gradient(acceleration, T, axis=0)[inside], atol=0.2)
-    assert np.linalg.norm(velocity, axis=1).max() == pytest.approx(fit.params["peak_speed"], 1e-3)
+    assert np.linalg.norm(velocity, axis=1).max() == pytest.approx(fit.params.peak_speed, 1e-3)

@@ -116,15 +116,16 @@ def test_jerk_stages_fit_recovers_its_own_noise_free_reach(mode: str) -> None:
     truth = reach_stages()
     moving = [0, 2] if mode == "axis" else slice(None)
     scale = DIRECTION[moving] if mode == "axis" else 1.0
-    p = {key: np.atleast_1d(fit.params[key])[moving] for key in ("t0", "t1", "t2", "t3")}
+    p = {key: np.atleast_1d(getattr(fit.params, key))[moving] for key in ("t0", "t1", "t2", "t3")}
     np.testing.assert_allclose(p["t0"], ONSET, atol=2e-4)
     np.testing.assert_allclose(p["t1"], truth.t1, atol=5e-4)
     np.testing.assert_allclose(p["t2"], truth.t2, atol=5e-4)
     np.testing.assert_allclose(p["t3"], truth.t3, atol=5e-4)
     for key, true in (("K1", truth.k1), ("K2", truth.k2), ("K3", truth.k3)):
-        np.testing.assert_allclose(np.atleast_1d(fit.params[key])[moving], true * scale, rtol=5e-3)
-    np.testing.assert_allclose(fit.params["start"], START, atol=1e-5)
-    np.testing.assert_allclose(fit.params["end"], START + AMPLITUDE * DIRECTION, atol=1e-5)
+        fitted = np.atleast_1d(getattr(fit.params, key))[moving]
+        np.testing.assert_allclose(fitted, true * scale, rtol=5e-3)
+    np.testing.assert_allclose(fit.params.start, START, atol=1e-5)
+    np.testing.assert_allclose(fit.params.end, START + AMPLITUDE * DIRECTION, atol=1e-5)
     assert fit.r2 > 1 - 1e-8
     assert fit.fitted.shape == (len(T), 3)
 
@@ -135,13 +136,13 @@ def test_jerk_stages_fit_recovers_its_own_reach_under_1mm_noise(mode: str) -> No
     truth = reach_stages()
     pick = (lambda v: v[2]) if mode == "axis" else (lambda v: v)  # z moves most
     scale = DIRECTION[2] if mode == "axis" else 1.0
-    assert pick(fit.params["t0"]) == pytest.approx(ONSET, abs=0.02)
-    assert pick(fit.params["duration"]) == pytest.approx(truth.duration, abs=0.03)
+    assert pick(fit.params.t0) == pytest.approx(ONSET, abs=0.02)
+    assert pick(fit.params.duration) == pytest.approx(truth.duration, abs=0.03)
     for key in ("t1", "t2", "t3"):
-        assert pick(fit.params[key]) == pytest.approx(getattr(truth, key), abs=0.04)
-    assert pick(fit.params["K2"]) == pytest.approx(truth.k2 * scale, rel=0.1)
-    assert pick(fit.params["peak_velocity"]) == pytest.approx(truth.peak_velocity * scale, rel=0.02)
-    np.testing.assert_allclose(fit.params["end"], START + AMPLITUDE * DIRECTION, atol=1e-3)
+        assert pick(getattr(fit.params, key)) == pytest.approx(getattr(truth, key), abs=0.04)
+    assert pick(fit.params.K2) == pytest.approx(truth.k2 * scale, rel=0.1)
+    assert pick(fit.params.peak_velocity) == pytest.approx(truth.peak_velocity * scale, rel=0.02)
+    np.testing.assert_allclose(fit.params.end, START + AMPLITUDE * DIRECTION, atol=1e-3)
     assert fit.r2 > 0.999
     assert fit.residual_rms < 1.1e-3
 
@@ -154,20 +155,20 @@ def test_extra_holds_the_jerk_profile_and_the_fitted_velocity() -> None:
     fit = JerkStagesModel("direction").fit(T, stages_reach())
     p, stages = fit.params, fit.extra["stages"][0]
     assert fit.extra["jerk"].shape == fit.extra["velocity"].shape == (len(T), 3)
-    tau = T - p["t0"]
+    tau = T - p.t0
     jerk_along = fit.extra["jerk"] @ DIRECTION
     for k, (lo, hi) in zip(
         ("K1", "K2", "K3"),
-        ((0, p["t1"]), (p["t1"], p["t1"] + p["t2"]), (p["t1"] + p["t2"], p["duration"])),
+        ((0, p.t1), (p.t1, p.t1 + p.t2), (p.t1 + p.t2, p.duration)),
         strict=True,
     ):
         inside = (tau > lo + 1e-3) & (tau < hi - 1e-3)
-        np.testing.assert_allclose(jerk_along[inside], p[k], rtol=1e-9)
-    assert np.all(jerk_along[(tau < 0) | (tau > p["duration"])] == 0)
+        np.testing.assert_allclose(jerk_along[inside], getattr(p, k), rtol=1e-9)
+    assert np.all(jerk_along[(tau < 0) | (tau > p.duration)] == 0)
     velocity = np.gradient(fit.fitted, T, axis=0)
     np.testing.assert_allclose(fit.extra["velocity"], velocity, atol=2e-3)
-    assert p["peak_speed"] == pytest.approx(stages.peak_velocity, rel=1e-3)
-    np.testing.assert_allclose(p["direction"], DIRECTION, atol=1e-6)
+    assert p.peak_speed == pytest.approx(stages.peak_velocity, rel=1e-3)
+    np.testing.assert_allclose(p.direction, DIRECTION, atol=1e-6)
 
 
 
@@ -217,7 +218,7 @@ def test_regularization_limits_the_jerks() -> None:
     jerks = []
     for weight in (0.0, 1e-4, 1e-2, 1e-1):
         fit = JerkStagesModel("direction", regularization=weight).fit(T, y)
-        jerks.append(np.hypot(fit.params["K1"], fit.params["K2"]))
+        jerks.append(np.hypot(fit.params.K1, fit.params.K2))
     assert jerks == sorted(jerks, reverse=True)
     assert jerks[-1] < 0.8 * jerks[0]
 

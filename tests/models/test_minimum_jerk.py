@@ -38,8 +38,8 @@ def test_first_guess_finds_onset_duration_and_plateaus(sigma: float) -> None:
 def test_a_reach_that_starts_with_the_record_and_ends_after_it() -> None:
     y = flash_hogan_reach(onset=0.0, duration=2.5, sigma=1e-4, seed=7)
     fit = FlashHoganModel().fit(T, y)
-    assert fit.params["t0"] == pytest.approx(0.0, abs=0.01)
-    assert fit.params["duration"] == pytest.approx(2.5, rel=0.02)
+    assert fit.params.t0 == pytest.approx(0.0, abs=0.01)
+    assert fit.params.duration == pytest.approx(2.5, rel=0.02)
     assert JerkStagesModel("direction").fit(T, y).r2 > 0.999
 
 

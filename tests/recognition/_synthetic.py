@@ -8,6 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from taskrec.models.base import Fit
+from taskrec.models.exponential import ExponentialParams
 from taskrec.recognition import projection as proj
 from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.evidence import CandidateState
@@ -60,7 +61,7 @@ def state(
     series.sigma = np.full(m, SIGMA)
     fit = None
     if moving and score is not None:
-        params = {"gain": 2.0, "target": np.full(m, 0.3)}
+        params = ExponentialParams(2.0, np.zeros(m), np.full(m, 0.3), 2.0, 0.005, 2.0)
         fit = Fit("exponential", params, series_values, 0.0, score)
     top = Consistency(0.0, 1.0, 2.0, np.zeros(m)) if moving and law else None
     return CandidateState(series, fit, moving, explained, selected=selected, top=top)

@@ -16,13 +16,61 @@ import numpy as np
 from taskrec.errors import TaskrecError
 
 
+@dataclass(frozen=True)
+class FitParams:
+    """What a temporal model's fit says, one subclass per model (their fields name the units)."""
+
+
+@dataclass(frozen=True)
+class ReachGuess:
+    """The first guess a point-to-point fit started from: onset and duration [s]."""
+
+    t0: float
+    duration: float
+
+
+@dataclass(frozen=True)
+class ReachParams(FitParams):
+    """A point-to-point (minimum-jerk) movement: when it starts, how long it takes, where it
+    goes. Scalars, or one value per axis (shape ``(m,)``) for a model fitted axis by axis.
+
+    Attributes:
+        t0: Onset [s] from the trajectory's first sample.
+        duration: Movement duration [s].
+        start: Position before the movement, shape ``(m,)`` (the trajectory's units).
+        end: Position after it, shape ``(m,)``.
+        peak_velocity: Largest velocity (units/s): per axis, or a scalar along the movement.
+        peak_velocity_time: When it is reached [s].
+        peak_speed: Largest speed ``‖ẏ‖`` (units/s).
+        first_guess: Onset and duration the fit started from.
+    """
+
+    t0: float | np.ndarray
+    duration: float | np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    peak_velocity: float | np.ndarray
+    peak_velocity_time: float | np.ndarray
+    peak_speed: float
+    first_guess: ReachGuess
+
+    def span(self) -> tuple[float, float]:
+        """``(onset, duration)`` [s] of the whole movement: per-axis fits give one onset and one
+        duration per axis, and the movement runs from the earliest onset to the latest end."""
+        onsets = np.atleast_1d(np.asarray(self.t0, dtype=float))
+        durations = np.atleast_1d(np.asarray(self.duration, dtype=float))
+        onset = float(onsets.min())
+        return onset, float(np.max(onsets + durations)) - onset
+
+
 @dataclass
 class Fit:
     """The result of fitting a temporal model to a trajectory.
 
     Attributes:
         model: Name of the model (``"exponential"``, ...).
-        params: The model's parameters (units of the trajectory and seconds).
+        params: The model's parameters (units of the trajectory and seconds), typed per model
+            (:class:`~taskrec.models.exponential.ExponentialParams`, :class:`ReachParams`, ...).
         fitted: The model's trajectory at the sample times, shape ``(T, m)``.
         residual_rms: Root mean square of ``y - fitted`` over all samples and components, in
             the trajectory's units.
@@ -32,7 +80,7 @@ class Fit:
     """
 
     model: str
-    params: dict[str, Any]
+    params: FitParams
     fitted: np.ndarray
     residual_rms: float
     score: float

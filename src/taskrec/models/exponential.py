@@ -33,6 +33,7 @@ per step, not by ``exp(-λΔt)``: the fitted rate ``x2`` corresponds to the gain
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from math import gcd
 
 import numpy as np
@@ -40,7 +41,7 @@ from numpy.polynomial import polynomial as P
 from scipy.optimize import least_squares, minimize_scalar
 
 from taskrec.errors import TaskrecError
-from taskrec.models.base import Fit, TemporalModel, check_trajectory, fit_quality
+from taskrec.models.base import Fit, FitParams, TemporalModel, check_trajectory, fit_quality
 
 #: Fewest samples an exponential fit accepts (three windows of at least two samples).
 MIN_SAMPLES = 6
@@ -140,14 +141,32 @@ def _evaluate(t: np.ndarray, rate: float, amplitude: np.ndarray, offset: np.ndar
     return np.exp(-rate * t)[:, None] * amplitude[None, :] + offset[None, :]
 
 
+@dataclass(frozen=True)
+class ExponentialParams(FitParams):
+    """An exponential decay ``x1 exp(-x2 t) + x3`` and the controller gain it implies.
+
+    Attributes:
+        rate: ``x2`` [1/s], the continuous rate.
+        amplitude: ``x1``, shape ``(m,)`` (the trajectory's units).
+        target: ``x3``, shape ``(m,)``: the value the task converges to.
+        gain: The discrete controller gain ``(1 - exp(-x2 dt)) / dt`` [1/s] at period ``dt``.
+        dt: The controller's period [s] (by default the median sample spacing).
+        first_guess: The analytic first guess of the rate (eq. 7-9) [1/s].
+    """
+
+    rate: float
+    amplitude: np.ndarray
+    target: np.ndarray
+    gain: float
+    dt: float
+    first_guess: float
+
+
 class ExponentialModel(TemporalModel):
     """``p(t) = x1 exp(-x2 t) + x3``, fitted by ``method`` (``"varpro"`` or
     ``"least_squares"``) from the analytic first guess.
 
-    The fit's ``params``: ``rate`` (x2, 1/s), ``amplitude`` (x1, shape ``(m,)``), ``target``
-    (x3, shape ``(m,)``), ``gain`` (the discrete controller gain at the motion's period, 1/s),
-    ``dt`` (the controller's period, s: by default the median sample spacing) and
-    ``first_guess`` (the analytic rate).
+    The fit's ``params`` are :class:`ExponentialParams`.
     """
 
     name = "exponential"
@@ -175,14 +194,8 @@ class ExponentialModel(TemporalModel):
             )
         fitted = _evaluate(t, rate, amplitude, offset)
         rms, score = fit_quality(y, fitted)
-        params = {
-            "rate": rate,
-            "amplitude": amplitude,
-            "target": offset,
-            "gain": (1.0 - np.exp(-rate * dt)) / dt,
-            "dt": dt,
-            "first_guess": guess,
-        }
+        gain = (1.0 - np.exp(-rate * dt)) / dt
+        params = ExponentialParams(rate, amplitude, offset, gain, dt, guess)
         return Fit(self.name, params, fitted, rms, score, evaluations)
 
     @staticmethod

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
-from taskrec.models.base import Fit, TemporalModel, fit_quality
+from taskrec.models.base import Fit, ReachGuess, ReachParams, TemporalModel, fit_quality
 from taskrec.models.minimum_jerk import (
     NOISE_MARGIN,
     PEAK_SPEED_FACTOR,
@@ -73,8 +73,8 @@ class FlashHoganModel(TemporalModel):
     The fit's ``params``: ``t0`` (onset [s] from the first sample), ``duration`` (``D`` [s]),
     ``start`` and ``end`` (``x0``, ``xf``, shape ``(m,)``), ``peak_velocity`` (``1.875 (xf-x0)/D``,
     shape ``(m,)``), ``peak_speed`` (its norm), ``peak_velocity_time`` (``t0 + D/2``) and
-    ``first_guess`` (``{"t0", "duration"}``). ``extra`` holds ``velocity``, ``acceleration`` and
-    ``jerk`` at the samples (``(T, m)``).
+    ``first_guess``, in a :class:`~taskrec.models.base.ReachParams`. ``extra`` holds ``velocity``,
+    ``acceleration`` and ``jerk`` at the samples (``(T, m)``).
     """
 
     name = "flash_hogan"
@@ -88,16 +88,16 @@ class FlashHoganModel(TemporalModel):
         fitted = kinematics[:, 0, :]
         rms, score = fit_quality(y, fitted)
         peak_velocity = PEAK_SPEED_FACTOR * (end - start) / duration
-        params = {
-            "t0": onset,
-            "duration": duration,
-            "start": start,
-            "end": end,
-            "peak_velocity": peak_velocity,
-            "peak_speed": float(np.linalg.norm(peak_velocity)),
-            "peak_velocity_time": onset + 0.5 * duration,
-            "first_guess": {"t0": guess.onset, "duration": guess.duration},
-        }
+        params = ReachParams(
+            t0=onset,
+            duration=duration,
+            start=start,
+            end=end,
+            peak_velocity=peak_velocity,
+            peak_velocity_time=onset + 0.5 * duration,
+            peak_speed=float(np.linalg.norm(peak_velocity)),
+            first_guess=ReachGuess(guess.onset, guess.duration),
+        )
         extra = {
             "velocity": kinematics[:, 1, :],
             "acceleration": kinematics[:, 2, :],

@@ -78,12 +78,13 @@ always within 1e-3 of the best.)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from taskrec.errors import TaskrecError
-from taskrec.models.base import Fit, TemporalModel, fit_quality
+from taskrec.models.base import Fit, ReachGuess, ReachParams, TemporalModel, fit_quality
 from taskrec.models.minimum_jerk import NOISE_MARGIN, ReachEstimate, check_reach, estimate_reach
 from taskrec.velocity import estimate_noise
 
@@ -309,6 +310,31 @@ def fit_profile(
     return ProfileFit(float(theta[0]), stages, start, cost, evaluations)
 
 
+@dataclass(frozen=True)
+class JerkStagesParams(ReachParams):
+    """A four-stage jerk reach (eq. 10): :class:`~taskrec.models.base.ReachParams` and the
+    stages. Scalars along the direction in ``"direction"`` mode, arrays of shape ``(m,)`` (one
+    profile per coordinate) in ``"axis"`` mode.
+
+    Attributes:
+        t1: Duration of the first stage [s] (jerk ``K1``); ``t2``, ``t3`` likewise.
+        K1: Jerk of the first stage [units/s³]; ``K2``, ``K3`` likewise.
+        direction: Unit vector of the movement (``"direction"`` mode), None in ``"axis"`` mode.
+        mode: ``"axis"`` or ``"direction"``.
+        regularization: The jerk penalty's weight ``λ`` the fit used.
+    """
+
+    t1: float | np.ndarray
+    t2: float | np.ndarray
+    t3: float | np.ndarray
+    K1: float | np.ndarray
+    K2: float | np.ndarray
+    K3: float | np.ndarray
+    direction: np.ndarray | None
+    mode: str
+    regularization: float
+
+
 class JerkStagesModel(TemporalModel):
     """The paper's four-stage minimum-jerk reach (eq. 10), fitted by eq. (11).
 
@@ -322,10 +348,11 @@ class JerkStagesModel(TemporalModel):
     ``t1``, ``t2``, ``t3`` [s], ``K1``, ``K2``, ``K3`` [units/s³], ``duration`` (``t1+t2+t3``),
     ``peak_velocity`` (signed [units/s]) and ``peak_velocity_time`` [s]; always ``start`` and
     ``end`` (shape ``(m,)``), ``peak_speed`` (largest ``‖v‖`` at the samples), ``mode``,
-    ``regularization``, ``first_guess`` (``{"t0", "duration"}``) and, in ``"direction"`` mode,
-    ``direction`` (unit vector). ``extra`` holds ``jerk``, ``acceleration`` and ``velocity`` at
-    the samples (``(T, m)``) and ``stages`` (the :class:`JerkStages` per fitted profile), enough to
-    draw the jerk profile and the trajectory (the paper's Fig. 8).
+    ``regularization``, ``first_guess`` (:class:`~taskrec.models.base.ReachGuess`) and, in
+    ``"direction"`` mode, ``direction`` (unit vector): a :class:`JerkStagesParams`. ``extra``
+    holds ``jerk``, ``acceleration`` and ``velocity`` at the samples (``(T, m)``) and ``stages``
+    (the :class:`JerkStages` per fitted profile), enough to draw the jerk profile and the
+    trajectory (the paper's Fig. 8).
     """
 
     name = "jerk_stages"
@@ -348,19 +375,24 @@ class JerkStagesModel(TemporalModel):
                 fit_profile(t, y[:, d], guess, self.regularization) for d in range(y.shape[1])
             ]
             kinematics = np.stack([p.kinematics(t) for p in profiles], axis=2)  # (T, 4, m)
-            extra_params = {}
         fitted = kinematics[:, 0, :]
         rms, score = fit_quality(y, fitted)
-        params = self._stage_params(profiles, squeeze=self.mode == "direction")
-        params.update(extra_params)
         if self.mode == "axis":
-            params["start"] = np.array([p.start for p in profiles])
-            params["end"] = params["start"] + np.array([p.stages.displacement for p in profiles])
-        params.update(
+            start = np.array([p.start for p in profiles])
+            extra_params = {
+                "start": start,
+                "end": start + np.array([p.stages.displacement for p in profiles]),
+            }
+        stages = self._stage_params(profiles, squeeze=self.mode == "direction")
+        params = JerkStagesParams(
+            **stages,
+            start=extra_params["start"],
+            end=extra_params["end"],
+            direction=extra_params.get("direction"),
             peak_speed=float(np.max(np.linalg.norm(kinematics[:, 1, :], axis=1))),
             mode=self.mode,
             regularization=self.regularization,
-            first_guess={"t0": guess.onset, "duration": guess.duration},
+            first_guess=ReachGuess(guess.onset, guess.duration),
         )
         extra = {
             "velocity": kinematics[:, 1, :],
@@ -389,7 +421,7 @@ class JerkStagesModel(TemporalModel):
         return [profile], kinematics, {"start": start, "end": end, "direction": u}
 
     @staticmethod
-    def _stage_params(profiles: list[ProfileFit], squeeze: bool) -> dict[str, object]:
+    def _stage_params(profiles: list[ProfileFit], squeeze: bool) -> dict[str, Any]:
         """``t0, t1, t2, t3, K1, K2, K3, duration, peak_velocity, peak_velocity_time``."""
         values = {
             "t0": [p.onset for p in profiles],

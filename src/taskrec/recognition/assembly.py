@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from taskrec.models.exponential import ExponentialParams
 from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.features import target_from_final, target_json
@@ -30,7 +31,8 @@ def recognized_task(cand: CandidateState, estimate: Estimate) -> RecognizedTask:
     dims: list[int] = []
     if kind in _DIMS_KINDS:
         dims = list(candidate.dims) if candidate.dims is not None else [0, 1, 2]
-    rate = cand.fit.params.get("rate") if cand.fit is not None else None
+    params = cand.fit.params if cand.fit is not None else None
+    rate = params.rate if isinstance(params, ExponentialParams) else None
     return RecognizedTask(
         name=series.name,
         kind=kind,

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from taskrec.models.base import Fit
+from taskrec.models.base import Fit, ReachParams
+from taskrec.models.exponential import ExponentialParams
 from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.law import consistency
@@ -92,26 +93,20 @@ def _model_gain(fit: Fit) -> float | None:
     """The controller gain [1/s] a fit implies: the exponential model's discrete gain, or, for a
     point-to-point model with a ``duration`` (minimum jerk), the gain whose exponential covers
     95 % of the distance in that time (``3 / duration``); None when the model says neither."""
-    if "gain" in fit.params:
-        return float(fit.params["gain"])
-    if "duration" in fit.params:
-        _, duration = movement_span(fit)
+    if isinstance(fit.params, ExponentialParams):
+        return float(fit.params.gain)
+    if isinstance(fit.params, ReachParams):
+        _, duration = fit.params.span()
         return 3.0 / duration if duration > 0 else None
     return None
 
 
-def movement_span(fit: Fit) -> tuple[float, float]:
-    """``(onset, duration)`` [s] of a point-to-point fit: per-axis fits give one onset ``t0`` and
-    one ``duration`` per axis, and the movement runs from the earliest onset to the latest end."""
-    onsets = np.atleast_1d(np.asarray(fit.params.get("t0", 0.0), dtype=float))
-    durations = np.atleast_1d(np.asarray(fit.params["duration"], dtype=float))
-    onset = float(onsets.min())
-    return onset, float(np.max(onsets + durations)) - onset
-
-
 def _model_final(fit: Fit) -> np.ndarray:
     """The feature value a fit ends at: ``target`` (exponential) or ``end`` (minimum jerk)."""
-    final = fit.params.get("target", fit.params.get("end"))
-    if final is None:
+    if isinstance(fit.params, ExponentialParams):
+        final = fit.params.target
+    elif isinstance(fit.params, ReachParams):
+        final = fit.params.end
+    else:
         return np.asarray(fit.fitted[-1])
     return np.asarray(final, dtype=float).reshape(-1)

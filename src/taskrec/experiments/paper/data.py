@@ -9,6 +9,7 @@ import numpy as np
 
 from taskrec.control.stackfile import Scenario
 from taskrec.models.base import Fit
+from taskrec.models.exponential import ExponentialParams
 from taskrec.motion import Motion
 from taskrec.recognition.result import RecognitionResult
 from taskrec.robot import Robot
@@ -84,6 +85,13 @@ class TrajectoryFit:
     observed: np.ndarray
     fit: Fit
     noise: np.ndarray
+
+    @property
+    def params(self) -> ExponentialParams:
+        """The fitted decay's parameters (rate and gain [1/s], amplitude and target [m])."""
+        if not isinstance(self.fit.params, ExponentialParams):
+            raise TypeError(f"a {self.fit.model} fit is not an exponential decay")
+        return self.fit.params
 
     @property
     def residual(self) -> np.ndarray:

@@ -46,10 +46,10 @@ def plot_fit(fit: TrajectoryFit, title: str, subtitle: str, noise: float) -> Fig
         ax.legend(fontsize=8, loc="best")
     _plot_residual(axes[3], fit)
     axes[3].set_xlabel("time [s]")
-    params = fit.fit.params
+    params = fit.params
     fig.suptitle(
         f"{title}\n{subtitle}\n{fit.frame.replace('_', ' ')} position (world axes); "
-        f"overall {_r2_text(fit.fit.r2)}, fitted rate x₂ = {params['rate']:.3f} 1/s",
+        f"overall {_r2_text(fit.fit.r2)}, fitted rate x₂ = {params.rate:.3f} 1/s",
         fontsize=11,
     )
     fig.tight_layout()
