@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 import os
 import secrets
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -54,12 +55,13 @@ def write_file(
 
 
 def figure_png(fig: Any, dpi: int) -> bytes:
-    """A matplotlib figure as PNG bytes; the figure is closed."""
-    import matplotlib.pyplot as plt
-
+    """A matplotlib figure as PNG bytes. A figure pyplot manages is closed; one made as a plain
+    ``matplotlib.figure.Figure`` is left to the garbage collector, and pyplot is not imported."""
     buffer = io.BytesIO()
     try:
         fig.savefig(buffer, format="png", dpi=dpi)
     finally:
-        plt.close(fig)
+        pyplot = sys.modules.get("matplotlib.pyplot")
+        if pyplot is not None:
+            pyplot.close(fig)
     return buffer.getvalue()

@@ -103,8 +103,7 @@ def imitation_stack(
     for task in contact_tasks(robot, data, list(ROBOT_FEET), settings.contact_gain):
         stack.push(task)
     com = np.array(data.com[0])  # a copy: data.com[0] is a view into data, which dies here
-    target = com[:2].tolist()  # exact: float64 values as Python floats
-    stack.push(ComTask(robot, target, settings.com_gain, dims=[0, 1], name="com[xy]"))
+    stack.push(ComTask(robot, com[:2], settings.com_gain, dims=[0, 1], name="com[xy]"))
     torso = data.oMf[robot.frame_id(TORSO)]
     stack.push(OrientationTask(robot, TORSO, torso.rotation, settings.torso_gain))
     for hand in hands:

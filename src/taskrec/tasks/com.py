@@ -25,7 +25,7 @@ class ComTask(Task):
     def __init__(
         self,
         robot: Robot,
-        target: Sequence[float],
+        target: Sequence[float] | np.ndarray,
         gain: float,
         dims: Sequence[int] | None = None,
         name: str | None = None,

@@ -30,7 +30,7 @@ class GazeTask(Task):
         self,
         robot: Robot,
         frame: str,
-        point: Sequence[float],
+        point: Sequence[float] | np.ndarray,
         gain: float,
         name: str | None = None,
     ) -> None:

@@ -27,7 +27,7 @@ class PositionTask(Task):
         self,
         robot: Robot,
         frame: str,
-        target: Sequence[float],
+        target: Sequence[float] | np.ndarray,
         gain: float,
         dims: Sequence[int] | None = None,
         name: str | None = None,

@@ -27,7 +27,7 @@ class PostureTask(Task):
         self,
         robot: Robot,
         joints: Sequence[str],
-        target: Sequence[float],
+        target: Sequence[float] | np.ndarray,
         gain: float,
         name: str | None = None,
     ) -> None:

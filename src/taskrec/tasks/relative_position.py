@@ -27,7 +27,7 @@ class RelativePositionTask(Task):
         robot: Robot,
         frame_a: str,
         frame_b: str,
-        target: Sequence[float],
+        target: Sequence[float] | np.ndarray,
         gain: float,
         dims: Sequence[int] | None = None,
         name: str | None = None,
