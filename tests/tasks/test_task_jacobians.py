@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import random_configuration
+from _configurations import random_configuration
 
 from taskrec.errors import TaskSpecError
 from taskrec.kinematics import along_motion
