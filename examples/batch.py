@@ -9,12 +9,16 @@ Run: ``python examples/batch.py [OUT_DIR] [--dask ADDRESS]`` (default ``examples
 
 import argparse
 import csv
+import os
 from pathlib import Path
 
 import numpy as np
 
 import taskrec
 from taskrec.experiments.scenarios import build_stack
+
+#: At most this many seconds of motion are simulated (the tests set it to run quickly).
+SECONDS = float(os.environ.get("TASKREC_EXAMPLE_SECONDS", "inf"))
 
 if __name__ == "__main__":  # worker processes import this file: build nothing at import
     parser = argparse.ArgumentParser()
@@ -37,7 +41,7 @@ if __name__ == "__main__":  # worker processes import this file: build nothing a
             }
         ]
         stack = build_stack(robot, entries, q0, dt=0.01)
-        motion = taskrec.simulate(robot, q0, stack, dt=0.01, duration=1.5)
+        motion = taskrec.simulate(robot, q0, stack, dt=0.01, duration=min(1.5, SECONDS))
         taskrec.save_motion(motion, motions / f"reach_{i}.npz", robot=robot, overwrite=True)
 
     results = Path(args.out) / "batch_results"

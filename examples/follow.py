@@ -8,13 +8,18 @@ time it took per sample.
 Run: ``python examples/follow.py``.
 """
 
+import os
 import time
 
 import taskrec
 from taskrec.control.examples import example_stack
 from taskrec.sequence.stream import Recognizer
 
+#: At most this many seconds of motion are simulated (the tests set it to run quickly).
+SECONDS = float(os.environ.get("TASKREC_EXAMPLE_SECONDS", "inf"))
+
 scenario = taskrec.load_stack_file(example_stack("reach_hold_return.yaml"))
+scenario.duration = min(scenario.duration, SECONDS)
 motion = scenario.simulate()
 print("events at", [event.time for event in scenario.events], "s")
 

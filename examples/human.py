@@ -9,7 +9,7 @@ Run: ``python examples/human.py [OUT_DIR]`` (default ``examples_out/punch``).
 import sys
 from pathlib import Path
 
-from taskrec.human.analysis import format_human_report, human_report
+from taskrec.human import format_human_report, human_report
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out") / "punch"
 report = human_report("humanoid3d_punch", out)  # refuses to overwrite an earlier run's files

@@ -8,7 +8,7 @@ Run: ``python examples/imitate.py [OUT_DIR]`` (default ``examples_out``).
 import sys
 from pathlib import Path
 
-from taskrec.human.imitation import format_imitation_summary, imitate_clip
+from taskrec.human import format_imitation_summary, imitate_clip
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 out.mkdir(exist_ok=True)

@@ -6,17 +6,22 @@ prints the stack and writes the result as JSON and the HTML report.
 Run: ``python examples/recognize.py [OUT_DIR]`` (default ``examples_out``).
 """
 
+import os
 import sys
 from pathlib import Path
 
 import taskrec
 from taskrec.control.examples import example_stack
 
+#: At most this many seconds of motion are simulated (the tests set it to run quickly).
+SECONDS = float(os.environ.get("TASKREC_EXAMPLE_SECONDS", "inf"))
+
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 out.mkdir(exist_ok=True)
 scenario = taskrec.load_stack_file(example_stack("paper_scale_test.yaml"))
 robot = scenario.robot
-motion = taskrec.simulate(robot, scenario.q0, scenario.stack, dt=scenario.dt, duration=2.0)
+duration = min(2.0, SECONDS)
+motion = taskrec.simulate(robot, scenario.q0, scenario.stack, dt=scenario.dt, duration=duration)
 
 result = taskrec.recognize(robot, motion)
 for task in result.tasks:

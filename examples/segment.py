@@ -7,15 +7,20 @@ segmentation JSON.
 Run: ``python examples/segment.py [OUT_DIR]`` (default ``examples_out``).
 """
 
+import os
 import sys
 from pathlib import Path
 
 import taskrec
 from taskrec.control.examples import example_stack
 
+#: At most this many seconds of motion are simulated (the tests set it to run quickly).
+SECONDS = float(os.environ.get("TASKREC_EXAMPLE_SECONDS", "inf"))
+
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "examples_out")
 out.mkdir(exist_ok=True)
 scenario = taskrec.load_stack_file(example_stack("boxing_jab_jab_uppercut.yaml"))
+scenario.duration = min(scenario.duration, SECONDS)
 motion = scenario.simulate()
 print("events at", [event.time for event in scenario.events], "s")
 

@@ -1,5 +1,5 @@
-"""Every public function, class and method of taskrec has a docstring; those of the report,
-viewer, batch and progress modules that take or return arrays say their shapes."""
+"""Every public function, class and method of taskrec has a docstring; those of the apps (report,
+viewer, batch, progress, plots, the commands) that take or return arrays say their shapes."""
 
 from __future__ import annotations
 
@@ -44,14 +44,19 @@ def test_exported_api_is_documented() -> None:
 
 
 def test_array_arguments_have_their_shapes_documented() -> None:
-    from taskrec.apps import batch, progress, report, viewer
+    import taskrec.apps
 
-    for module in (batch, progress, report, viewer):
+    apps = [
+        importlib.import_module(info.name)
+        for info in pkgutil.walk_packages(taskrec.apps.__path__, "taskrec.apps.")
+    ]
+    assert len(apps) >= 10
+    for module in apps:
         for name, obj in vars(module).items():
             if name.startswith("_") or not inspect.isfunction(obj):
                 continue
             if obj.__module__ != module.__name__:
                 continue
-            hints = inspect.get_annotations(obj, eval_str=True)
-            if any(h is np.ndarray for h in hints.values()):
+            hints = inspect.get_annotations(obj)  # strings: names under TYPE_CHECKING stay
+            if any(h is np.ndarray or "ndarray" in str(h) for h in hints.values()):
                 assert "shape" in inspect.getdoc(obj), f"{module.__name__}.{name}"

@@ -31,17 +31,13 @@ from typing import Any
 
 import numpy as np
 
+from taskrec.apps.report_figures import remaining_figure, replay_figure, task_figure
 from taskrec.control.simulate import task_errors
 from taskrec.motion import Motion
-from taskrec.outputs import figure_png, write_file
+from taskrec.outputs import write_file
 from taskrec.recognition.replay import ReplayReport, replay, replay_stack
 from taskrec.recognition.result import RecognitionResult, RecognizedTask
 from taskrec.robot import Robot, position_limits
-
-#: Resolution of the embedded figures [dots per inch].
-DPI = 90
-#: Joints drawn in the replay overlay (those whose observed range is largest).
-REPLAY_JOINTS = 6
 
 _STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
@@ -96,14 +92,14 @@ def build_report(
             "<p>Each task's error along the observed motion (solid), the recognized model "
             "<code>e<sub>k</sub> = e<sub>0</sub>(1 − λΔt)<sup>k</sup></code> (dashed) and the "
             "replayed motion's error (dotted), per component, in the task's units.</p>",
-            _img(_task_figure(result.tasks, t, observed, executed, motion.dt), "task trajectories"),
+            _img(task_figure(result.tasks, t, observed, executed, motion.dt), "task trajectories"),
         ]
     parts += [
         '<h2 id="remaining">Remaining motion over the selections</h2>',
-        _img(_remaining_figure(result), "remaining motion"),
+        _img(remaining_figure(result), "remaining motion"),
         '<h2 id="replay">Replay: observed vs re-executed</h2>',
         _replay_table(replayed),
-        _img(_replay_figure(robot, observed_motion, replayed.motion), "replay overlay"),
+        _img(replay_figure(robot, observed_motion, replayed.motion), "replay overlay"),
         '<h2 id="parameters">Parameters</h2>',
         _parameters_table(result, motion, sources or {}),
         "</body></html>",
@@ -152,7 +148,7 @@ def _numbers(values: object) -> str:
     return "[" + ", ".join(f"{v:.3f}" for v in np.asarray(values, dtype=float).ravel()) + "]"
 
 
-def target_text(task: RecognizedTask) -> str:
+def _target_text(task: RecognizedTask) -> str:
     """A recognized task's target in a short human-readable form (units of its kind)."""
     if task.kind == "gaze":
         return "point " + _numbers(task.point or [])
@@ -181,7 +177,7 @@ def _stack_table(result: RecognitionResult) -> str:
         rows.append(
             f'<tr><td class="num">{task.priority}</td><td>{_e(task.name)}</td>'
             f'<td>{_e(task.kind)}</td><td class="num">{gain}</td><td class="num">{score}</td>'
-            f"<td>{'moving' if task.moving else 'hold'}</td><td>{_e(target_text(task))}</td>"
+            f"<td>{'moving' if task.moving else 'hold'}</td><td>{_e(_target_text(task))}</td>"
             f'<td>{_e(task.estimate)}</td><td class="num">{task.explained:.2%}</td></tr>'
         )
     return f'<table id="stack-table">{head}{"".join(rows)}</table>'
@@ -233,96 +229,3 @@ def _short(value: Any) -> str:
 def _img(png: bytes, alt: str) -> str:
     data = base64.b64encode(png).decode("ascii")
     return f'<p><img alt="{_e(alt)}" src="data:image/png;base64,{data}"></p>'
-
-
-# --- figures -----------------------------------------------------------------------------------
-
-
-def model_error(initial: np.ndarray, gain: float | None, dt: float, count: int) -> np.ndarray:
-    """The recognized model of a task's error: ``e_k = e_0 (1 - λ Δt)^k``, shape ``(count, m)``,
-    from the initial error ``e_0`` (shape ``(m,)``), the discrete gain ``λ`` [1/s] (None for a
-    hold: constant) and the period ``Δt`` [s]."""
-    decay = np.ones(count) if gain is None else (1.0 - gain * dt) ** np.arange(count)
-    return decay[:, None] * np.asarray(initial, dtype=float)[None, :]
-
-
-def _task_figure(
-    tasks: list[RecognizedTask],
-    t: np.ndarray,
-    observed: dict[str, np.ndarray],
-    executed: dict[str, np.ndarray],
-    dt: float,
-) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from taskrec.apps.plots import ERROR_UNITS
-
-    fig, axes = plt.subplots(len(tasks), 1, figsize=(9, 2.1 * len(tasks) + 0.6), sharex=True)
-    axes = np.atleast_1d(axes)
-    for ax, task in zip(axes, tasks, strict=True):
-        obs, exe = observed[task.name], executed[task.name]
-        model = model_error(obs[0], task.gain, dt, len(obs))
-        for k in range(obs.shape[1]):
-            color = f"C{k % 10}"
-            ax.plot(t, obs[:, k], color=color, lw=1.6, label=f"e{k} observed")
-            ax.plot(t, model[:, k], color=color, ls="--", lw=1.0)
-            ax.plot(t, exe[:, k], color=color, ls=":", lw=1.2)
-        gain = "hold" if task.gain is None else f"λ = {task.gain:.3f} 1/s"
-        ax.set_title(f"{task.name}  ({task.kind}, priority {task.priority}, {gain})", loc="left")
-        ax.set_ylabel(f"[{ERROR_UNITS.get(task.kind, '-')}]")
-        ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    return figure_png(fig, DPI)
-
-
-def _remaining_figure(result: RecognitionResult) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    shares = np.maximum(np.asarray(result.remaining_motion, dtype=float), 1e-16)
-    labels = ["contacts"] + [f"+ {task.name}" for task in result.tasks]
-    labels = labels[: len(shares)]
-    fig, ax = plt.subplots(figsize=(9, 3.4))
-    x = np.arange(len(shares))
-    ax.semilogy(x, shares, "o-", color="C0", label="remaining motion")
-    threshold = result.stop.get("threshold")
-    if threshold:
-        ax.axhline(float(threshold), color="C3", ls="--", label="significance threshold")
-    ax.set_xticks(x, labels, rotation=20, ha="right", fontsize=8)
-    ax.set_ylabel("share of the motion's energy")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return figure_png(fig, DPI)
-
-
-def _replay_figure(robot: Robot, observed: Motion, replayed: Motion) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = robot.configuration_names()
-    start = 7 if robot.has_free_flyer else 0
-    spans = np.ptp(observed.q[:, start:], axis=0)
-    chosen = start + np.argsort(spans)[::-1][:REPLAY_JOINTS]
-    t = observed.t - observed.t[0]
-    fig, ax = plt.subplots(figsize=(9, 3.8))
-    for k, col in enumerate(chosen):
-        color = f"C{k % 10}"
-        ax.plot(t, observed.q[:, col], color=color, lw=1.8, label=names[col])
-        ax.plot(t, replayed.q[:, col], color="k", ls=":", lw=1.0)
-    ax.plot([], [], color="k", ls=":", label="replayed")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("joint angle [rad]")
-    ax.set_title("joints moving most: observed (colour) and replayed (dotted)", loc="left")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, ncol=4, loc="best")
-    fig.tight_layout()
-    return figure_png(fig, DPI)

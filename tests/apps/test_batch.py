@@ -266,3 +266,23 @@ def test_each_worker_process_loads_its_robot_once(motions: Path) -> None:
 def test_result_names_keep_inputs_of_different_folders_apart(tmp_path: Path) -> None:
     names = batch.result_names([tmp_path / "a" / "x.npz", tmp_path / "b" / "x.npz"])
     assert names == ["a__x.npz.json", "b__x.npz.json"]
+
+
+def test_settings_reach_the_workers(motions: Path, serial: Path, tmp_path: Path) -> None:
+    from taskrec.recognition.settings import RecognitionSettings
+
+    options = BatchOptions(settings=RecognitionSettings(floor=0.5))
+    assert pickle.loads(pickle.dumps(options)) == options
+    summary = run_batch(str(motions / "m0[0].npz"), tmp_path / "r", options, jobs=1)
+    assert summary.rows[0]["task_names"] == "position:right_hand"  # the floor stops earlier
+    default_row = next(r for r in read_summary(serial) if r["file"].endswith("m00.npz"))
+    assert default_row["task_names"] != "position:right_hand"
+
+
+def test_batch_command_passes_the_settings_flags(motions: Path, tmp_path: Path) -> None:
+    spec = str(motions / "m0[01].npz")
+    out = tmp_path / "results"
+    assert main(["batch", spec, "--out", str(out), "--jobs", "2", "--significance", "1e12"]) == 1
+    rows = read_summary(out)
+    assert len(rows) == 2 and all(r["status"] == "failed" for r in rows)
+    assert all("within the encoder noise" in r["error"] for r in rows)

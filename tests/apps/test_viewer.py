@@ -25,6 +25,7 @@ from taskrec.recognition.result import save_result
 from taskrec.robot import Robot
 
 viewer = pytest.importorskip("taskrec.apps.viewer")
+viewer_static = pytest.importorskip("taskrec.apps.viewer_static")
 pytest.importorskip("viser")
 pytest.importorskip("meshcat")
 
@@ -237,7 +238,7 @@ def test_static_page_samples_about_30_frames_per_second() -> None:
     from taskrec.motion import Motion
 
     motion = Motion(np.arange(101) * 0.01, np.zeros((101, 1)), "x", ["j"])
-    frames = viewer._frames(motion, 30)
+    frames = viewer_static._frames(motion, 30)
     assert frames[0] == 0 and np.all(np.diff(frames) == 3) and len(frames) == 34
 
 

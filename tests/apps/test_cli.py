@@ -267,3 +267,37 @@ def test_human_reports_the_punching_hand(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     assert "task position:right_hand" in result.stdout
     assert any(p.suffix == ".png" for p in (tmp_path / "punch").iterdir())
+
+
+def test_recognize_uses_and_records_the_settings_file_and_flags(
+    scale_motion: Path, tmp_path: Path
+) -> None:
+    settings = tmp_path / "s.yaml"
+    settings.write_text("floor: 0.5\nmoving_snr: 6\ncontroller:\n  damping: 0.1\n")
+    out = tmp_path / "r.json"
+    argv = ["recognize", str(scale_motion), "--settings", str(settings), "--json", str(out)]
+    rec = run(*argv, "--significance", "4", cwd=tmp_path)
+    assert rec.returncode == 0, rec.stderr
+    content = json.loads(out.read_text())
+    assert len(content["tasks"]) < 5  # the default floor finds 5 (test above)
+    recorded = content["settings"]
+    assert recorded["floor"] == 0.5 and recorded["moving_snr"] == 6.0
+    assert recorded["significance"] == 4.0 and recorded["controller"]["damping"] == 0.1
+
+
+def test_segment_takes_the_settings_flags(scale_motion: Path, tmp_path: Path) -> None:
+    bad = run("segment", str(scale_motion), "--floor", "2", cwd=tmp_path)
+    assert bad.returncode == 2
+    assert bad.stderr.startswith("taskrec: error: --floor: field 'floor' must be")
+    out = tmp_path / "s.json"
+    seg = run("segment", str(scale_motion), "--floor", "0.5", "--json", str(out), cwd=tmp_path)
+    assert seg.returncode == 0, seg.stderr
+    segments = json.loads(out.read_text())["segments"]
+    assert segments and all(len(s["tasks"]) < 5 for s in segments)
+
+
+def test_follow_refuses_a_bad_flag_before_reading_the_stream(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["recognize", "--follow", "--decision-step", "-1"]) == 2
+    assert "--decision-step: field 'decision_step'" in capsys.readouterr().err

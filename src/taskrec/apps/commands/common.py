@@ -1,0 +1,107 @@
+"""Arguments and helpers that several ``taskrec`` subcommands share.
+
+Only the standard library is imported here at import time: :mod:`taskrec.apps.cli` builds its
+parser from these without loading NumPy or Pinocchio.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, TypeAlias, TypeVar
+
+from taskrec.errors import TaskrecError
+
+if TYPE_CHECKING:
+    from taskrec.motion import Motion
+    from taskrec.recognition.result import RecognitionResult
+    from taskrec.robot import Robot
+
+    #: The ``add_subparsers()`` object subcommands are added to.
+    SubParsers: TypeAlias = argparse._SubParsersAction[argparse.ArgumentParser]
+
+_T = TypeVar("_T")
+
+
+def contacts_argument(text: str | None) -> list[str] | None:
+    """``--contacts``: None (detect), ``none`` (no contacts) or a comma-separated frame list."""
+    if text is None:
+        return None
+    if text.strip().lower() == "none":
+        return []
+    names = [name.strip() for name in text.split(",")]
+    if not all(names):
+        raise TaskrecError(f"--contacts: empty frame name in '{text}'")
+    return names
+
+
+def with_indicator(
+    args: argparse.Namespace, label: str, work: Callable[..., _T], *inputs: object
+) -> _T:
+    """``work(*inputs)`` under an activity indicator (on a terminal, not ``--quiet``)."""
+    from taskrec.apps.progress import Working
+
+    with Working(label, enabled=False if getattr(args, "quiet", False) else None):
+        return work(*inputs)
+
+
+def motion_and_robot(args: argparse.Namespace) -> tuple[Robot, Motion]:
+    """The robot (``--robot``, else the one the motion file names) and the motion, checked."""
+    from taskrec.motion import load_motion
+    from taskrec.robots import load_robot
+
+    robot = load_robot(args.robot) if args.robot else None
+    motion = load_motion(args.motion, robot)
+    return robot or load_robot(motion.robot), motion
+
+
+def result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, Motion]:
+    """A saved result, its robot (``--robot``, else the result's) and the ``--motion``."""
+    from taskrec.motion import load_motion
+    from taskrec.recognition.result import load_result
+    from taskrec.robots import load_robot
+
+    result = load_result(args.result)
+    robot = load_robot(args.robot or result.robot)
+    return result, robot, load_motion(args.motion, robot)
+
+
+def optional_path(text: str | None) -> Path | None:
+    """An optional path argument as a :class:`~pathlib.Path` (None when not given)."""
+    return Path(text) if text else None
+
+
+def add_recognition_inputs(parser: argparse.ArgumentParser, motion_optional: bool = False) -> None:
+    """The motion, robot, contacts and candidates arguments of recognize and segment."""
+    if motion_optional:
+        parser.add_argument(
+            "motion", nargs="?", help="motion file (.npz or .csv; with --follow: CSV, '-' stdin)"
+        )
+    else:
+        parser.add_argument("motion", help="motion file (.npz or .csv)")
+    add_robot_contacts_candidates(parser, "robot name or URDF (default: the one the motion names)")
+
+
+def add_robot_contacts_candidates(parser: argparse.ArgumentParser, robot_help: str) -> None:
+    """The ``--robot``, ``--contacts`` and ``--candidates`` options."""
+    parser.add_argument("--robot", help=robot_help)
+    parser.add_argument(
+        "--contacts",
+        help="comma-separated frames held fixed, or 'none' (default: detected among the feet)",
+    )
+    parser.add_argument("--candidates", help="candidate file (YAML or JSON list of tasks)")
+
+
+def add_quiet_option(
+    parser: argparse.ArgumentParser, help: str = "no progress bar and no closing summary line"
+) -> None:
+    """The ``--quiet`` option."""
+    parser.add_argument("--quiet", action="store_true", help=help)
+
+
+def add_overwrite_option(
+    parser: argparse.ArgumentParser, help: str = "replace existing output files"
+) -> None:
+    """The ``--overwrite`` option."""
+    parser.add_argument("--overwrite", action="store_true", help=help)
