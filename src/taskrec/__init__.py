@@ -44,7 +44,14 @@ if TYPE_CHECKING:
     from taskrec.control.controller import SolverSettings, StackOfTasks, solve_hierarchy
     from taskrec.control.simulate import EncoderNoise, add_encoder_noise, simulate, task_errors
     from taskrec.control.stackfile import Scenario, load_stack_file, scenario_from_dict
-    from taskrec.errors import MotionError, RobotError, StackFileError, TaskrecError, TaskSpecError
+    from taskrec.errors import (
+        MotionError,
+        RobotError,
+        SettingsError,
+        StackFileError,
+        TaskrecError,
+        TaskSpecError,
+    )
     from taskrec.motion import Motion, load_motion, save_motion
     from taskrec.recognition.candidates import default_candidates, load_candidates
     from taskrec.recognition.pipeline import recognize
@@ -55,7 +62,7 @@ if TYPE_CHECKING:
         load_result,
         save_result,
     )
-    from taskrec.recognition.settings import RecognitionSettings
+    from taskrec.recognition.settings import RecognitionSettings, load_settings
     from taskrec.robot import Robot
     from taskrec.robots import available_robots, load_robot
     from taskrec.sequence import stream
@@ -80,6 +87,7 @@ _EXPORTS: dict[str, str] = {
     "solve_hierarchy": "taskrec.control.controller",
     "MotionError": "taskrec.errors",
     "RobotError": "taskrec.errors",
+    "SettingsError": "taskrec.errors",
     "StackFileError": "taskrec.errors",
     "TaskrecError": "taskrec.errors",
     "TaskSpecError": "taskrec.errors",
@@ -87,6 +95,7 @@ _EXPORTS: dict[str, str] = {
     "load_motion": "taskrec.motion",
     "save_motion": "taskrec.motion",
     "RecognitionSettings": "taskrec.recognition.settings",
+    "load_settings": "taskrec.recognition.settings",
     "recognize": "taskrec.recognition.pipeline",
     "ReplayReport": "taskrec.recognition.replay",
     "replay": "taskrec.recognition.replay",

@@ -30,3 +30,7 @@ class StillMotionError(MotionError):
 
 class StackFileError(TaskrecError):
     """A stack file (YAML/JSON) that is malformed or describes an impossible scenario."""
+
+
+class SettingsError(TaskrecError):
+    """Recognition settings (a mapping, a file or a flag) that are malformed or out of range."""

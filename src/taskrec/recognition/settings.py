@@ -27,11 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from taskrec.control.controller import SolverSettings
-from taskrec.errors import TaskrecError
-
-
-class SettingsError(TaskrecError):
-    """A recognition-settings mapping or file that is malformed or out of range."""
+from taskrec.errors import SettingsError
 
 
 @dataclass(frozen=True)
