@@ -36,7 +36,8 @@ import numpy as np
 import taskrec
 from taskrec.control.simulate import EncoderNoise, add_encoder_noise
 from taskrec.experiments.scheduled_scenarios import ScheduledScenario, random_scheduled, task_key
-from taskrec.sequence.segmentation import SegmentationResult, segment
+from taskrec.sequence.segmentation import segment
+from taskrec.sequence.segments import SegmentationResult
 from taskrec.sequence.stream import Recognizer
 
 SIGMAS = (0.0, 1e-4, 1e-3)

@@ -57,7 +57,8 @@ from taskrec.recognition.candidates import default_candidates
 from taskrec.recognition.features import collect
 from taskrec.recognition.gaze_fit import default_point, gaze_series
 from taskrec.robot import Robot
-from taskrec.sequence.stream import Recognizer, StreamEvent
+from taskrec.sequence.stream import Recognizer
+from taskrec.sequence.stream_events import StreamEvent
 
 #: Largest cost growth per unit of length (or of candidates) that counts as linear: the
 #: issue's 600 s ≤ 70 × the 10 s case.

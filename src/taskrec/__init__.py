@@ -39,7 +39,8 @@ from taskrec import _lazy
 
 if TYPE_CHECKING:
     from taskrec.apps import viewer
-    from taskrec.apps.batch import BatchOptions, BatchSummary, run_batch
+    from taskrec.apps.batch import BatchOptions, run_batch
+    from taskrec.apps.batch_summary import BatchSummary
     from taskrec.apps.report import build_report, write_report
     from taskrec.control.controller import SolverSettings, StackOfTasks, solve_hierarchy
     from taskrec.control.simulate import EncoderNoise, add_encoder_noise, simulate, task_errors
@@ -66,19 +67,16 @@ if TYPE_CHECKING:
     from taskrec.robot import Robot
     from taskrec.robots import available_robots, load_robot
     from taskrec.sequence import stream
-    from taskrec.sequence.segmentation import (
-        SegmentationResult,
-        SegmentationSettings,
-        save_segmentation,
-        segment,
-    )
+    from taskrec.sequence.segmentation import segment
+    from taskrec.sequence.segments import SegmentationResult, save_segmentation
+    from taskrec.sequence.settings import SegmentationSettings
 
 __version__ = "0.1.0"
 
 #: Public name -> the module that defines it.
 _EXPORTS: dict[str, str] = {
     "BatchOptions": "taskrec.apps.batch",
-    "BatchSummary": "taskrec.apps.batch",
+    "BatchSummary": "taskrec.apps.batch_summary",
     "run_batch": "taskrec.apps.batch",
     "default_candidates": "taskrec.recognition.candidates",
     "load_candidates": "taskrec.recognition.candidates",
@@ -108,9 +106,9 @@ _EXPORTS: dict[str, str] = {
     "Robot": "taskrec.robot",
     "available_robots": "taskrec.robots",
     "load_robot": "taskrec.robots",
-    "SegmentationResult": "taskrec.sequence.segmentation",
-    "SegmentationSettings": "taskrec.sequence.segmentation",
-    "save_segmentation": "taskrec.sequence.segmentation",
+    "SegmentationResult": "taskrec.sequence.segments",
+    "SegmentationSettings": "taskrec.sequence.settings",
+    "save_segmentation": "taskrec.sequence.segments",
     "segment": "taskrec.sequence.segmentation",
     "EncoderNoise": "taskrec.control.simulate",
     "add_encoder_noise": "taskrec.control.simulate",

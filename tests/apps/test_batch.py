@@ -19,6 +19,7 @@ from _motions import generate_motions
 
 from taskrec.apps import batch
 from taskrec.apps.batch import BatchOptions, run_batch
+from taskrec.apps.batch_files import result_names
 from taskrec.apps.cli import main
 from taskrec.robot import Robot
 
@@ -264,7 +265,7 @@ def test_each_worker_process_loads_its_robot_once(motions: Path) -> None:
 
 
 def test_result_names_keep_inputs_of_different_folders_apart(tmp_path: Path) -> None:
-    names = batch.result_names([tmp_path / "a" / "x.npz", tmp_path / "b" / "x.npz"])
+    names = result_names([tmp_path / "a" / "x.npz", tmp_path / "b" / "x.npz"])
     assert names == ["a__x.npz.json", "b__x.npz.json"]
 
 

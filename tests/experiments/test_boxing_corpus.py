@@ -26,7 +26,7 @@ from taskrec.experiments.boxing import (
 )
 from taskrec.motion import Motion
 from taskrec.robot import Robot, limit_margin, position_limits
-from taskrec.sequence.transitions import estimate_transitions
+from taskrec.sequence.training import estimate_transitions
 
 
 def test_same_seed_same_corpus_and_sequences_do_not_depend_on_the_corpus_size() -> None:

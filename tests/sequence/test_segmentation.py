@@ -15,7 +15,8 @@ from taskrec.control.stackfile import load_stack_file
 from taskrec.errors import MotionError
 from taskrec.motion import Motion, save_motion
 from taskrec.recognition.settings import RecognitionSettings, settings_from_dict
-from taskrec.sequence.segmentation import SegmentationSettings, remaining_speed, segment
+from taskrec.sequence.segmentation import remaining_speed, segment
+from taskrec.sequence.settings import SegmentationSettings
 
 STACKS = Path(taskrec.__file__).parent / "data" / "stacks"
 FEET = ["left_foot", "right_foot"]

@@ -16,7 +16,8 @@ from taskrec.control.stackfile import load_stack_file
 from taskrec.errors import MotionError
 from taskrec.motion import save_motion
 from taskrec.sequence.segmentation import segment
-from taskrec.sequence.stream import Recognizer, StreamSettings
+from taskrec.sequence.settings import StreamSettings
+from taskrec.sequence.stream import Recognizer
 
 STACKS = Path(taskrec.__file__).parent / "data" / "stacks"
 FEET = ["left_foot", "right_foot"]

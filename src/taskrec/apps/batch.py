@@ -43,13 +43,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "BatchOptions",
-    "BatchSummary",
-    "find_inputs",
     "recognize_file",
-    "result_names",
     "run_batch",
     "worker_robot",
-    "write_summary",
 ]
 
 #: Seconds to wait for a Dask scheduler to answer.

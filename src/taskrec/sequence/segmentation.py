@@ -24,8 +24,7 @@ are significance levels (not durations), and the only durations are the shortest
 the settling time of a switch, both properties of the controller, not of a scenario.
 
 The machinery of a run is :class:`~taskrec.sequence.segmenter.Segmenter`; the result types are
-in :mod:`taskrec.sequence.segments` and the settings in :mod:`taskrec.sequence.settings` (all
-importable from here).
+in :mod:`taskrec.sequence.segments` and the settings in :mod:`taskrec.sequence.settings`.
 """
 
 from __future__ import annotations
@@ -50,7 +49,6 @@ from taskrec.sequence.segments import (
     Segment,
     SegmentationResult,
     SwitchDecision,
-    save_segmentation,
 )
 from taskrec.sequence.settings import SegmentationSettings
 from taskrec.tasks import build_task
@@ -60,12 +58,7 @@ if TYPE_CHECKING:
     from taskrec.recognition.candidates import CandidateLike
 
 __all__ = [
-    "Segment",
-    "SegmentationResult",
-    "SegmentationSettings",
-    "SwitchDecision",
     "remaining_speed",
-    "save_segmentation",
     "segment",
 ]
 

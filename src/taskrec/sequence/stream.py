@@ -29,9 +29,9 @@ as soon as the data allow:
   ``window`` seconds: what follows has lost the transients that tell tasks apart. (Batch
   segmentation recognizes such a segment whole, so the two agree on segments up to ``window``.)
 
-The events (:class:`StreamEvent`) are described in :mod:`taskrec.sequence.stream_events`, the
-kept samples in :mod:`taskrec.sequence.stream_buffer`, and a CSV stream's samples are read by
-:func:`csv_samples` (:mod:`taskrec.sequence.stream_input`); all are importable from here.
+The events (:class:`~taskrec.sequence.stream_events.StreamEvent`) are described in
+:mod:`taskrec.sequence.stream_events`, the kept samples in :mod:`taskrec.sequence.stream_buffer`,
+and a CSV stream's samples are read by :func:`~taskrec.sequence.stream_input.csv_samples`.
 """
 
 from __future__ import annotations
@@ -51,8 +51,7 @@ from taskrec.sequence.segmenter import Segmenter, SwitchTest
 from taskrec.sequence.settings import StreamSettings
 from taskrec.sequence.stream_buffer import SampleBuffer
 from taskrec.sequence.stream_dropped import DroppedCandidates, Standing
-from taskrec.sequence.stream_events import StreamEvent, StreamSegment, segments_json, stack_events
-from taskrec.sequence.stream_input import csv_samples
+from taskrec.sequence.stream_events import StreamEvent, StreamSegment, stack_events
 from taskrec.sequence.stream_scan import Scan, scan_buffer
 
 if TYPE_CHECKING:
@@ -60,11 +59,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "Recognizer",
-    "StreamEvent",
-    "StreamSegment",
-    "StreamSettings",
-    "csv_samples",
-    "segments_json",
 ]
 
 

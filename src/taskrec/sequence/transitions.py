@@ -32,7 +32,7 @@ saved as JSON with plain lists (:func:`save_model`, :func:`load_model`).
 Decoding needs hmmlearn, an optional dependency (``pip install 'taskrec[sequence]'``). The
 estimates are in :mod:`taskrec.sequence.training`, the descriptors in
 :mod:`taskrec.sequence.descriptors` and the ground-truth alignment in
-:mod:`taskrec.sequence.alignment`; their public names are importable from here.
+:mod:`taskrec.sequence.alignment`.
 """
 
 from __future__ import annotations
@@ -48,8 +48,6 @@ import numpy as np
 
 from taskrec.errors import TaskrecError
 from taskrec.outputs import write_file
-from taskrec.sequence.alignment import align_states, time_accuracy
-from taskrec.sequence.descriptors import MAX_GAIN_STEP, segment_descriptors
 from taskrec.sequence.hmm import hmmlearn_model, log_gaussian
 from taskrec.sequence.training import (
     DEFAULT_MIN_VARIANCE,
@@ -60,19 +58,12 @@ from taskrec.sequence.training import (
 )
 
 __all__ = [
-    "DEFAULT_MIN_VARIANCE",
     "DEFAULT_OUTLIER",
     "DEFAULT_OUTLIER_STD",
-    "DEFAULT_PRIOR",
-    "MAX_GAIN_STEP",
     "MODEL_FORMAT",
     "TransitionModel",
-    "align_states",
-    "estimate_transitions",
     "load_model",
     "save_model",
-    "segment_descriptors",
-    "time_accuracy",
 ]
 
 #: Weight of each state's broad outlier component.

@@ -38,7 +38,7 @@ states carry the punch-to-punch transitions (punch → its return → next punch
 
 Labelling (:func:`boxing_accuracy`): each sequence is simulated, segmented
 (:func:`taskrec.sequence.segmentation.segment`), each segment described by where its recognized
-stack takes both hands (:func:`taskrec.sequence.transitions.segment_descriptors`, ``FEATURES``)
+stack takes both hands (:func:`taskrec.sequence.descriptors.segment_descriptors`, ``FEATURES``)
 and given the state of the true phase it overlaps most; a
 :class:`taskrec.sequence.transitions.TransitionModel` trained on some sequences labels the
 segments of the others by Viterbi decoding.

@@ -11,7 +11,8 @@ from taskrec.errors import TaskrecError
 from taskrec.experiments.boxing.corpus import boxing_corpus
 from taskrec.experiments.boxing.labelling import DescribedSequence, describe_sequence, train_model
 from taskrec.experiments.boxing.punches import BoxingSettings, label_of
-from taskrec.sequence.transitions import DEFAULT_OUTLIER, TransitionModel, time_accuracy
+from taskrec.sequence.alignment import time_accuracy
+from taskrec.sequence.transitions import DEFAULT_OUTLIER, TransitionModel
 
 
 @dataclass

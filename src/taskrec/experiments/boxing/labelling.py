@@ -11,17 +11,15 @@ import numpy as np
 
 from taskrec.errors import TaskrecError
 from taskrec.experiments.boxing.corpus import BoxingSequence
-from taskrec.sequence.segmentation import Segment, segment
-from taskrec.sequence.transitions import (
-    DEFAULT_OUTLIER,
-    DEFAULT_PRIOR,
-    TransitionModel,
-    align_states,
-    segment_descriptors,
-)
+from taskrec.sequence.alignment import align_states
+from taskrec.sequence.descriptors import segment_descriptors
+from taskrec.sequence.segmentation import segment
+from taskrec.sequence.segments import Segment
+from taskrec.sequence.training import DEFAULT_PRIOR
+from taskrec.sequence.transitions import DEFAULT_OUTLIER, TransitionModel
 
 #: Frames whose displacement describes a segment
-#: (:func:`taskrec.sequence.transitions.segment_descriptors`).
+#: (:func:`taskrec.sequence.descriptors.segment_descriptors`).
 DESCRIBED_FRAMES: tuple[str, ...] = ("left_hand", "right_hand")
 #: Names of the descriptor's coordinates.
 FEATURES: tuple[str, ...] = tuple(f"{f}.{a}" for f in DESCRIBED_FRAMES for a in "xyz")
