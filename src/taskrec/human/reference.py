@@ -4,7 +4,7 @@ Every hand whose position is in a recognized stack becomes a hand task of the ro
 that is the task of more episodes first (:func:`mapped_hands`: the punching hand above the other
 one). Within a reaching segment of the hand (the hand is its episode's task, and the paper's
 model fits it to R² ≥ 0.95: a minimum-jerk reach) the recognized reach replaces the measured
-path (:func:`reach_reference`): the per-axis fit in the pelvis frame, carried into the torso
+path (:func:`_reach_reference`): the per-axis fit in the pelvis frame, carried into the torso
 frame by the torso's measured placement relative to the pelvis, with the fit's residuals at the
 segment's two ends blended in (a minimum-jerk blend) so that the reference is continuous.
 Between the clip's samples the reference is a cubic spline, preceded by a preparation that
@@ -74,7 +74,7 @@ def blend_residuals(
     return np.asarray(residual_start + (residual_end - residual_start) * phase)
 
 
-def reach_reference(
+def _reach_reference(
     analysis: ClipAnalysis, hand: str, torso_path: np.ndarray, pelvis_in_torso: list[pin.SE3]
 ) -> np.ndarray:
     """The hand's torso-frame path ``(T, 3)`` with its reaching segments that the paper's model
@@ -166,7 +166,7 @@ def plan_imitation(
         scaled[hand] = mapping.apply(hand, human_torso[hand])
         source = human_torso[hand]
         if reference == "reach" and hand in hands:
-            source = reach_reference(analysis, hand, human_torso[hand], carried)
+            source = _reach_reference(analysis, hand, human_torso[hand], carried)
         commanded[hand] = workspace.clamp(hand, mapping.apply(hand, source))
     return ImitationPlan(t, hands, mapping, workspace, human_torso, scaled, commanded)
 

@@ -76,7 +76,7 @@ def redundant(problem: Problem, cand: CandidateState, rest: list[CandidateState]
     return not problem.explains(cand, problem.remaining(rest)[2])
 
 
-def follows_law(problem: Problem, cand: CandidateState, above: list[CandidateState]) -> bool:
+def _follows_law(problem: Problem, cand: CandidateState, above: list[CandidateState]) -> bool:
     """A moving candidate explained down to the noise, or that follows the controller's law
     below the tasks ``above`` (a task low in the stack is disturbed by the ones above it and
     is no exponential, but follows the law in the directions they leave it)."""
@@ -221,7 +221,7 @@ def _shrink_one(
         if not anchors(smaller) & anchors(cand):
             continue
         for version in [smaller, *variants(smaller)]:
-            if version.moving and not follows_law(problem, version, rest):
+            if version.moving and not _follows_law(problem, version, rest):
                 continue
             trial = [*tasks[:i], version, *tasks[i + 1 :]]
             if redundant(problem, cand, trial):
