@@ -20,28 +20,41 @@ MAX_STEPS = 7_200_000
 
 @dataclass(frozen=True)
 class EncoderNoise:
-    """Gaussian measurement noise added to recorded configurations (not to the control loop).
+    """Measurement noise added to recorded configurations (not to the control loop).
+
+    White Gaussian by default. Real encoders and estimated bases add two departures from it:
+    noise correlated from sample to sample (a filtered estimate, a slowly drifting offset), and
+    the encoder's resolution.
 
     Attributes:
         joints: Standard deviation on every actuated joint [rad, or m for prismatic joints].
         free_flyer: Standard deviation on the free-flyer root: per translation axis [m] and per
             rotation axis [rad] (applied in the root's local frame through ``pin.integrate``).
         seed: Seed of the random generator, for reproducible noise.
+        correlation: Coefficient ``ρ`` in ``[0, 1)`` of a first-order autoregressive noise,
+            ``n_k = ρ n_(k-1) + sqrt(1 - ρ²) w_k`` with ``w`` white: the standard deviations above
+            are kept, and the noise is correlated over about ``1 / (1 - ρ)`` samples (0: white).
+        quantization: Resolution of the one-dof joints' encoders [rad or m]: each such
+            recorded value is rounded to a multiple of it, after the noise (0: none).
     """
 
     joints: float = 0.0
     free_flyer: float = 0.0
     seed: int | None = 0
+    correlation: float = 0.0
+    quantization: float = 0.0
 
     def __post_init__(self) -> None:
         if self.seed is not None and (
             isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0
         ):
             raise TaskrecError(f"noise 'seed' must be a non-negative integer, got {self.seed!r}")
-        for name in ("joints", "free_flyer"):
+        for name in ("joints", "free_flyer", "quantization"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0:
                 raise TaskrecError(f"noise '{name}' must be finite and >= 0, got {value!r}")
+        if not (np.isfinite(self.correlation) and 0.0 <= self.correlation < 1.0):
+            raise TaskrecError(f"noise 'correlation' must be in [0, 1), got {self.correlation!r}")
 
 
 def simulate(
@@ -159,7 +172,9 @@ def check_gains(stack: StackOfTasks, dt: float) -> None:
 
 
 def add_encoder_noise(robot: Robot, motion: Motion, noise: EncoderNoise) -> Motion:
-    """A copy of ``motion`` with Gaussian noise on the joints and, separately, the free flyer."""
+    """A copy of ``motion`` with noise on the joints and, separately, the free flyer: Gaussian,
+    correlated in time when ``noise.correlation > 0``, then rounded to the encoders'
+    ``noise.quantization`` on the one-dof joints."""
     rng = np.random.default_rng(noise.seed)
     tangent = np.zeros((len(motion.t), robot.nv))
     offset = 0
@@ -167,10 +182,35 @@ def add_encoder_noise(robot: Robot, motion: Motion, noise: EncoderNoise) -> Moti
         tangent[:, :6] = noise.free_flyer * rng.standard_normal((len(motion.t), 6))
         offset = 6
     tangent[:, offset:] = noise.joints * rng.standard_normal((len(motion.t), robot.nv - offset))
+    if noise.correlation > 0:
+        tangent = _autoregressive(tangent, noise.correlation)
     noisy = np.array(
         [pin.integrate(robot.model, q, dv) for q, dv in zip(motion.q, tangent, strict=True)]
     )
+    if noise.quantization > 0:
+        one_dof = _one_dof_coordinates(robot)
+        noisy[:, one_dof] = noise.quantization * np.round(noisy[:, one_dof] / noise.quantization)
     return Motion(motion.t.copy(), noisy, motion.robot, list(motion.joint_names))
+
+
+def _autoregressive(white: np.ndarray, rho: float) -> np.ndarray:
+    """``n_k = ρ n_(k-1) + sqrt(1 - ρ²) w_k`` along axis 0, started at ``n_0 = w_0``: the same
+    stationary variance as the white samples ``w`` ``(T, n)``."""
+    out = np.empty_like(white)
+    out[0] = white[0]
+    scale = np.sqrt(1.0 - rho * rho)
+    for k in range(1, len(white)):
+        out[k] = rho * out[k - 1] + scale * white[k]
+    return out
+
+
+def _one_dof_coordinates(robot: Robot) -> np.ndarray:
+    """Configuration indices of the joints with one coordinate (an encoder's reading)."""
+    model = robot.model
+    return np.array(
+        [model.joints[j].idx_q for j in range(1, model.njoints) if model.joints[j].nq == 1],
+        dtype=np.intp,
+    )
 
 
 def task_errors(robot: Robot, motion: Motion, stack: StackOfTasks) -> dict[str, np.ndarray]:

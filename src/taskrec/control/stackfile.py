@@ -8,7 +8,8 @@ encoder noise, the contacts (frames kept fixed, as top-priority pose tasks), and
     posture: half_sitting
     dt: 0.005            # s
     duration: 4.0        # s
-    noise: {joints: 1.0e-4, free_flyer: 0.0, seed: 1}   # rad, m/rad
+    noise: {joints: 1.0e-4, free_flyer: 0.0, seed: 1}   # rad, m/rad (also: correlation,
+                                                        # quantization; see EncoderNoise)
     contacts: [left_foot, right_foot]
     tasks:
       - {kind: position, frames: [right_hand], gain: 2.0, offset: [0.45, -0.05, 0.25]}
@@ -52,7 +53,7 @@ _TOP_KEYS = {
     "events",
     "transition",
 }
-_NOISE_KEYS = {"joints", "free_flyer", "seed"}
+_NOISE_KEYS = {"joints", "free_flyer", "seed", "correlation", "quantization"}
 #: Gain [1/s] of the pose tasks that hold the contacts fixed (at most 0.5/dt). Their error
 #: stays ~0: each step adds an O(dt²) drift (curved kinematics) that this feedback removes,
 #: leaving O(dt·|v|²/gain).
@@ -217,11 +218,16 @@ def _noise(value: Any) -> EncoderNoise | None:
     if value is None:
         return None
     if not isinstance(value, dict) or not set(value) <= _NOISE_KEYS:
-        raise StackFileError("'noise' must be a mapping with keys joints, free_flyer, seed")
+        raise StackFileError(
+            "'noise' must be a mapping with keys joints, free_flyer, seed, correlation, "
+            "quantization"
+        )
     try:
         joints = float(value.get("joints", 0.0))
         free_flyer = float(value.get("free_flyer", 0.0))
+        correlation = float(value.get("correlation", 0.0))
+        quantization = float(value.get("quantization", 0.0))
         seed = value.get("seed")
     except (TypeError, ValueError):
         raise StackFileError(f"'noise' values must be numbers, got {value!r}") from None
-    return EncoderNoise(joints=joints, free_flyer=free_flyer, seed=seed)
+    return EncoderNoise(joints, free_flyer, seed, correlation, quantization)
