@@ -68,6 +68,9 @@ def test_help_quotes_the_true_defaults() -> None:
         obj: Any = defaults
         for part in field.split("."):
             obj = getattr(obj, part)
+        if obj is None:  # a default read from the motion
+            assert "(default: the sampling period)" in help_text, field
+            continue
         quoted = re.search(r"default ([0-9.e-]+)", help_text)
         assert quoted is not None, field
         assert float(quoted.group(1)) == obj, field

@@ -162,6 +162,29 @@ class ExponentialParams(FitParams):
     first_guess: float
 
 
+def discrete_gain(rate: float, period: float) -> float:
+    """The gain ``λ = (1 - exp(-x2 Δt)) / Δt`` [1/s] of a discrete controller of period ``Δt``
+    [s] whose error decays at the continuous rate ``x2`` [1/s] (``e_(k+1) = (1 - λ Δt) e_k``)."""
+    return float((1.0 - np.exp(-rate * period)) / period)
+
+
+def continuous_rate(gain: float, period: float) -> float | None:
+    """The continuous decay rate ``x2 = -ln(1 - λ Δt) / Δt`` [1/s] of a discrete gain ``λ``
+    [1/s] at period ``Δt`` [s]; None when ``λ Δt >= 1`` (no decay matches it)."""
+    if gain * period >= 1.0:
+        return None
+    return float(-np.log1p(-gain * period) / period)
+
+
+def gain_at_period(gain: float, period: float, other: float) -> float:
+    """The discrete gain at period ``other`` [s] with the same continuous decay as ``gain``
+    [1/s] at ``period`` [s] (``gain`` itself when the periods agree or no decay matches)."""
+    if other == period:
+        return gain
+    rate = continuous_rate(gain, period)
+    return gain if rate is None else discrete_gain(rate, other)
+
+
 class ExponentialModel(TemporalModel):
     """``p(t) = x1 exp(-x2 t) + x3``, fitted by ``method`` (``"varpro"`` or
     ``"least_squares"``) from the analytic first guess.

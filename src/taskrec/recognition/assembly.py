@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from taskrec.models.exponential import ExponentialParams
+from taskrec.models.exponential import ExponentialParams, gain_at_period
 from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.features import target_from_final, target_json
@@ -18,9 +18,13 @@ from taskrec.recognition.result import RecognizedTask
 _DIMS_KINDS = ("position", "com", "relative_position")
 
 
-def recognized_task(cand: CandidateState, estimate: Estimate) -> RecognizedTask:
+def recognized_task(
+    cand: CandidateState, estimate: Estimate, periods: tuple[float, float] | None = None
+) -> RecognizedTask:
     """The result entry of a task: its candidate, its estimate, its fit and bookkeeping; a
-    task is moving unless its estimate is a hold (:mod:`taskrec.recognition.holds`)."""
+    task is moving unless its estimate is a hold (:mod:`taskrec.recognition.holds`).
+    ``periods`` = (sampling period, control period) [s]: the estimate's discrete gain, at the
+    sampling period, is reported at the control period (the same continuous rate)."""
     series, candidate = cand.series, cand.series.candidate
     kind = series.kind
     if estimate.final is None:
@@ -39,7 +43,7 @@ def recognized_task(cand: CandidateState, estimate: Estimate) -> RecognizedTask:
         frames=list(candidate.frames),
         joints=list(candidate.joints),
         dims=dims,
-        gain=estimate.gain,
+        gain=_reported_gain(estimate.gain, periods),
         target=None if kind == "gaze" else target_json(kind, target),
         point=None if point is None else np.asarray(point).tolist(),
         score=None if cand.fit is None else float(cand.fit.score),
@@ -50,6 +54,13 @@ def recognized_task(cand: CandidateState, estimate: Estimate) -> RecognizedTask:
         selected=cand.selected,
         estimate=estimate.source,
     )
+
+
+def _reported_gain(gain: float | None, periods: tuple[float, float] | None) -> float | None:
+    """``gain`` [1/s] at the sampling period, converted to the control period."""
+    if gain is None or periods is None:
+        return gain
+    return gain_at_period(gain, *periods)
 
 
 def remaining_history(problem: Problem, ordered: list[CandidateState]) -> list[float]:

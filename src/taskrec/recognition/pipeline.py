@@ -132,11 +132,12 @@ def recognize(
     stop: dict[str, Any] = {"criterion": selection.criterion, "value": shares[-1]}
     stop["threshold"] = problem.remaining(ordered)[1] / problem.total
     info = _info(observed, prior, contacts is not None, len(pool), model)
+    gain_periods = (observed.full_rate.period, settings.control_period or observed.full_rate.period)
     info["seconds"] = time.perf_counter() - started
     return RecognitionResult(
         robot.name,
         list(prior.contacts),
-        [recognized_task(c, estimates[c.name]) for c in ordered],
+        [recognized_task(c, estimates[c.name], gain_periods) for c in ordered],
         shares,
         stop,
         _complete(stop, selection),

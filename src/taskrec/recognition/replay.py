@@ -17,6 +17,7 @@ from taskrec.control.controller import StackOfTasks
 from taskrec.control.simulate import simulate, task_errors
 from taskrec.control.stackfile import DEFAULT_CONTACT_GAIN, contact_tasks
 from taskrec.errors import TaskrecError
+from taskrec.models.exponential import gain_at_period
 from taskrec.motion import Motion
 from taskrec.recognition.result import RecognitionResult
 from taskrec.robot import Robot, position_limits
@@ -56,7 +57,9 @@ class ReplayReport:
 def replay_stack(
     robot: Robot, result: RecognitionResult, q0: np.ndarray, dt: float
 ) -> StackOfTasks:
-    """The controller that re-executes ``result`` from ``q0`` at period ``dt`` [s]."""
+    """The controller that re-executes ``result`` from ``q0`` at period ``dt`` [s]; gains that
+    the result gives at another control period (``settings.control_period``) are converted to
+    ``dt`` with the same continuous rate."""
     if result.robot != robot.name:
         raise TaskrecError(
             f"the result is for robot '{result.robot}', not '{robot.name}'; load that robot"
@@ -64,7 +67,10 @@ def replay_stack(
     data0 = robot.compute_kinematics(q0, robot.model.createData())
     gain = min(DEFAULT_CONTACT_GAIN, 0.5 / dt)
     stack = StackOfTasks(robot, contact_tasks(robot, data0, list(result.contacts), gain))
+    period = result.settings.control_period if result.settings is not None else None
     for entry in result.stack_entries():
+        if period is not None and entry.get("gain") is not None:
+            entry["gain"] = gain_at_period(float(entry["gain"]), period, dt)
         stack.push(build_task(robot, entry, data0))
     return stack
 

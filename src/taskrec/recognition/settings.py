@@ -51,6 +51,11 @@ class RecognitionSettings:
             of deciding on every sample, at 5 times less work (0 decides on every sample).
         controller: Damping law of the controller that produced the motion (taskrec's own by
             default); a motion of an undamped controller is the same with ``damping=0``.
+        control_period: Period [s] of the controller that produced the motion, at which the
+            reported discrete gains are given (None: the motion's sampling period). A robot
+            controlled at 1 kHz and logged at 200 Hz decays by ``(1 - λ·1 ms)`` per control
+            step, not per sample: its gain is the same continuous rate converted to 1 ms
+            (:func:`taskrec.models.exponential.gain_at_period`). The rate is always reported.
     """
 
     significance: float = 3.0
@@ -61,6 +66,7 @@ class RecognitionSettings:
     window: int | None = None
     decision_step: float = 0.05
     controller: SolverSettings = field(default_factory=SolverSettings)
+    control_period: float | None = None
 
 
 # Range of each float field: (lowest allowed, whether the lowest itself is allowed, highest
@@ -104,7 +110,7 @@ def settings_from_dict(data: Mapping[str, Any], source: str) -> RecognitionSetti
     """
     if not isinstance(data, Mapping):
         raise SettingsError(f"{source}: recognition settings must be a mapping of fields")
-    known = set(_RECOGNITION_FLOATS) | {"window", "controller"}
+    known = set(_RECOGNITION_FLOATS) | {"window", "controller", "control_period"}
     _refuse_unknown(data, known, source, "")
     values: dict[str, Any] = {
         name: _float_field(data[name], source, name, bounds)
@@ -115,6 +121,10 @@ def settings_from_dict(data: Mapping[str, Any], source: str) -> RecognitionSetti
         values["window"] = _window_field(data["window"], source)
     if "controller" in data:
         values["controller"] = _solver_from_dict(data["controller"], source)
+    if data.get("control_period") is not None:
+        values["control_period"] = _float_field(
+            data["control_period"], source, "control_period", (0.0, False, None)
+        )
     return RecognitionSettings(**values)
 
 

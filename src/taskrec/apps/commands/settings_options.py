@@ -1,6 +1,6 @@
 """``--settings FILE`` and the recognition flags users reach for (``--floor``,
-``--significance``, ``--decision-step``, ``--damping``), shared by recognize, segment, batch and
-``recognize --follow``.
+``--significance``, ``--decision-step``, ``--damping``, ``--control-period``), shared by
+recognize, segment, batch and ``recognize --follow``.
 
 The file holds any fields of :class:`~taskrec.recognition.settings.RecognitionSettings` (YAML or
 JSON, :func:`~taskrec.recognition.settings.load_settings`); each flag given overrides the file's
@@ -44,6 +44,13 @@ SETTING_FLAGS: tuple[tuple[str, str, str, str], ...] = (
         "damping",
         "controller.damping",
         "damping μ0 of the controller that produced the motion (default 0.1; 0: undamped)",
+    ),
+    (
+        "--control-period",
+        "control_period",
+        "control_period",
+        "period [s] of the controller that produced the motion, at which gains are reported "
+        "(default: the sampling period)",
     ),
 )
 
