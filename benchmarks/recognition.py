@@ -4,7 +4,23 @@ Run: ``python benchmarks/recognition.py`` (``--scenarios N``, ``--seed S``, ``--
 10-scenario smoke run, ``--failures`` to print every misrecognized or inaccurate scenario with
 hints of the recurring patterns, ``--jobs J`` worker processes, ``--undamped`` to draw only
 scenarios where the controller damps no moving task). The full run (50 scenarios) takes about
-4 minutes on 2 shared cores. Each scenario
+4 minutes on 2 shared cores.
+
+Protocol. ``--split dev`` (the default) is what one looks at and tunes on: seed series 0 (or
+``--seed S`` below ``TEST_SEED``), 50 scenarios; with the defaults it is the run this benchmark
+always made. ``--split test`` is the disjoint series ``TEST_SEED`` (1 000 000; ``--seed`` is
+refused), 100 scenarios per σ by default, to be reported and never tuned on. ``--generator``
+names what made the motions: ``taskrec`` (our SoT, the only one available so far; ``pink``,
+``placo`` and ``tsid`` are reserved and refused with a one-line error). For taskrec,
+``--damping D``, ``--damping-threshold T``, ``--control-period S`` and ``--log-period S``
+re-simulate each drawn scenario under that controller
+(:mod:`taskrec.experiments.controller_variants`: the draw and its rejections stay the default
+controller's, the variant's motion is scored as it comes, limits reached or not); recognition
+is told none of it and keeps its defaults. True gains are compared at the motion's sampling
+period (:func:`taskrec.experiments.controller_variants.logged_gain`). The output starts with
+the frozen settings: split, seeds, generator and the ``RecognitionSettings`` recognition used.
+
+Each scenario
 (:func:`taskrec.experiments.scenarios.random_scenario`: a random stack of 2–6 tasks below both
 feet, dt = 5 ms, 4 s) is observed with encoder noise σ ∈ {0, 1e-4, 1e-3} rad
 (:func:`taskrec.add_encoder_noise`), recognized with the default candidates and detected
@@ -26,6 +42,11 @@ contacts (:func:`taskrec.recognize`), and replayed (:func:`taskrec.replay`). Pri
 * **median replay joint RMS** (:attr:`taskrec.ReplayReport.joint_rms`, against the noisy
   observation, so it includes σ);
 * **time per scenario**: recognition plus replay, median and largest.
+
+A second table per σ gives precision and recall with 95 % Wilson score intervals (over tasks,
+which within one scenario are not independent draws: indicative), and the tails of the errors
+of the matched moving tasks: median, 90th percentile and worst of the gain error [%] and of the
+target errors [mm] and [rad].
 
 The same table follows for the scenarios where the controller damps no moving task: its damped
 pseudo-inverse (:class:`taskrec.control.controller.SolverSettings`) acts wherever a singular value
@@ -55,7 +76,14 @@ import pinocchio as pin
 
 import taskrec
 from taskrec.control.controller import SolverSettings
-from taskrec.experiments.scenarios import RandomScenario, random_scenario, scenario_rng
+from taskrec.experiments.controller_variants import (
+    ControllerVariant,
+    logged_gain,
+    simulate_variant,
+)
+from taskrec.experiments.scenario_checks import task_conditioning
+from taskrec.experiments.scenarios import DT, RandomScenario, random_scenario, scenario_rng
+from taskrec.motion import Motion
 from taskrec.recognition.result import RecognitionResult, RecognizedTask
 from taskrec.robot import Robot
 
@@ -73,6 +101,19 @@ _POSITION_LIKE = ("position", "com", "relative_position")
 DAMPING_THRESHOLD = SolverSettings().damping_threshold
 #: A recognized extra task explaining less than this share of the motion is a "small extra".
 SMALL_SHARE = 0.005
+#: Seed series of the splits: dev (what one looks at and tunes on; ``--seed`` picks another dev
+#: series, below TEST_SEED) and test (disjoint, only reported, never tuned on).
+DEV_SEED = 0
+TEST_SEED = 1_000_000
+#: Scenarios per σ of a test run.
+TEST_SCENARIOS = 100
+#: Generators the protocol names, and those this file can run today.
+GENERATORS = ("taskrec", "pink", "placo", "tsid")
+AVAILABLE_GENERATORS = ("taskrec",)
+#: The scenarios' own controller (default settings, 5 ms, logged at every step).
+DEFAULT_VARIANT = ControllerVariant()
+#: z of a two-sided 95 % interval.
+Z95 = 1.959963984540054
 
 
 # --- matching ----------------------------------------------------------------------------------
@@ -245,6 +286,7 @@ class ScenarioRun:
     attempts: int
     rejections: dict[str, int]
     seconds: float
+    settings: str = ""
 
 
 @cache
@@ -258,18 +300,26 @@ def noise_seed(seed: int, index: int, level: int) -> int:
 
 
 def run_scenario(
-    seed: int, index: int, undamped: bool = False, sigmas: Sequence[float] = SIGMAS
+    seed: int,
+    index: int,
+    undamped: bool = False,
+    sigmas: Sequence[float] = SIGMAS,
+    variant: ControllerVariant = DEFAULT_VARIANT,
 ) -> ScenarioRun:
     """Draw scenario ``index`` of the series ``seed`` (only among those where the controller
-    damps no moving task when ``undamped``), then observe, recognize and replay it at every
-    noise level."""
+    damps no moving task when ``undamped``), re-simulate it under ``variant`` unless that is
+    the default controller (:func:`taskrec.experiments.controller_variants.simulate_variant`:
+    the draw and its rejections are the default controller's, the variant's motion is scored
+    as it is), then observe, recognize and replay it at every noise level."""
     robot = talos()
     started = time.perf_counter()
     scenario = random_scenario(robot, scenario_rng(seed, index), reject_damped=undamped)
+    clean, conditioning = _variant_motion(robot, scenario, variant)
     generated = time.perf_counter() - started
     trials = []
+    settings = ""
     for level, sigma in enumerate(sigmas):
-        motion = scenario.motion
+        motion = clean
         if sigma > 0:
             noise = taskrec.EncoderNoise(joints=sigma, seed=noise_seed(seed, index, level))
             motion = taskrec.add_encoder_noise(robot, motion, noise)
@@ -277,8 +327,24 @@ def run_scenario(
         result = taskrec.recognize(robot, motion)
         report = taskrec.replay(robot, result, motion)
         seconds = time.perf_counter() - started
-        trials.append(evaluate(robot, scenario, result, report, index, sigma, seconds))
-    return ScenarioRun(index, trials, scenario.attempts, scenario.rejections, generated)
+        settings = repr(result.settings)
+        trial = evaluate(
+            robot, scenario, result, report, index, sigma, seconds, variant, clean, conditioning
+        )
+        trials.append(trial)
+    return ScenarioRun(index, trials, scenario.attempts, scenario.rejections, generated, settings)
+
+
+def _variant_motion(
+    robot: Robot, scenario: RandomScenario, variant: ControllerVariant
+) -> tuple[Motion, dict[str, float]]:
+    """The noise-free motion scored and its tasks' conditioning (the scenario's own for the
+    default controller; else recomputed on the variant's motion)."""
+    if variant.is_default:
+        return scenario.motion, scenario.conditioning
+    motion = simulate_variant(robot, scenario, variant)
+    control, _, _ = variant.periods(scenario.dt)
+    return motion, task_conditioning(robot, scenario.build_stack(robot, dt=control), motion)
 
 
 def evaluate(
@@ -289,11 +355,22 @@ def evaluate(
     index: int,
     sigma: float,
     seconds: float,
+    variant: ControllerVariant = DEFAULT_VARIANT,
+    motion: Motion | None = None,
+    conditioning: dict[str, float] | None = None,
 ) -> Trial:
-    """Compare a recognized stack with the scenario's true one."""
+    """Compare a recognized stack with the scenario's true one.
+
+    ``motion`` is the noise-free motion recognized (the scenario's own when None) and
+    ``conditioning`` its tasks' smallest singular values (the scenario's when None). A true
+    gain ``λ`` [1/s], applied at the variant's control period, is compared with the recognized
+    discrete gain at the log period through
+    :func:`taskrec.experiments.controller_variants.logged_gain` (``λ`` itself when the motion is
+    logged at its control period, as in the default scenarios)."""
     found_moving = {recognized_key(t): t for t in result.tasks if t.moving}
     found_holds = {recognized_key(t) for t in result.tasks if not t.moving}
-    head_final = _head_final(robot, scenario)
+    head_final = _head_final(robot, scenario.motion if motion is None else motion)
+    control, log, _ = variant.periods(scenario.dt)
     true_moving, true_holds, holds_found, matched = [], [], [], []
     for entry, truth, hold in zip(scenario.entries, scenario.targets, scenario.holds, strict=True):
         key = entry_key(entry)
@@ -304,7 +381,8 @@ def evaluate(
             continue
         true_moving.append(key)
         if key in found_moving:
-            matched.append(_match(key, entry, truth, found_moving[key], head_final))
+            gain = logged_gain(float(entry["gain"]), control, log)
+            matched.append(_match(key, gain, entry, truth, found_moving[key], head_final))
     return Trial(
         index=index,
         sigma=sigma,
@@ -317,37 +395,49 @@ def evaluate(
         replay_rms=report.joint_rms,
         seconds=seconds,
         complete=result.complete,
-        damped=damped_tasks(scenario),
+        damped=damped_tasks(scenario, conditioning, _damping_threshold(variant)),
         found_explained={k: t.explained for k, t in found_moving.items()},
         true_stack=describe_truth(scenario),
         found_stack=describe_result(result),
     )
 
 
-def damped_tasks(scenario: RandomScenario) -> dict[str, float]:
+def damped_tasks(
+    scenario: RandomScenario,
+    conditioning: dict[str, float] | None = None,
+    threshold: float = DAMPING_THRESHOLD,
+) -> dict[str, float]:
     """True moving tasks whose ``J_i P_{i-1}`` has a singular value below the controller's
-    damping threshold somewhere along the motion: key -> that smallest singular value."""
+    damping ``threshold`` somewhere along the motion: key -> that smallest singular value
+    (``conditioning``: per task name, the scenario's own when None)."""
+    conditioning = scenario.conditioning if conditioning is None else conditioning
     out = {}
     for entry in scenario.moving_entries:
-        value = scenario.conditioning.get(entry["name"], np.inf)
-        if value < DAMPING_THRESHOLD:
+        value = conditioning.get(entry["name"], np.inf)
+        if value < threshold:
             out[entry_key(entry)] = value
     return out
 
 
-def _head_final(robot: Robot, scenario: RandomScenario) -> np.ndarray:
-    data = robot.compute_kinematics(scenario.motion.q[-1], robot.model.createData())
+def _damping_threshold(variant: ControllerVariant) -> float:
+    """Singular value [task units/rad] below which ``variant`` damps (0 when it does not)."""
+    return variant.damping_threshold if variant.damping > 0 else 0.0
+
+
+def _head_final(robot: Robot, motion: Motion) -> np.ndarray:
+    data = robot.compute_kinematics(motion.q[-1], robot.model.createData())
     return data.oMf[robot.frame_id("head")].translation.copy()
 
 
 def _match(
     key: str,
+    gain: float,
     entry: dict[str, Any],
     truth: dict[str, Any],
     found: RecognizedTask,
     head_final: np.ndarray,
 ) -> MatchedTask:
-    gain = float(entry["gain"])
+    """``gain`` [1/s] is the true gain at the motion's sampling period."""
     gain_error = None if found.gain is None else abs(found.gain - gain) / gain
     position, angle = target_errors(entry["kind"], truth, found, head_final)
     return MatchedTask(key, gain_error, position, angle)
@@ -416,6 +506,8 @@ class Summary:
     seconds: float
     max_seconds: float
     misrecognized: int
+    matched: int = 0
+    tails: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     @property
     def hold_recall(self) -> float:
@@ -443,7 +535,34 @@ def summarize(trials: Sequence[Trial]) -> Summary:
         seconds=_median(t.seconds for t in trials),
         max_seconds=max(t.seconds for t in trials),
         misrecognized=sum(t.misrecognized for t in trials),
+        matched=len(matched),
+        tails={
+            "gain": _tail(m.gain_error for m in matched),
+            "position": _tail(m.position_error for m in matched),
+            "angle": _tail(m.angle_error for m in matched),
+        },
     )
+
+
+def _tail(values: Iterable[float | None]) -> tuple[float, float]:
+    """``(90th percentile, largest)`` of the present values (NaN when none)."""
+    present = [v for v in values if v is not None]
+    if not present:
+        return float("nan"), float("nan")
+    return float(np.percentile(present, 90)), float(max(present))
+
+
+def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a proportion ``successes / trials`` (95 % for the default
+    ``z``); ``(nan, nan)`` when ``trials`` is 0. Precision and recall count tasks, which are
+    not independent draws within a scenario, so the interval is indicative."""
+    if trials <= 0:
+        return float("nan"), float("nan")
+    p = successes / trials
+    denominator = 1.0 + z * z / trials
+    center = (p + z * z / (2 * trials)) / denominator
+    half = z / denominator * np.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials))
+    return float(max(0.0, center - half)), float(min(1.0, center + half))
 
 
 def _median(values: Iterable[float | None]) -> float:
@@ -499,6 +618,34 @@ def print_table(summaries: Sequence[Summary]) -> None:
             f"{s.angle_error:>12.2e} {s.replay_rms:>10.2e} {s.seconds:>7.2f} "
             f"{s.max_seconds:>6.2f} {s.misrecognized:>5}"
         )
+
+
+def print_intervals(summaries: Sequence[Summary]) -> None:
+    """Precision and recall with their 95 % Wilson intervals, and the error tails: median,
+    90th percentile and worst of the gain error and of the target errors (matched tasks)."""
+    header = (
+        f"{'σ [rad]':>8} {'prec. [95% CI]':>22} {'recall [95% CI]':>22}   "
+        f"{'gain err % med/p90/max':>24} {'target mm med/p90/max':>24} "
+        f"{'target rad med/p90/max':>27}"
+    )
+    print(header)
+    print("-" * len(header))
+    for s in summaries:
+        p_lo, p_hi = wilson_interval(s.matched, s.found_moving)
+        r_lo, r_hi = wilson_interval(s.matched, s.true_moving)
+        gain, position, angle = s.tails["gain"], s.tails["position"], s.tails["angle"]
+        print(
+            f"{s.sigma:>8.0e} {s.precision:>6.3f} [{p_lo:.3f}, {p_hi:.3f}] "
+            f"{s.recall:>6.3f} [{r_lo:.3f}, {r_hi:.3f}]   "
+            f"{_triple(s.gain_error, gain, 100, '.3f'):>24} "
+            f"{_triple(s.position_error, position, 1e3, '.3f'):>24} "
+            f"{_triple(s.angle_error, angle, 1.0, '.1e'):>27}"
+        )
+
+
+def _triple(median: float, tail: tuple[float, float], scale: float, spec: str) -> str:
+    """``median/p90/max`` scaled by ``scale``, each formatted with ``spec``."""
+    return "/".join(format(v * scale, spec) for v in (median, *tail))
 
 
 def print_targets(columns: Sequence[tuple[str, Sequence[Summary]]]) -> None:
@@ -609,46 +756,141 @@ def print_generation(runs: Sequence[ScenarioRun]) -> None:
 # --- main --------------------------------------------------------------------------------------
 
 
-def run(count: int, seed: int, jobs: int, undamped: bool = False) -> list[ScenarioRun]:
-    """Run scenarios ``0 .. count-1`` of the series ``seed`` on ``jobs`` processes."""
+def run(
+    count: int,
+    seed: int,
+    jobs: int,
+    undamped: bool = False,
+    variant: ControllerVariant = DEFAULT_VARIANT,
+) -> list[ScenarioRun]:
+    """Run scenarios ``0 .. count-1`` of the series ``seed`` under ``variant`` on ``jobs``
+    processes."""
     indices = range(count)
     if jobs <= 1:
-        return [run_scenario(seed, i, undamped) for i in indices]
+        return [run_scenario(seed, i, undamped, SIGMAS, variant) for i in indices]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        return list(pool.map(run_scenario, [seed] * count, indices, [undamped] * count))
+        return list(
+            pool.map(
+                run_scenario,
+                [seed] * count,
+                indices,
+                [undamped] * count,
+                [SIGMAS] * count,
+                [variant] * count,
+            )
+        )
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenarios", type=int, default=None, help=f"default {FULL_SCENARIOS}")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--scenarios",
+        type=int,
+        default=None,
+        help=f"default {FULL_SCENARIOS} (dev), {TEST_SCENARIOS} (test)",
+    )
+    parser.add_argument(
+        "--seed", type=int, default=None, help=f"dev series (default {DEV_SEED}, < {TEST_SEED})"
+    )
+    parser.add_argument("--split", default="dev", help="dev (default) or test")
+    parser.add_argument(
+        "--generator", default="taskrec", help=f"one of {', '.join(GENERATORS)} (default taskrec)"
+    )
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_SCENARIOS} scenarios")
     parser.add_argument("--failures", action="store_true", help="print misrecognized scenarios")
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     parser.add_argument(
         "--undamped", action="store_true", help="only scenarios where no moving task is damped"
     )
-    args = parser.parse_args(argv)
-    count = args.scenarios or (QUICK_SCENARIOS if args.quick else FULL_SCENARIOS)
+    defaults = ControllerVariant()
+    parser.add_argument("--damping", type=float, default=defaults.damping, help="taskrec: μ0")
+    parser.add_argument(
+        "--damping-threshold",
+        type=float,
+        default=defaults.damping_threshold,
+        help="taskrec: singular value below which the generator damps",
+    )
+    parser.add_argument(
+        "--control-period", type=float, default=None, help="taskrec: control period [s]"
+    )
+    parser.add_argument("--log-period", type=float, default=None, help="taskrec: logged period [s]")
+    return parser
+
+
+def protocol(args: argparse.Namespace) -> tuple[int, int, ControllerVariant]:
+    """``(scenario count, seed series, controller variant)`` of the command line, or
+    :class:`SystemExit` with a one-line message."""
+    if args.split not in ("dev", "test"):
+        raise SystemExit(f"unknown split '{args.split}': use dev or test")
+    if args.generator not in GENERATORS:
+        raise SystemExit(f"unknown generator '{args.generator}': one of {', '.join(GENERATORS)}")
+    if args.generator not in AVAILABLE_GENERATORS:
+        raise SystemExit(f"generator '{args.generator}' is not available yet (only taskrec)")
+    if args.split == "test":
+        if args.seed is not None:
+            raise SystemExit(f"the test split's seed series is frozen ({TEST_SEED}); no --seed")
+        seed, default_count = TEST_SEED, TEST_SCENARIOS
+    else:
+        seed = DEV_SEED if args.seed is None else args.seed
+        if seed >= TEST_SEED:
+            raise SystemExit(f"dev seeds are below {TEST_SEED} (the test series)")
+        default_count = FULL_SCENARIOS
+    count = args.scenarios or (QUICK_SCENARIOS if args.quick else default_count)
+    variant = ControllerVariant(
+        damping=args.damping,
+        damping_threshold=args.damping_threshold,
+        control_period=args.control_period,
+        log_period=args.log_period,
+    )
+    return count, seed, variant
+
+
+def print_frozen(
+    args: argparse.Namespace,
+    count: int,
+    seed: int,
+    variant: ControllerVariant,
+    runs: Sequence[ScenarioRun],
+) -> None:
+    """The frozen protocol: split, seeds, generator and the recognition settings used."""
+    used = sorted({r.settings for r in runs})
+    print(f"Split: {args.split} (seed series {seed}, scenarios 0..{count - 1}); σ = {SIGMAS}")
+    print(f"Generator: {args.generator}: {variant.describe(DT)}")
+    for settings in used:
+        print(f"Recognition (defaults, told nothing of the generator): {settings}")
+    if args.split == "test":
+        print("Test split: report only; nothing is to be tuned on these figures.")
+    print()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    count, seed, variant = protocol(args)
     started = time.perf_counter()
-    runs = run(count, args.seed, args.jobs, args.undamped)
+    runs = run(count, seed, args.jobs, args.undamped, variant)
     trials = [t for r in runs for t in r.trials]
     summaries = [summarize([t for t in trials if t.sigma == s]) for s in SIGMAS]
+    print_frozen(args, count, seed, variant, runs)
     print(
-        f"Recognition on {count} random Talos scenarios (seed {args.seed}; dt = 5 ms, 4 s, "
+        f"Recognition on {count} random Talos scenarios (seed {seed}; dt = 5 ms, 4 s, "
         f"both feet fixed, 2-6 tasks), default candidates, contacts detected:\n"
     )
     print_table(summaries)
+    print()
+    print_intervals(summaries)
     undamped = [t for t in trials if not t.damped]
     count_undamped = len(undamped) // len(SIGMAS)
     columns = [(f"all {count}", summaries)]
+    threshold = _damping_threshold(variant)
     print(
         f"\nThe {count_undamped} scenarios where the controller damps no moving task "
-        f"(σ_min(J_i P_i-1) ≥ {DAMPING_THRESHOLD:g} all along):"
+        f"(σ_min(J_i P_i-1) ≥ {threshold:g} all along):"
     )
     if undamped and count_undamped < count:
         subset = [summarize([t for t in undamped if t.sigma == s]) for s in SIGMAS]
         print_table(subset)
+        print()
+        print_intervals(subset)
         columns.append((f"undamped {count_undamped}", subset))
     print("\nRecall by kind (true moving tasks found / true):")
     print_recall_by_kind(trials)
