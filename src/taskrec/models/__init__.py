@@ -11,15 +11,20 @@ from taskrec import _lazy
 
 if TYPE_CHECKING:
     from taskrec.models.base import Fit, TemporalModel
+    from taskrec.models.evidence import Evidence, compare_evidence, parameter_count
     from taskrec.models.exponential import ExponentialModel, first_guess, solve_offset
     from taskrec.models.flash_hogan import FlashHoganModel
     from taskrec.models.jerk_stages import JerkStages, JerkStagesModel
     from taskrec.models.minimum_jerk import ReachEstimate, estimate_reach, minimum_jerk_profile
+    from taskrec.models.pd import PDModel, PDParams, pd_response
 
 #: Public name -> the module that defines it.
 _EXPORTS: dict[str, str] = {
     "Fit": "taskrec.models.base",
     "TemporalModel": "taskrec.models.base",
+    "Evidence": "taskrec.models.evidence",
+    "compare_evidence": "taskrec.models.evidence",
+    "parameter_count": "taskrec.models.evidence",
     "ExponentialModel": "taskrec.models.exponential",
     "first_guess": "taskrec.models.exponential",
     "solve_offset": "taskrec.models.exponential",
@@ -29,6 +34,9 @@ _EXPORTS: dict[str, str] = {
     "ReachEstimate": "taskrec.models.minimum_jerk",
     "estimate_reach": "taskrec.models.minimum_jerk",
     "minimum_jerk_profile": "taskrec.models.minimum_jerk",
+    "PDModel": "taskrec.models.pd",
+    "PDParams": "taskrec.models.pd",
+    "pd_response": "taskrec.models.pd",
 }
 
 __all__ = sorted(_EXPORTS)
