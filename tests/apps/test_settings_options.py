@@ -67,9 +67,11 @@ def test_help_quotes_the_true_defaults() -> None:
     for _, _, field, help_text in SETTING_FLAGS:
         obj: Any = defaults
         for part in field.split("."):
-            obj = getattr(obj, part)
+            obj = getattr(obj, part) if obj is not None else None
         if obj is None:  # a default read from the motion
-            assert "(default: the sampling period)" in help_text, field
+            assert "(default: the sampling period)" in help_text or (
+                "(default: estimated" in help_text
+            ), field
             continue
         quoted = re.search(r"default ([0-9.e-]+)", help_text)
         assert quoted is not None, field

@@ -36,8 +36,16 @@ def test_partial_dict_keeps_defaults() -> None:
     default = RecognitionSettings()
     assert settings.significance == default.significance
     assert settings.decision_step == default.decision_step
-    assert settings.controller.damping_threshold == default.controller.damping_threshold
+    assert settings.controller.damping_threshold == SolverSettings().damping_threshold
     assert settings_from_dict({}, "x") == default
+
+
+def test_the_damping_law_is_estimated_unless_given() -> None:
+    assert RecognitionSettings().controller is None
+    assert settings_from_dict({"controller": None}, "x").controller is None
+    data = settings_to_dict(RecognitionSettings())
+    assert data["controller"] is None
+    assert settings_from_dict(json.loads(json.dumps(data)), "x") == RecognitionSettings()
 
 
 def test_ints_and_yaml_exponent_strings_are_numbers() -> None:

@@ -173,9 +173,16 @@ def scenario_rng(seed: int, index: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([seed, index]))
 
 
+#: Kinds of the default library that are drawn: the scenarios' own, fixed, so that a candidate
+#: added to the library for another controller's convention leaves every draw as it was.
+DRAWN_KINDS = ("position", "orientation", "pose", "com", "relative_position", "gaze", "posture")
+
+
 def _library(robot: Robot) -> list[dict[str, Any]]:
-    """The robot's default candidates as stack-file style entries (the drawn tasks' base)."""
-    return [candidate.to_dict() for candidate in default_candidates(robot)]
+    """The robot's default candidates of :data:`DRAWN_KINDS` as stack-file style entries (the
+    drawn tasks' base)."""
+    candidates = default_candidates(robot)
+    return [c.to_dict() for c in candidates if c.kind in DRAWN_KINDS]
 
 
 def random_scenario(

@@ -22,7 +22,7 @@ from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.contacts import frame_motion
 from taskrec.recognition.features import CandidateKinematics, candidate_kinematics
 from taskrec.recognition.observation import Observation
-from taskrec.recognition.problem import Problem
+from taskrec.recognition.problem import UNDAMPED, Problem
 from taskrec.recognition.settings import RecognitionSettings
 from taskrec.robot import Robot
 from taskrec.velocity import JointVelocity
@@ -158,6 +158,7 @@ def _problem(
         raise StillMotionError(
             "the motion does not move: its joint-velocity energy is within the encoder noise"
         )
+    law = settings.controller if settings.controller is not None else UNDAMPED
     return Problem(
-        v, weights, velocity.sigma_v, basis0, total, settings, noise_total, velocity.window
+        v, weights, velocity.sigma_v, basis0, total, settings, noise_total, velocity.window, law
     )

@@ -99,14 +99,20 @@ def _law_velocity(
     return gain_matrix
 
 
-def consistency(problem: Problem, series: FeatureSeries, basis: proj.NullSpace) -> Consistency:
+def consistency(
+    problem: Problem,
+    series: FeatureSeries,
+    basis: proj.NullSpace,
+    law: SolverSettings | None = None,
+) -> Consistency:
     """Test the candidate of ``series`` against the controller's law at the level below the
     tasks of ``basis`` (module doc): least squares of ``y = R (-λ f + c)`` over the samples,
-    weighted by the problem's integration weights."""
+    weighted by the problem's integration weights; ``R`` is that of ``law`` (the problem's
+    when None)."""
     w = problem.weights
     jac, v = series.jacobians, problem.v
     projected = basis.project(jac)  # J Z
-    realized, exact = _realized(projected, problem.settings.controller)
+    realized, exact = _realized(projected, problem.law if law is None else law)
     gain_matrix = _law_velocity(jac, projected, realized, exact, basis)
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
     f = _smoothed(series.values, problem.window)

@@ -71,14 +71,24 @@ from taskrec.motion import Motion
 from taskrec.recognition.assembly import recognized_task, remaining_history
 from taskrec.recognition.candidates import CandidateLike, check_candidates, default_candidates
 from taskrec.recognition.constraints import PriorConstraints, constrain
+from taskrec.recognition.damping import (
+    ADOPTION_MARGIN,
+    LawEstimate,
+    all_consistent,
+    hypotheses,
+    refresh_top_tests,
+    stack_law_residual,
+)
+from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.fits import fit_pool, gaze_variants
 from taskrec.recognition.holds import with_holds
 from taskrec.recognition.observation import Observation, observe
-from taskrec.recognition.priority import order
+from taskrec.recognition.priority import Estimate, order
+from taskrec.recognition.problem import UNDAMPED, Problem
 from taskrec.recognition.result import RecognitionResult
 from taskrec.recognition.selection import Selection, select
 from taskrec.recognition.settings import RecognitionSettings
-from taskrec.recognition.simplify import simplify
+from taskrec.recognition.simplify import Variants, simplify
 from taskrec.robot import Robot
 
 #: Fewest samples a motion needs for recognition.
@@ -98,8 +108,7 @@ def recognize(
     Args:
         robot: The robot the motion is of (its joint names must match the motion's).
         motion: The observed motion (configurations sampled in time).
-        contacts: Frames held fixed (aliases or frame names); detected among the feet when None;
-            ``[]`` for none.
+        contacts: Frames held fixed (aliases or names); detected among the feet when None.
         candidates: Candidates (:class:`taskrec.recognition.candidates.Candidate`, or mappings
             ``{kind, frames|joints, dims}``); the robot's default library
             (:func:`taskrec.recognition.candidates.default_candidates`) when None.
@@ -110,8 +119,7 @@ def recognize(
         The recognized stack; ``complete`` is False when motion remains that no candidate
         explains. Its ``settings`` are the thresholds used.
     """
-    started = time.perf_counter()
-    settings = settings or RecognitionSettings()
+    started, settings = time.perf_counter(), settings or RecognitionSettings()
     model = model or ExponentialModel()
     motion = motion.check_robot(robot)
     if len(motion) < MIN_SAMPLES:
@@ -123,15 +131,17 @@ def recognize(
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
     problem = prior.problem
     pool = fit_pool(robot, library, prior, observed, model)  # 2. fits
-    selection = select(problem, pool)  # 3. selection
     variants = gaze_variants(prior, observed, model)
-    tasks = simplify(problem, pool, selection.tasks, variants)  # 4. simplification
-    ordered, estimates = order(problem, tasks)  # 5. priorities, then holds
-    estimates = with_holds(ordered, estimates, settings)
+    stack, law = _stack(problem, pool, variants), None  # 3.-5.
+    if settings.controller is None:  # the damping law, estimated with the stack
+        law, stack = _with_estimated_law(problem, pool, variants, stack)
+    selection, ordered, estimates = stack[0], stack[1], with_holds(stack[1], stack[2], settings)
     shares = remaining_history(problem, ordered)
     stop: dict[str, Any] = {"criterion": selection.criterion, "value": shares[-1]}
     stop["threshold"] = problem.remaining(ordered)[1] / problem.total
-    info = _info(observed, prior, contacts is not None, len(pool), model)
+    info = _info(observed, prior, contacts is not None, len(pool), model) | {
+        "damping_law": _law_info(problem, law)
+    }
     gain_periods = (observed.full_rate.period, settings.control_period or observed.full_rate.period)
     info["seconds"] = time.perf_counter() - started
     return RecognitionResult(
@@ -144,6 +154,58 @@ def recognize(
         info,
         settings=settings,
     )
+
+
+def _stack(
+    problem: Problem, pool: list[CandidateState], variants: Variants
+) -> tuple[Selection, list[CandidateState], dict[str, Estimate]]:
+    """Steps 3 to 5 under the problem's damping law: selection, simplification, priorities."""
+    selection = select(problem, pool)  # 3. selection
+    tasks = simplify(problem, pool, selection.tasks, variants)  # 4. simplification
+    ordered, estimates = order(problem, tasks)  # 5. priorities (holds after)
+    return selection, ordered, estimates
+
+
+_Stack = tuple[Selection, list[CandidateState], dict[str, "Estimate"]]
+
+
+def _with_estimated_law(
+    problem: Problem, pool: list[CandidateState], variants: Variants, undamped: _Stack
+) -> tuple[LawEstimate, _Stack]:
+    """The damping law and the stack recognized under it (:mod:`taskrec.recognition.damping`):
+    the stack found undamped when each of its tasks follows the law; else the stack again
+    under each law of :func:`~taskrec.recognition.damping.hypotheses`, and the law whose own
+    stack follows it best, when that beats no damping by more than
+    :data:`~taskrec.recognition.damping.ADOPTION_MARGIN` allowances (a law and its stack are
+    one hypothesis, judged by how well that stack follows that law)."""
+    first = stack_law_residual(problem, undamped[1], problem.law)
+    best, residual, stack = problem.law, first, undamped
+    if all_consistent(problem, undamped[1], problem.law):
+        return LawEstimate(best, residual, first, False), stack
+    for law in hypotheses(problem, undamped[1]):
+        problem.law = law
+        refresh_top_tests(problem, pool)
+        stack = _stack(problem, pool, variants)
+        tried = stack_law_residual(problem, stack[1], law)
+        if tried < residual - ADOPTION_MARGIN:
+            best, residual = law, tried
+    if problem.law != best:  # the bookkeeping of the candidates is the last run's: redo
+        problem.law = best
+        refresh_top_tests(problem, pool)
+        stack = _stack(problem, pool, variants)
+    return LawEstimate(best, residual, first, best != UNDAMPED), stack
+
+
+def _law_info(problem: Problem, law: LawEstimate | None) -> dict[str, Any]:
+    """The damping law the result was recognized under: given, or estimated (with the
+    residuals that decided it, :class:`taskrec.recognition.damping.LawEstimate`)."""
+    threshold = problem.law.damping_threshold
+    used = {
+        "damping": problem.law.damping,
+        "damping_threshold": None if np.isinf(threshold) else threshold,
+        "estimated": law is not None,
+    }
+    return used if law is None else used | {"estimate": law.to_dict()}
 
 
 def _complete(stop: dict[str, Any], selection: Selection) -> bool:

@@ -10,6 +10,7 @@ from typing import Protocol
 
 import numpy as np
 
+from taskrec.control.controller import SolverSettings
 from taskrec.recognition import projection as proj
 from taskrec.recognition.energy_shares import shares
 from taskrec.recognition.features import FeatureSeries
@@ -25,6 +26,9 @@ class HasSeries(Protocol):
         """The candidate's feature series."""
         ...
 
+
+#: The law of a controller that inverts exactly (down to its rank tolerance): no damping.
+UNDAMPED = SolverSettings(damping=0.0, damping_threshold=0.0)
 
 #: ``(E, threshold, Z)`` of a set of tasks (:meth:`Problem.remaining`).
 Remaining = tuple[float, float, proj.NullSpace]
@@ -46,6 +50,9 @@ class Problem:
         settings: The thresholds.
         noise_total: What noise alone gives to ``total``.
         window: Savitzky–Golay window of the velocities (1: not smoothed).
+        law: The damping law the controller-law test assumes
+            (:mod:`taskrec.recognition.law`): the settings' ``controller`` when given, else
+            undamped until :mod:`taskrec.recognition.damping` estimates another.
     """
 
     v: np.ndarray
@@ -56,6 +63,7 @@ class Problem:
     settings: RecognitionSettings
     noise_total: float = 0.0
     window: int = 1
+    law: SolverSettings = field(default_factory=lambda: UNDAMPED)
     #: Null spaces of task chains (:meth:`remaining`), keyed by their Jacobians' identities;
     #: each entry keeps those Jacobians alive, so that an identity is never reused.
     _chains: dict[tuple[int, ...], _Chain] = field(default_factory=dict, repr=False)

@@ -4,7 +4,8 @@
 A settings file is a YAML or JSON mapping with any subset of the fields of
 :class:`RecognitionSettings` (missing ones keep their defaults); the controller's damping law
 is a nested mapping ``controller:`` with fields of
-:class:`~taskrec.control.controller.SolverSettings`::
+:class:`~taskrec.control.controller.SolverSettings` (absent or null: estimated from the
+motion)::
 
     significance: 3.0
     floor: 0.002
@@ -22,7 +23,7 @@ import dataclasses
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -49,8 +50,10 @@ class RecognitionSettings:
             (gains up to 10 s⁻¹) is still sampled every half time constant: on the 50
             scenarios of ``benchmarks/recognition.py`` precision and recall stay within 0.015
             of deciding on every sample, at 5 times less work (0 decides on every sample).
-        controller: Damping law of the controller that produced the motion (taskrec's own by
-            default); a motion of an undamped controller is the same with ``damping=0``.
+        controller: Damping law of the controller that produced the motion, when known; None
+            (the default) estimates it from the motion (:mod:`taskrec.recognition.damping`:
+            recognized undamped first, then under the damped least-squares law that best
+            explains the recognized stack, when that is significantly better).
         control_period: Period [s] of the controller that produced the motion, at which the
             reported discrete gains are given (None: the motion's sampling period). A robot
             controlled at 1 kHz and logged at 200 Hz decays by ``(1 - λ·1 ms)`` per control
@@ -65,7 +68,7 @@ class RecognitionSettings:
     feasibility: float = 1e-5
     window: int | None = None
     decision_step: float = 0.05
-    controller: SolverSettings = field(default_factory=SolverSettings)
+    controller: SolverSettings | None = None
     control_period: float | None = None
 
 
@@ -119,7 +122,7 @@ def settings_from_dict(data: Mapping[str, Any], source: str) -> RecognitionSetti
     }
     if "window" in data:
         values["window"] = _window_field(data["window"], source)
-    if "controller" in data:
+    if data.get("controller") is not None:
         values["controller"] = _solver_from_dict(data["controller"], source)
     if data.get("control_period") is not None:
         values["control_period"] = _float_field(

@@ -43,7 +43,7 @@ SETTING_FLAGS: tuple[tuple[str, str, str, str], ...] = (
         "--damping",
         "damping",
         "controller.damping",
-        "damping μ0 of the controller that produced the motion (default 0.1; 0: undamped)",
+        "damping μ0 of the controller that produced the motion (default: estimated; 0: undamped)",
     ),
     (
         "--control-period",
@@ -86,6 +86,9 @@ def settings_from_args(args: argparse.Namespace) -> RecognitionSettings | None:
     path = getattr(args, "settings", None)
     if path is None and not given:
         return None
+    import dataclasses
+
+    from taskrec.control.controller import SolverSettings
     from taskrec.recognition.settings import (
         RecognitionSettings,
         load_settings,
@@ -101,6 +104,8 @@ def settings_from_args(args: argparse.Namespace) -> RecognitionSettings | None:
         name = field.removeprefix("controller.")
         if name != field:
             settings_from_dict({"controller": {name: value}}, flag)
+            if data["controller"] is None:  # estimated by default: start from the SoT's law
+                data["controller"] = dataclasses.asdict(SolverSettings())
             data["controller"][name] = value
         else:
             settings_from_dict({field: value}, flag)
