@@ -10,8 +10,11 @@ Protocol. ``--split dev`` (the default) is what one looks at and tunes on: seed 
 ``--seed S`` below ``TEST_SEED``), 50 scenarios; with the defaults it is the run this benchmark
 always made. ``--split test`` is the disjoint series ``TEST_SEED`` (1 000 000; ``--seed`` is
 refused), 100 scenarios per σ by default, to be reported and never tuned on. ``--generator``
-names what made the motions: ``taskrec`` (our SoT, the only one available so far; ``pink``,
-``placo`` and ``tsid`` are reserved and refused with a one-line error). For taskrec,
+names what made the motions: ``taskrec`` (our SoT), ``pink``, ``placo``, ``tsid`` (the same
+draws run by those controllers, each in its own environment, made on first use:
+:mod:`taskrec.experiments.third_party`; scored against the truth in that controller's own
+conventions, a task that only regularizes it scored neither way; a generator failure is
+counted among the rejections), or ``all`` (each in turn). For taskrec,
 ``--damping D``, ``--damping-threshold T``, ``--control-period S`` and ``--log-period S``
 re-simulate each drawn scenario under that controller
 (:mod:`taskrec.experiments.controller_variants`: the draw and its rejections stay the default
@@ -108,8 +111,14 @@ TEST_SEED = 1_000_000
 #: Scenarios per σ of a test run.
 TEST_SCENARIOS = 100
 #: Generators the protocol names, and those this file can run today.
-GENERATORS = ("taskrec", "pink", "placo", "tsid")
-AVAILABLE_GENERATORS = ("taskrec",)
+GENERATORS = ("taskrec", "pink", "placo", "tsid", "all")
+AVAILABLE_GENERATORS = GENERATORS
+#: How each third-party generator runs (its defaults in taskrec.experiments.third_party).
+THIRD_PARTY_RATES = {
+    "pink": "pink weighted QP (daqp), feet as equality constraints, default limits, 5 ms",
+    "placo": "placo kinematics solver, first task hard, others soft, limits on, 5 ms",
+    "tsid": "TSID inverse dynamics (PD, critically damped), 1 ms logged every 5th (200 Hz)",
+}
 #: The scenarios' own controller (default settings, 5 ms, logged at every step).
 DEFAULT_VARIANT = ControllerVariant()
 #: z of a two-sided 95 % interval.
@@ -126,7 +135,7 @@ def task_key(
     kinds (all three axes when None), e.g. ``com[01]`` or ``posture:head_1_joint,head_2_joint``."""
     what = ",".join(joints) if kind == "posture" else ",".join(frames)
     key = f"{kind}:{what}" if what else kind
-    if kind in _POSITION_LIKE:
+    if kind in (*_POSITION_LIKE, "frame"):
         key += "[" + "".join(str(d) for d in (dims if dims is not None else (0, 1, 2))) + "]"
     return key
 
@@ -400,6 +409,120 @@ def evaluate(
         true_stack=describe_truth(scenario),
         found_stack=describe_result(result),
     )
+
+
+def run_generated(
+    seed: int, index: int, generator: str, sigmas: Sequence[float] = SIGMAS
+) -> ScenarioRun:
+    """Draw scenario ``index`` of the series ``seed`` (the same draw as for taskrec), run it by
+    the third-party ``generator`` (:mod:`taskrec.experiments.third_party`; a generator failure
+    is counted as a rejection), then observe, recognize and replay it at every noise level and
+    score it against the truth in that generator's conventions."""
+    from taskrec.experiments.third_party.generators import generate
+    from taskrec.experiments.third_party.job import GeneratorError
+
+    robot = talos()
+    started = time.perf_counter()
+    scenario = random_scenario(robot, scenario_rng(seed, index))
+    try:
+        generated = generate(generator, robot, scenario)
+    except GeneratorError as exc:
+        failed = dict(scenario.rejections) | {f"{generator} failed: {str(exc)[:60]}": 1}
+        return ScenarioRun(index, [], scenario.attempts, failed, time.perf_counter() - started)
+    made = time.perf_counter() - started
+    if not any(task.scored and not task.hold for task in generated.truth):
+        # Every moving task was of a kind this controller does not run: nothing to recognize.
+        still = dict(scenario.rejections) | {f"no moving task {generator} runs": 1}
+        return ScenarioRun(index, [], scenario.attempts, still, made)
+    trials, settings = [], ""
+    for level, sigma in enumerate(sigmas):
+        motion = generated.motion
+        if sigma > 0:
+            noise = taskrec.EncoderNoise(joints=sigma, seed=noise_seed(seed, index, level))
+            motion = taskrec.add_encoder_noise(robot, motion, noise)
+        started = time.perf_counter()
+        result = taskrec.recognize(robot, motion)
+        report = taskrec.replay(robot, result, motion)
+        seconds = time.perf_counter() - started
+        settings = repr(result.settings)
+        trials.append(evaluate_generated(robot, generated, result, report, index, sigma, seconds))
+    return ScenarioRun(index, trials, scenario.attempts, scenario.rejections, made, settings)
+
+
+def evaluate_generated(
+    robot: Robot,
+    generated: Any,
+    result: RecognitionResult,
+    report: taskrec.ReplayReport,
+    index: int,
+    sigma: float,
+    seconds: float,
+) -> Trial:
+    """Compare a recognized stack with a generated motion's truth
+    (:class:`taskrec.experiments.third_party.job.TrueTask`, frames by alias). A task that only
+    regularizes the controller (``scored`` False) is scored neither way: recognized or not, it
+    is left out. A true first-order gain at the control period is compared at the motion's
+    sampling period (:func:`logged_gain`); a second-order (PD) truth has no gain to compare."""
+    from taskrec.experiments.third_party.generators import aliased
+
+    found_moving = {recognized_key(t): t for t in result.tasks if t.moving}
+    found_holds = {recognized_key(t) for t in result.tasks if not t.moving}
+    log = float(np.median(np.diff(generated.motion.t)))
+    true_moving, true_holds, holds_found, matched, lines = [], [], [], [], []
+    for task in generated.truth:
+        key = task_key(task.kind, aliased(robot, task), task.joints, task.dims)
+        lines.append(f"{key:<44} " + ("hold" if task.hold else _true_law(task)))
+        if not task.scored:
+            found_moving.pop(key, None)
+            found_holds.discard(key)
+        elif task.hold:
+            true_holds.append(key)
+            entry = {"kind": task.kind, "frames": list(aliased(robot, task))}
+            if hold_found(key, entry, found_holds):
+                holds_found.append(key)
+        else:
+            true_moving.append(key)
+            if key in found_moving:
+                matched.append(_generated_match(key, task, found_moving[key], generated, log))
+    return Trial(
+        index=index,
+        sigma=sigma,
+        true_moving=true_moving,
+        true_holds=true_holds,
+        found_moving=list(found_moving),
+        holds_found=holds_found,
+        found_holds=sorted(found_holds),
+        matched=matched,
+        replay_rms=report.joint_rms,
+        seconds=seconds,
+        complete=result.complete,
+        found_explained={k: t.explained for k, t in found_moving.items()},
+        true_stack=lines,
+        found_stack=describe_result(result),
+    )
+
+
+def _true_law(task: Any) -> str:
+    if task.gain is not None:
+        return f"gain {task.gain:5.2f} (level {task.level}, weight {task.weight:g})"
+    return f"Kp {task.stiffness:.2f} Kd {task.damping:.2f} (level {task.level})"
+
+
+def _generated_match(
+    key: str, task: Any, found: RecognizedTask, generated: Any, log: float
+) -> MatchedTask:
+    """A matched true task's gain error (first-order truths) and target errors."""
+    gain_error = None
+    if task.gain is not None and found.gain is not None:
+        gain = logged_gain(task.gain, generated.control_period, log)
+        gain_error = abs(found.gain - gain) / gain
+    position, angle = None, None
+    try:
+        kind = "pose" if task.kind == "frame" else task.kind
+        position, angle = target_errors(kind, {"target": task.target}, found, np.zeros(3))
+    except (KeyError, TypeError, ValueError):
+        pass  # a target in a convention the recognized task does not report
+    return MatchedTask(key, gain_error, position, angle if task.kind != "frame" else None)
 
 
 def damped_tasks(
@@ -762,10 +885,16 @@ def run(
     jobs: int,
     undamped: bool = False,
     variant: ControllerVariant = DEFAULT_VARIANT,
+    generator: str = "taskrec",
 ) -> list[ScenarioRun]:
-    """Run scenarios ``0 .. count-1`` of the series ``seed`` under ``variant`` on ``jobs``
-    processes."""
-    indices = range(count)
+    """Run scenarios ``0 .. count-1`` of the series ``seed``, made by ``generator`` (taskrec
+    under ``variant``, or a third-party one), on ``jobs`` processes."""
+    indices = list(range(count))
+    if generator != "taskrec":
+        if jobs <= 1:
+            return [run_generated(seed, i, generator) for i in indices]
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            return list(pool.map(run_generated, [seed] * count, indices, [generator] * count))
     if jobs <= 1:
         return [run_scenario(seed, i, undamped, SIGMAS, variant) for i in indices]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
@@ -824,8 +953,6 @@ def protocol(args: argparse.Namespace) -> tuple[int, int, ControllerVariant]:
         raise SystemExit(f"unknown split '{args.split}': use dev or test")
     if args.generator not in GENERATORS:
         raise SystemExit(f"unknown generator '{args.generator}': one of {', '.join(GENERATORS)}")
-    if args.generator not in AVAILABLE_GENERATORS:
-        raise SystemExit(f"generator '{args.generator}' is not available yet (only taskrec)")
     if args.split == "test":
         if args.seed is not None:
             raise SystemExit(f"the test split's seed series is frozen ({TEST_SEED}); no --seed")
@@ -851,11 +978,13 @@ def print_frozen(
     seed: int,
     variant: ControllerVariant,
     runs: Sequence[ScenarioRun],
+    generator: str = "taskrec",
 ) -> None:
     """The frozen protocol: split, seeds, generator and the recognition settings used."""
-    used = sorted({r.settings for r in runs})
+    used = sorted({r.settings for r in runs if r.settings})
     print(f"Split: {args.split} (seed series {seed}, scenarios 0..{count - 1}); σ = {SIGMAS}")
-    print(f"Generator: {args.generator}: {variant.describe(DT)}")
+    described = variant.describe(DT) if generator == "taskrec" else THIRD_PARTY_RATES[generator]
+    print(f"Generator: {generator}: {described}")
     for settings in used:
         print(f"Recognition (defaults, told nothing of the generator): {settings}")
     if args.split == "test":
@@ -866,32 +995,44 @@ def print_frozen(
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     count, seed, variant = protocol(args)
+    names = [g for g in GENERATORS if g != "all"] if args.generator == "all" else [args.generator]
+    for generator in names:
+        report(args, generator, count, seed, variant)
+    return 0
+
+
+def report(
+    args: argparse.Namespace, generator: str, count: int, seed: int, variant: ControllerVariant
+) -> None:
+    """Run and print the benchmark of one generator (module doc)."""
     started = time.perf_counter()
-    runs = run(count, seed, args.jobs, args.undamped, variant)
+    runs = run(count, seed, args.jobs, args.undamped, variant, generator)
     trials = [t for r in runs for t in r.trials]
     summaries = [summarize([t for t in trials if t.sigma == s]) for s in SIGMAS]
-    print_frozen(args, count, seed, variant, runs)
+    print_frozen(args, count, seed, variant, runs, generator)
+    scored = len([r for r in runs if r.trials])
     print(
-        f"Recognition on {count} random Talos scenarios (seed {seed}; dt = 5 ms, 4 s, "
-        f"both feet fixed, 2-6 tasks), default candidates, contacts detected:\n"
+        f"Recognition on {scored} random Talos scenarios made by {generator} (seed {seed}; "
+        f"4 s, both feet fixed, 2-6 tasks drawn), default candidates, contacts detected:\n"
     )
     print_table(summaries)
     print()
     print_intervals(summaries)
     undamped = [t for t in trials if not t.damped]
     count_undamped = len(undamped) // len(SIGMAS)
-    columns = [(f"all {count}", summaries)]
-    threshold = _damping_threshold(variant)
-    print(
-        f"\nThe {count_undamped} scenarios where the controller damps no moving task "
-        f"(σ_min(J_i P_i-1) ≥ {threshold:g} all along):"
-    )
-    if undamped and count_undamped < count:
-        subset = [summarize([t for t in undamped if t.sigma == s]) for s in SIGMAS]
-        print_table(subset)
-        print()
-        print_intervals(subset)
-        columns.append((f"undamped {count_undamped}", subset))
+    columns = [(f"all {scored}", summaries)]
+    if generator == "taskrec":
+        threshold = _damping_threshold(variant)
+        print(
+            f"\nThe {count_undamped} scenarios where the controller damps no moving task "
+            f"(σ_min(J_i P_i-1) ≥ {threshold:g} all along):"
+        )
+        if undamped and count_undamped < count:
+            subset = [summarize([t for t in undamped if t.sigma == s]) for s in SIGMAS]
+            print_table(subset)
+            print()
+            print_intervals(subset)
+            columns.append((f"undamped {count_undamped}", subset))
     print("\nRecall by kind (true moving tasks found / true):")
     print_recall_by_kind(trials)
     print()
@@ -901,8 +1042,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.failures:
         print_failures(trials)
     elapsed = time.perf_counter() - started
-    print(f"\nTotal: {elapsed:.1f} s wall clock with {args.jobs} worker(s).")
-    return 0
+    print(f"\nTotal: {elapsed:.1f} s wall clock with {args.jobs} worker(s).\n")
 
 
 if __name__ == "__main__":
