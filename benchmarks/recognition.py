@@ -64,6 +64,7 @@ precision and recall ≥ 0.98, median gain error ≤ 2 %, median target error �
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import statistics
 import time
@@ -162,6 +163,26 @@ def hold_found(key: str, entry: dict[str, Any], recognized_holds: set[str]) -> b
     frames = entry["frames"]
     parts = {task_key("position", frames, [], None), task_key("orientation", frames, [], None)}
     return parts <= recognized_holds
+
+
+#: Kinds whose hold keeps a frame's whole placement (or, for position and orientation, part of
+#: it), in any controller's convention: held constant, the same rows are constrained.
+_PLACEMENT_KINDS = ("pose", "pose_decoupled")
+
+
+def placement_held(entry: dict[str, Any], recognized_holds: set[str]) -> bool:
+    """True when a true hold on a frame's placement is among the recognized holds in another
+    convention: a pose (log6) and TSID's decoupled pose are the same constraint as the
+    position and orientation holds of that frame, and a position
+    or orientation hold is part of a recognized pose hold."""
+    frames = entry.get("frames") or []
+    if len(frames) != 1 or entry["kind"] not in (*_PLACEMENT_KINDS, "position", "orientation"):
+        return False
+    pose = task_key("pose", frames, [], None)
+    parts = {task_key("position", frames, [], None), task_key("orientation", frames, [], None)}
+    if entry["kind"] in ("position", "orientation"):
+        return pose in recognized_holds
+    return pose in recognized_holds or parts <= recognized_holds
 
 
 # --- target errors -----------------------------------------------------------------------------
@@ -442,18 +463,27 @@ def run_generated(
             motion = taskrec.add_encoder_noise(robot, motion, noise)
         started = time.perf_counter()
         result = taskrec.recognize(robot, motion)
-        report = taskrec.replay(robot, result, motion)
+        rms = _replay_rms(robot, result, motion)
         seconds = time.perf_counter() - started
         settings = repr(result.settings)
-        trials.append(evaluate_generated(robot, generated, result, report, index, sigma, seconds))
+        trials.append(evaluate_generated(robot, generated, result, rms, index, sigma, seconds))
     return ScenarioRun(index, trials, scenario.attempts, scenario.rejections, made, settings)
+
+
+def _replay_rms(robot: Robot, result: RecognitionResult, motion: Motion) -> float:
+    """The replay's joint RMS [rad], NaN when the recognized stack cannot be replayed (a gain
+    the sampling period cannot run, for one)."""
+    try:
+        return float(taskrec.replay(robot, result, motion).joint_rms)
+    except taskrec.TaskrecError:
+        return float("nan")
 
 
 def evaluate_generated(
     robot: Robot,
     generated: Any,
     result: RecognitionResult,
-    report: taskrec.ReplayReport,
+    replay_rms: float,
     index: int,
     sigma: float,
     seconds: float,
@@ -478,7 +508,7 @@ def evaluate_generated(
         elif task.hold:
             true_holds.append(key)
             entry = {"kind": task.kind, "frames": list(aliased(robot, task))}
-            if hold_found(key, entry, found_holds):
+            if hold_found(key, entry, found_holds) or placement_held(entry, found_holds):
                 holds_found.append(key)
         else:
             true_moving.append(key)
@@ -493,7 +523,7 @@ def evaluate_generated(
         holds_found=holds_found,
         found_holds=sorted(found_holds),
         matched=matched,
-        replay_rms=report.joint_rms,
+        replay_rms=replay_rms,
         seconds=seconds,
         complete=result.complete,
         found_explained={k: t.explained for k, t in found_moving.items()},
@@ -503,9 +533,13 @@ def evaluate_generated(
 
 
 def _true_law(task: Any) -> str:
+    """A true moving task's law: its gain, or its PD gains, level and weight."""
+    where = f"(level {task.level}, weight {task.weight:g})"
     if task.gain is not None:
-        return f"gain {task.gain:5.2f} (level {task.level}, weight {task.weight:g})"
-    return f"Kp {task.stiffness:.2f} Kd {task.damping:.2f} (level {task.level})"
+        return f"gain {task.gain:5.2f} {where}"
+    if task.stiffness is not None and task.damping is not None:
+        return f"Kp {task.stiffness:.2f} Kd {task.damping:.2f} {where}"
+    return f"no gain {where}"
 
 
 def _generated_match(
@@ -516,6 +550,12 @@ def _generated_match(
     if task.gain is not None and found.gain is not None:
         gain = logged_gain(task.gain, generated.control_period, log)
         gain_error = abs(found.gain - gain) / gain
+    elif task.stiffness is not None and found.stiffness is not None:
+        # A PD truth: the worse of the Kp and Kd errors (a first-order answer has neither).
+        gain_error = max(
+            abs(found.stiffness - task.stiffness) / task.stiffness,
+            abs((found.damping or 0.0) - task.damping) / task.damping,
+        )
     position, angle = None, None
     try:
         kind = "pose" if task.kind == "frame" else task.kind
@@ -689,7 +729,7 @@ def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float,
 
 
 def _median(values: Iterable[float | None]) -> float:
-    present = [v for v in values if v is not None]
+    present = [v for v in values if v is not None and not math.isnan(v)]
     return statistics.median(present) if present else float("nan")
 
 

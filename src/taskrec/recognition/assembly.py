@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from taskrec.models.exponential import ExponentialParams, gain_at_period
+from taskrec.models.pd import PDParams, discrete_gains
 from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.features import target_from_final, target_json
@@ -37,6 +38,10 @@ def recognized_task(
         dims = list(candidate.dims) if candidate.dims is not None else [0, 1, 2]
     params = cand.fit.params if cand.fit is not None else None
     rate = params.rate if isinstance(params, ExponentialParams) else None
+    stiffness, damping = None, None
+    if isinstance(params, PDParams) and estimate.source == "pd":  # gains from the PD fit
+        rate = params.natural_frequency
+        stiffness, damping = _reported_pd(params, periods)
     return RecognizedTask(
         name=series.name,
         kind=kind,
@@ -53,7 +58,20 @@ def recognized_task(
         explained=float(cand.explained),
         selected=cand.selected,
         estimate=estimate.source,
+        stiffness=stiffness,
+        damping=damping,
     )
+
+
+def _reported_pd(
+    params: PDParams, periods: tuple[float, float] | None
+) -> tuple[float, float]:
+    """``(Kp, Kd)`` of a PD fit at the control period (the discrete controller with the same
+    sampled response), or at the sampling period when none is given."""
+    if periods is None or periods[1] == periods[0]:
+        return float(params.controller_stiffness), float(params.controller_damping)
+    kp, kd = discrete_gains(params.stiffness, params.damping, periods[1], params.scheme)
+    return float(kp), float(kd)
 
 
 def _reported_gain(gain: float | None, periods: tuple[float, float] | None) -> float | None:

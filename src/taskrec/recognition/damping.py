@@ -29,6 +29,7 @@ from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
+from taskrec.recognition.second_order import is_second_order
 
 #: Damping ``μ0`` values tried (in the task's units per rad).
 DAMPINGS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2, 0.3, 0.5)
@@ -91,7 +92,7 @@ def _levels(
     levels = []
     basis = problem.basis0
     for cand in ordered:
-        if cand.moving:
+        if cand.moving and not is_second_order(cand):  # a PD task follows no first-order law
             levels.append((cand, basis))
         basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
     return levels

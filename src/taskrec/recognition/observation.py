@@ -24,8 +24,9 @@ class Observation:
         full_rate: The joint velocities estimated from every sample.
         grid: Indices of the decision samples in the full-rate motion, shape ``(T,)``.
         velocity: ``full_rate`` on the decision grid.
-        at_limit: Per joint that reaches a position limit, the decision samples whose velocity
-            it constrains, shape ``(T,)`` (bool; :func:`limit_samples`).
+        at_limit: Per joint that reaches a position or a velocity limit, the decision samples
+            whose velocity it constrains, shape ``(T,)`` (bool; :func:`limit_samples`,
+            :func:`velocity_limit_samples`).
     """
 
     motion: Motion
@@ -47,9 +48,39 @@ def observe(robot: Robot, motion: Motion, settings: RecognitionSettings) -> Obse
     grid = decision_grid(len(motion), motion.dt, settings.decision_step)
     velocity = on_grid(full_rate, grid)
     at_limit = limit_samples(robot, motion, full_rate)
+    for name, flags in velocity_limit_samples(robot, full_rate).items():
+        at_limit[name] = at_limit[name] | flags if name in at_limit else flags
     on_decisions = {name: flags[grid] for name, flags in at_limit.items()}
     decided = Motion(motion.t[grid], motion.q[grid], motion.robot, motion.joint_names)
     return Observation(decided, full_rate, grid, velocity, on_decisions)
+
+
+#: Share of a joint's velocity limit within which its velocity counts as saturated (the
+#: controllers' own QP tolerances are far below it; a free joint is rarely this close).
+VELOCITY_LIMIT_SHARE = 1e-3
+
+
+def velocity_limit_samples(robot: Robot, velocity: JointVelocity) -> dict[str, np.ndarray]:
+    """For each 1-DoF joint whose speed reaches its velocity limit (the model's
+    ``velocityLimit``, within :data:`VELOCITY_LIMIT_SHARE` of it plus 3 σ of the velocity
+    noise), the samples where it does, shape ``(T,)`` (bool). There the controller's velocity
+    bound, not the tasks, sets the joint's velocity (pink, placo and the SoT clamp it): like a
+    joint at a position limit, it is a prior constraint on those samples only."""
+    limits = np.asarray(robot.model.velocityLimit, dtype=float)
+    out: dict[str, np.ndarray] = {}
+    for jid in range(1, robot.model.njoints):
+        joint = robot.model.joints[jid]
+        if joint.nv != 1:
+            continue
+        iv = joint.idx_v
+        limit = float(limits[iv])
+        if not (np.isfinite(limit) and limit > 0):
+            continue
+        tol = VELOCITY_LIMIT_SHARE * limit + 3.0 * velocity.sigma_v[..., iv]
+        flags = np.abs(velocity.v[:, iv]) >= limit - tol
+        if np.any(flags):
+            out[robot.model.names[jid]] = flags
+    return out
 
 
 def limit_samples(robot: Robot, motion: Motion, velocity: JointVelocity) -> dict[str, np.ndarray]:

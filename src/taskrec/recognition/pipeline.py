@@ -86,6 +86,7 @@ from taskrec.recognition.observation import Observation, observe
 from taskrec.recognition.priority import Estimate, order
 from taskrec.recognition.problem import UNDAMPED, Problem
 from taskrec.recognition.result import RecognitionResult
+from taskrec.recognition.second_order import refit_second_order
 from taskrec.recognition.selection import Selection, select
 from taskrec.recognition.settings import RecognitionSettings
 from taskrec.recognition.simplify import Variants, simplify
@@ -131,6 +132,8 @@ def recognize(
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
     problem = prior.problem
     pool = fit_pool(robot, library, prior, observed, model)  # 2. fits
+    if isinstance(model, ExponentialModel):  # and second-order ones where evidence says so
+        refit_second_order(pool, observed.t, observed.full_rate.period)
     variants = gaze_variants(prior, observed, model)
     stack, law = _stack(problem, pool, variants), None  # 3.-5.
     if settings.controller is None:  # the damping law, estimated with the stack

@@ -9,10 +9,12 @@ import numpy as np
 
 from taskrec.models.base import Fit, ReachParams
 from taskrec.models.exponential import ExponentialParams
+from taskrec.models.pd import PDParams
 from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
+from taskrec.recognition.second_order import is_second_order
 
 #: The ``source`` of a hold's estimate (a task that keeps its initial value).
 HOLD = "hold"
@@ -51,7 +53,10 @@ def order(
         if not cand.moving:
             feasible.append(cand)
             continue
-        (feasible if cand.top is not None and cand.top.consistent else others).append(cand)
+        top = cand.top is not None and cand.top.consistent
+        # A second-order task its own fit explains is realized exactly: the top group too.
+        top = top or (is_second_order(cand) and fit_full(cand))
+        (feasible if top else others).append(cand)
     for cand in feasible:
         estimates[cand.name] = _top_estimate(cand)
     ordered = list(feasible)
@@ -92,9 +97,12 @@ def _fit_estimate(cand: CandidateState, priority: int = 1) -> Estimate:
 def _model_gain(fit: Fit) -> float | None:
     """The controller gain [1/s] a fit implies: the exponential model's discrete gain, or, for a
     point-to-point model with a ``duration`` (minimum jerk), the gain whose exponential covers
-    95 % of the distance in that time (``3 / duration``); None when the model says neither."""
+    95 % of the distance in that time (``3 / duration``), or, for a second-order (PD) fit, its
+    natural frequency ``√Kp``; None when the model says none of these."""
     if isinstance(fit.params, ExponentialParams):
         return float(fit.params.gain)
+    if isinstance(fit.params, PDParams):  # the first-order equivalent: the natural frequency
+        return float(fit.params.natural_frequency)
     if isinstance(fit.params, ReachParams):
         _, duration = fit.params.span()
         return 3.0 / duration if duration > 0 else None
@@ -105,6 +113,8 @@ def _model_final(fit: Fit) -> np.ndarray:
     """The feature value a fit ends at: ``target`` (exponential) or ``end`` (minimum jerk)."""
     if isinstance(fit.params, ExponentialParams):
         final = fit.params.target
+    elif isinstance(fit.params, PDParams):
+        final = fit.params.final
     elif isinstance(fit.params, ReachParams):
         final = fit.params.end
     else:

@@ -20,6 +20,11 @@ below the contacts, and tasks sharing a priority can be ordered freely. Also per
 removed when it was selected), ``selected`` (1 for the first task the selection loop pushed, 2
 for the next...) and ``estimate`` (``fit``: gain and target from the temporal model; ``hierarchy``:
 from the priority analysis, for a task that higher tasks keep from its exponential; ``hold``).
+A task its evidence says is second order (:class:`taskrec.models.pd.PDModel`, estimate ``pd``)
+also has ``stiffness`` ``Kp`` [1/s²] and ``damping`` ``Kd`` [1/s] of ``ë = -Kp e - Kd ė``, at
+the control period like ``gain`` (null for first-order tasks); its ``rate`` is then the
+natural frequency ``√Kp`` of the continuous law [rad/s], and its ``gain`` that first-order
+equivalent, which is what a replay by our first-order controller runs.
 """
 
 from __future__ import annotations
@@ -60,6 +65,8 @@ class RecognizedTask:
     explained: float = 0.0
     selected: int = 0
     estimate: str = "fit"
+    stiffness: float | None = None
+    damping: float | None = None
 
     def candidate_entry(self) -> dict[str, Any]:
         """The task as a candidate entry: name, kind, frames or joints, dims."""
