@@ -335,15 +335,19 @@ def run_scenario(
     undamped: bool = False,
     sigmas: Sequence[float] = SIGMAS,
     variant: ControllerVariant = DEFAULT_VARIANT,
+    keep_limits: bool = False,
 ) -> ScenarioRun:
     """Draw scenario ``index`` of the series ``seed`` (only among those where the controller
-    damps no moving task when ``undamped``), re-simulate it under ``variant`` unless that is
+    damps no moving task when ``undamped``; draws reaching a joint limit kept when
+    ``keep_limits``), re-simulate it under ``variant`` unless that is
     the default controller (:func:`taskrec.experiments.controller_variants.simulate_variant`:
     the draw and its rejections are the default controller's, the variant's motion is scored
     as it is), then observe, recognize and replay it at every noise level."""
     robot = talos()
     started = time.perf_counter()
-    scenario = random_scenario(robot, scenario_rng(seed, index), reject_damped=undamped)
+    scenario = random_scenario(
+        robot, scenario_rng(seed, index), reject_damped=undamped, keep_limits=keep_limits
+    )
     clean, conditioning = _variant_motion(robot, scenario, variant)
     generated = time.perf_counter() - started
     trials = []
@@ -433,7 +437,11 @@ def evaluate(
 
 
 def run_generated(
-    seed: int, index: int, generator: str, sigmas: Sequence[float] = SIGMAS
+    seed: int,
+    index: int,
+    generator: str,
+    sigmas: Sequence[float] = SIGMAS,
+    keep_limits: bool = False,
 ) -> ScenarioRun:
     """Draw scenario ``index`` of the series ``seed`` (the same draw as for taskrec), run it by
     the third-party ``generator`` (:mod:`taskrec.experiments.third_party`; a generator failure
@@ -444,7 +452,7 @@ def run_generated(
 
     robot = talos()
     started = time.perf_counter()
-    scenario = random_scenario(robot, scenario_rng(seed, index))
+    scenario = random_scenario(robot, scenario_rng(seed, index), keep_limits=keep_limits)
     try:
         generated = generate(generator, robot, scenario)
     except GeneratorError as exc:
@@ -926,28 +934,26 @@ def run(
     undamped: bool = False,
     variant: ControllerVariant = DEFAULT_VARIANT,
     generator: str = "taskrec",
+    keep_limits: bool = False,
 ) -> list[ScenarioRun]:
     """Run scenarios ``0 .. count-1`` of the series ``seed``, made by ``generator`` (taskrec
     under ``variant``, or a third-party one), on ``jobs`` processes."""
     indices = list(range(count))
     if generator != "taskrec":
-        if jobs <= 1:
-            return [run_generated(seed, i, generator) for i in indices]
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            return list(pool.map(run_generated, [seed] * count, indices, [generator] * count))
+        third = [[seed] * count, indices, [generator] * count, [SIGMAS] * count]
+        return _mapped(run_generated, [*third, [keep_limits] * count], jobs)
+    ours = [[seed] * count, indices, [undamped] * count, [SIGMAS] * count, [variant] * count]
+    return _mapped(run_scenario, [*ours, [keep_limits] * count], jobs)
+
+
+def _mapped(
+    function: Callable[..., ScenarioRun], columns: list[list[Any]], jobs: int
+) -> list[ScenarioRun]:
+    """``function`` over the rows of ``columns``, on ``jobs`` processes."""
     if jobs <= 1:
-        return [run_scenario(seed, i, undamped, SIGMAS, variant) for i in indices]
+        return [function(*row) for row in zip(*columns, strict=True)]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        return list(
-            pool.map(
-                run_scenario,
-                [seed] * count,
-                indices,
-                [undamped] * count,
-                [SIGMAS] * count,
-                [variant] * count,
-            )
-        )
+        return list(pool.map(function, *columns))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -983,6 +989,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--control-period", type=float, default=None, help="taskrec: control period [s]"
     )
     parser.add_argument("--log-period", type=float, default=None, help="taskrec: logged period [s]")
+    parser.add_argument(
+        "--velocity-limits", action="store_true", help="taskrec: clamp joint velocities too"
+    )
+    parser.add_argument(
+        "--keep-limits",
+        action="store_true",
+        help="keep (and score) draws whose motion reaches a joint limit instead of drawing again",
+    )
     return parser
 
 
@@ -1008,6 +1022,7 @@ def protocol(args: argparse.Namespace) -> tuple[int, int, ControllerVariant]:
         damping_threshold=args.damping_threshold,
         control_period=args.control_period,
         log_period=args.log_period,
+        velocity_limits=args.velocity_limits,
     )
     return count, seed, variant
 
@@ -1024,7 +1039,8 @@ def print_frozen(
     used = sorted({r.settings for r in runs if r.settings})
     print(f"Split: {args.split} (seed series {seed}, scenarios 0..{count - 1}); σ = {SIGMAS}")
     described = variant.describe(DT) if generator == "taskrec" else THIRD_PARTY_RATES[generator]
-    print(f"Generator: {generator}: {described}")
+    kept = "; draws reaching joint limits kept" if args.keep_limits else ""
+    print(f"Generator: {generator}: {described}{kept}")
     for settings in used:
         print(f"Recognition (defaults, told nothing of the generator): {settings}")
     if args.split == "test":
@@ -1046,7 +1062,7 @@ def report(
 ) -> None:
     """Run and print the benchmark of one generator (module doc)."""
     started = time.perf_counter()
-    runs = run(count, seed, args.jobs, args.undamped, variant, generator)
+    runs = run(count, seed, args.jobs, args.undamped, variant, generator, args.keep_limits)
     trials = [t for r in runs for t in r.trials]
     summaries = [summarize([t for t in trials if t.sigma == s]) for s in SIGMAS]
     print_frozen(args, count, seed, variant, runs, generator)

@@ -116,3 +116,24 @@ def test_bad_variants_are_refused(talos: Robot) -> None:
     scenario = _scenario(talos, [HAND])
     with pytest.raises(TaskrecError, match=">= 1"):
         subsample(scenario.motion, 0)
+
+
+def test_draws_reaching_a_joint_limit_can_be_kept() -> None:
+    from taskrec.experiments.scenarios import random_scenario, scenario_rng
+    from taskrec.robot import limit_margin
+    from taskrec.robots import load_robot
+
+    robot = load_robot("talos")
+    rejected = random_scenario(robot, scenario_rng(0, 2))  # dev: its first draws hit limits
+    assert rejected.rejections.get("joint limit", 0) >= 1
+    kept = random_scenario(robot, scenario_rng(0, 2), keep_limits=True)
+    assert kept.attempts < rejected.attempts
+    assert "joint limit" not in kept.rejections
+    assert limit_margin(robot.model, kept.motion.q) < 0.01
+
+
+def test_a_variant_can_clamp_velocities() -> None:
+    variant = ControllerVariant(velocity_limits=True)
+    assert variant.settings().velocity_limits
+    assert not variant.is_default
+    assert "velocity limits on" in variant.describe(0.005)

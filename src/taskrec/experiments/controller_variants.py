@@ -48,12 +48,14 @@ class ControllerVariant:
         control_period: Period of the control loop [s] (None: the scenario's own, 5 ms).
         log_period: Period of the recorded motion [s], a whole multiple of the control period
             (None: the control period).
+        velocity_limits: Also clamp joint velocities at the model's limits.
     """
 
     damping: float = SolverSettings().damping
     damping_threshold: float = SolverSettings().damping_threshold
     control_period: float | None = None
     log_period: float | None = None
+    velocity_limits: bool = False
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.damping) and self.damping >= 0):
@@ -75,7 +77,11 @@ class ControllerVariant:
 
     def settings(self) -> SolverSettings:
         """The solver settings of the variant (the defaults for everything but the damping)."""
-        return SolverSettings(damping=self.damping, damping_threshold=self.damping_threshold)
+        return SolverSettings(
+            damping=self.damping,
+            damping_threshold=self.damping_threshold,
+            velocity_limits=self.velocity_limits,
+        )
 
     def periods(self, scenario_dt: float) -> tuple[float, float, int]:
         """``(control period [s], log period [s], samples per logged sample)`` for a scenario
@@ -96,6 +102,7 @@ class ControllerVariant:
         return (
             f"taskrec SoT, damping {self.damping:g} below σ {self.damping_threshold:g}, "
             f"control {control * 1e3:g} ms, logged every {every} ({log * 1e3:g} ms)"
+            + (", velocity limits on" if self.velocity_limits else "")
         )
 
 

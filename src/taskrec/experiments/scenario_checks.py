@@ -60,10 +60,12 @@ def rejection(
     holds: Sequence[bool],
     stack: StackOfTasks,
     motion: Motion,
+    keep_limits: bool = False,
 ) -> str | None:
     """Why the simulated ``motion`` of ``stack`` (contacts, then ``entries``) is not a fair test
-    (module doc), or None when it is."""
-    if _limit_hit(robot, motion):
+    (module doc), or None when it is; with ``keep_limits`` a motion that reaches a joint limit
+    is not rejected for it (it is scored as it comes)."""
+    if not keep_limits and _limit_hit(robot, motion):
         return "joint limit"
     errors = task_errors(robot, motion, stack)
     if contact_drift(errors, len(CONTACTS), stack) > CONTACT_DRIFT:

@@ -194,6 +194,7 @@ def random_scenario(
     hold_probability: float = HOLD_PROBABILITY,
     max_attempts: int = MAX_ATTEMPTS,
     reject_damped: bool = False,
+    keep_limits: bool = False,
 ) -> RandomScenario:
     """Draw stacks until one is a fair test (module doc), and return it with its motion.
 
@@ -206,6 +207,8 @@ def random_scenario(
         hold_probability: Chance that a task other than a gaze holds its initial value.
         max_attempts: Draws tried before raising :class:`TaskrecError`.
         reject_damped: Also reject a draw where the controller damps a moving task (module doc).
+        keep_limits: Keep a draw whose motion reaches a joint limit (scored as it comes, the
+            clamped joint a prior constraint where it is) instead of drawing again.
     """
     if n_tasks is not None and not TASK_COUNT[0] <= n_tasks <= TASK_COUNT[1]:
         raise TaskrecError(f"n_tasks must be in {TASK_COUNT[0]}..{TASK_COUNT[1]}, got {n_tasks}")
@@ -225,7 +228,7 @@ def random_scenario(
         ]
         stack = build_stack(robot, entries, q0, dt)
         motion = simulate(robot, q0, stack, dt, duration)
-        reason = rejection(robot, entries, holds, stack, motion)
+        reason = rejection(robot, entries, holds, stack, motion, keep_limits)
         conditioning = {} if reason else task_conditioning(robot, stack, motion)
         if reason is None and reject_damped and damped(entries, holds, conditioning):
             reason = "damped task"
