@@ -14,6 +14,7 @@ from taskrec.experiments.scenario_draws import (
     exclusion,
 )
 from taskrec.experiments.scenarios import (
+    DRAWN_KINDS,
     POSTURE,
     TASK_COUNT,
     scenario_rng,
@@ -24,7 +25,7 @@ from taskrec.robot import Robot
 
 def _library(talos: Robot) -> list[dict]:
     """The default candidates in the mapping form the scenario generator draws from."""
-    return [c.to_dict() for c in default_candidates(talos)]
+    return [c.to_dict() for c in default_candidates(talos) if c.kind in DRAWN_KINDS]
 
 
 def _candidate(talos: Robot, name: str) -> dict:

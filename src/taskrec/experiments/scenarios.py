@@ -185,6 +185,13 @@ def _library(robot: Robot) -> list[dict[str, Any]]:
     return [c.to_dict() for c in candidates if c.kind in DRAWN_KINDS]
 
 
+def _task_count(rng: np.random.Generator, n_tasks: int | None) -> int:
+    """``n_tasks``, or a count drawn uniformly in :data:`TASK_COUNT` when None."""
+    if n_tasks is not None:
+        return n_tasks
+    return int(rng.integers(TASK_COUNT[0], TASK_COUNT[1] + 1))
+
+
 def random_scenario(
     robot: Robot,
     rng: np.random.Generator,
@@ -217,10 +224,7 @@ def random_scenario(
     pool = [c for c in _library(robot) if exclusion([c]) is None]
     rejections: Counter[str] = Counter()
     for attempt in range(1, max_attempts + 1):
-        count = (
-            n_tasks if n_tasks is not None else int(rng.integers(TASK_COUNT[0], TASK_COUNT[1] + 1))
-        )
-        candidates = draw_candidates(pool, rng, count)
+        candidates = draw_candidates(pool, rng, _task_count(rng, n_tasks))
         holds = draw_holds(candidates, rng, hold_probability)
         entries = [
             draw_entry(robot, c, rng, q0, data0, hold)

@@ -63,9 +63,7 @@ def recognized_task(
     )
 
 
-def _reported_pd(
-    params: PDParams, periods: tuple[float, float] | None
-) -> tuple[float, float]:
+def _reported_pd(params: PDParams, periods: tuple[float, float] | None) -> tuple[float, float]:
     """``(Kp, Kd)`` of a PD fit at the control period (the discrete controller with the same
     sampled response), or at the sampling period when none is given."""
     if periods is None or periods[1] == periods[0]:

@@ -7,9 +7,11 @@ JSON) is a list of such entries; mappings are parsed into :class:`Candidate` onc
 (:func:`check_candidates`), and recognition works on the dataclass.
 
 The default library of a humanoid (:func:`default_candidates`): both hands (position,
-orientation, pose), the head (position, orientation, gaze), both feet (position, pose), both elbows
-(position), the torso (position, orientation), the centre of mass (xy and xyz), the hands'
-and the feet's relative positions, and two posture candidates, the neck joints and the torso joints.
+orientation, pose, and the translation rows of their local SE(3) error, ``frame:<hand>[012]``,
+the error of pink's, mink's and TSID's frame tasks without orientation cost), the head
+(position, orientation, gaze), both feet (position, pose), both elbows (position), the torso
+(position, orientation), the centre of mass (xy and xyz), the hands' and the feet's relative
+positions, and two posture candidates, the neck joints and the torso joints.
 Candidates on contact frames are dropped by recognition (a contact does not move).
 """
 
@@ -26,6 +28,7 @@ import yaml
 
 from taskrec.errors import TaskrecError, TaskSpecError
 from taskrec.robot import Robot
+from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 from taskrec.tasks.spec import TASK_KINDS, task_name
 
 _CANDIDATE_KEYS = {"name", "kind", "frames", "joints", "dims"}
@@ -41,7 +44,8 @@ class Candidate:
         frames: Frame aliases or names it acts on (one; two for a relative position; none for
             the CoM and postures).
         joints: Joint names of a posture candidate.
-        dims: Axes (0, 1, 2 = x, y, z) of a position-like candidate; None for all three.
+        dims: Axes (0, 1, 2 = x, y, z) of a position-like candidate, None for all three; rows
+            of ``log6`` (0–2 linear, 3–5 angular) of a frame candidate, None for 0, 1, 2.
     """
 
     kind: str
@@ -75,12 +79,17 @@ CandidateLike = Candidate | Mapping[str, Any]
 
 
 def _candidate_name(entry: Mapping[str, Any]) -> str:
-    """A readable unique name: ``kind:frames`` plus the axes when ``dims`` is a subset."""
+    """A readable unique name: ``kind:frames`` plus the axes when ``dims`` is a subset
+    (``position:right_hand[xz]``); a frame candidate's name always ends with its rows of
+    ``log6`` (``frame:right_hand[012]``)."""
     if entry.get("name"):
         return str(entry["name"])
     name = task_name(entry)
     if entry.get("kind") == "posture":
         return "posture:" + ",".join(map(str, entry.get("joints", [])))
+    if entry.get("kind") == "frame":
+        rows = entry.get("dims")
+        return name + "[" + "".join(map(str, FRAME_ROWS if rows is None else rows)) + "]"
     dims = entry.get("dims")
     if dims is not None and list(dims) != [0, 1, 2]:
         name += "[" + "".join("xyz"[d] for d in dims if d in (0, 1, 2)) + "]"
@@ -111,7 +120,8 @@ def _dims(entry: Mapping[str, Any]) -> tuple[int, ...] | None:
     if isinstance(dims, str | bytes) or not isinstance(dims, Sequence | np.ndarray):
         kind = entry.get("kind")
         raise TaskSpecError(
-            f"candidate of kind '{kind}': dims must be a list of axis indices 0, 1, 2"
+            f"candidate of kind '{kind}': dims must be a list of axis indices 0, 1, 2 "
+            "(rows 0..5 of log6 for a frame)"
         )
     return tuple(dims)
 
@@ -196,6 +206,7 @@ def default_candidates(robot: Robot) -> list[Candidate]:
                 {"kind": "position", "frames": [hand]},
                 {"kind": "orientation", "frames": [hand]},
                 {"kind": "pose", "frames": [hand]},
+                {"kind": "frame", "frames": [hand], "dims": [0, 1, 2]},
             ]
     if "head" in has:
         entries += [

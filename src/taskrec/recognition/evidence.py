@@ -33,6 +33,10 @@ class CandidateState:
         noise_score: ``1 - R²`` that noise alone leaves to a perfect model.
         selected: 1 for the first task the selection pushed, 2 for the next... (0: not).
         top: Its controller-law test directly below the prior constraints (moving ones).
+        first_order: Its exponential fit while a second-order fit replaces it
+            (:mod:`taskrec.recognition.second_order`); None otherwise.
+        second_order: Its PD fit when evidence prefers it to the exponential, kept aside
+            until the motion is recognized as second order; None otherwise.
     """
 
     series: FeatureSeries
@@ -42,6 +46,8 @@ class CandidateState:
     noise_score: float = 0.0
     selected: int = 0
     top: Consistency | None = None
+    first_order: Fit | None = None
+    second_order: Fit | None = None
 
     @property
     def name(self) -> str:

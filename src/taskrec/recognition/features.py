@@ -13,7 +13,12 @@ starts at 0 and lives in a vector space even for Lie-group features:
   decaying from 1 to 0, so ``log3(R_0ᵀ R(t)) = e_0 (a(t) - 1)`` decays exponentially too, and the
   fitted final value ``x3`` gives the target ``R* = R_0 exp3(x3)`` (``M* = M_0 exp6(x3)``);
 * gaze: the image-plane position ``(y/x, z/x)`` of a point that is itself fitted
-  (:mod:`taskrec.recognition.gaze_fit`), so its series is built after that fit.
+  (:mod:`taskrec.recognition.gaze_fit`), so its series is built after that fit;
+* frame (rows ``dims`` of ``log6(M*⁻¹ M)``): with a proper subset of the rows, the error decays
+  as ``e_0 a(t)`` only in the axes of the true target ``M*``, and its Jacobian's row space
+  depends on ``M*``; the target at the initial value would give neither. Like a gaze's point,
+  ``M*`` is fitted first (:mod:`taskrec.recognition.frame_fit`), and the series is
+  ``e(t) - e(0)`` at the fitted target (kept in :attr:`FeatureSeries.target`).
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ from taskrec.recognition.projection import TIME_BLOCK
 from taskrec.robot import Robot
 from taskrec.tasks import build_task
 from taskrec.tasks.base import Task
+from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 
 
 @dataclass
@@ -47,6 +53,11 @@ class FeatureSeries:
         sigma: Predicted standard deviation of each feature component due to encoder noise,
             shape ``(m,)``, in the feature's units.
         point: The gazed world point of a gaze candidate [m], shape ``(3,)``; None otherwise.
+        target: The fitted target placement ``M*`` (``pin.SE3``, world ← target) of a frame
+            candidate whose series is taken at it (:mod:`taskrec.recognition.frame_fit`);
+            None otherwise.
+        target_error: The error at the first sample at that target, ``e(0)``, shape ``(m,)``
+            (the series is ``e - e(0)``); None otherwise.
     """
 
     candidate: Candidate
@@ -55,6 +66,8 @@ class FeatureSeries:
     initial: Any
     sigma: np.ndarray = field(default_factory=lambda: np.zeros(0))
     point: np.ndarray | None = None
+    target: Any = None
+    target_error: np.ndarray | None = None
 
     @property
     def name(self) -> str:
@@ -101,6 +114,10 @@ class CandidateKinematics:
     def path(self, name: str) -> FramePath:
         """The path of a frame asked for by name."""
         return self.kinematics.frame(self.frame_ids[name])
+
+    def candidate_path(self, robot: Robot, candidate: Candidate) -> FramePath:
+        """The path of a one-frame candidate's frame (computed for its task)."""
+        return self.kinematics.frame(robot.frame_id(candidate.frames[0]))
 
     def series(self, robot: Robot, keep: Callable[[Candidate], bool]) -> list[FeatureSeries]:
         """The feature series of the candidates that ``keep`` accepts, computed in blocks of
@@ -169,12 +186,25 @@ def feature_noise(jacobians: np.ndarray, sigma_q: np.ndarray) -> np.ndarray:
 
 def target_from_final(series: FeatureSeries, final: np.ndarray) -> Any:
     """The task target whose error would vanish at the feature value ``final`` (see module doc):
-    a vector, a 3×3 rotation or a ``pin.SE3``."""
+    a vector, a 3×3 rotation or a ``pin.SE3``.
+
+    A frame candidate's series is ``e - e_0`` at its fitted target ``M*``: its error vanishes
+    at ``final = -e_0``, which gives ``M*`` itself. Another ``final`` leaves the rows
+    ``r = e_0 + final`` there, and the target is moved by them to first order,
+    ``M* exp6(δ)`` with ``δ[dims] = r`` and 0 elsewhere (near convergence
+    ``log6(exp6(-δ) X) ≈ log6(X) - δ``)."""
     kind = series.kind
     if kind == "orientation":
         return series.initial @ pin.exp3(final)
     if kind == "pose":
         return series.initial * pin.exp6(final)
+    if kind == "frame":
+        target = series.target if series.target is not None else series.initial
+        start = series.target_error if series.target_error is not None else 0.0
+        rows = list(series.candidate.dims or FRAME_ROWS)
+        left = np.zeros(6)
+        left[rows] = start + np.asarray(final, dtype=float)
+        return target * pin.exp6(left)
     return np.asarray(series.initial) + final
 
 
@@ -182,7 +212,7 @@ def target_json(kind: str, target: Any) -> Any:
     """A target in the stack-file format of its kind."""
     if target is None:
         return None
-    if kind == "pose":
+    if kind in ("pose", "frame"):
         return {
             "translation": np.asarray(target.translation).tolist(),
             "rotation": np.asarray(target.rotation).tolist(),

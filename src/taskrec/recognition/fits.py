@@ -2,7 +2,8 @@
 
 Each candidate's feature trajectory (:mod:`taskrec.recognition.features`) is fitted once by the
 temporal model (eq. 5–9, :class:`taskrec.models.ExponentialModel` by default); a gaze
-candidate's point is fitted with it (:mod:`taskrec.recognition.gaze_fit`). A candidate whose
+candidate's point is fitted with it (:mod:`taskrec.recognition.gaze_fit`), and a moving frame
+candidate's target (:mod:`taskrec.recognition.frame_fit`). A candidate whose
 feature varies by less than ``moving_snr`` times its noise σ (plus ``resolution``) does not
 move: it can only be a *hold*. A moving candidate is also tested against the controller's law
 directly below the prior constraints (:func:`taskrec.recognition.law.consistency`).
@@ -18,6 +19,7 @@ from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.constraints import PriorConstraints
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.features import FeatureSeries, feature_noise
+from taskrec.recognition.frame_fit import fit_frame_target, frame_series
 from taskrec.recognition.gaze_fit import (
     default_point,
     depth_variants,
@@ -31,6 +33,7 @@ from taskrec.recognition.problem import Problem
 from taskrec.recognition.settings import RecognitionSettings
 from taskrec.recognition.simplify import Variants
 from taskrec.robot import Robot
+from taskrec.tasks.frame import DEFAULT_ROWS
 from taskrec.velocity import JointVelocity
 
 
@@ -53,6 +56,9 @@ def fit_pool(
         if candidate.kind == "gaze":
             path = prior.paths[candidate.frames[0]]
             s = _gaze_candidate(candidate, t, path, problem, velocity)
+        elif candidate.kind == "frame":
+            path = prior.kinematics.candidate_path(robot, candidate)
+            s = _frame_candidate(by_name[candidate.name], t, path, velocity, problem.settings)
         else:
             s = by_name[candidate.name]
         pool.append(fit_series(s, t, velocity, model, problem.settings))
@@ -71,17 +77,39 @@ def fit_series(
 ) -> CandidateState:
     """Fit a candidate's series (times ``t`` [s] from 0), or mark it as not moving; sets the
     series' noise σ from the velocity noise."""
-    series.sigma = feature_noise(series.jacobians, velocity.sigma_q)
-    values = series.values
-    travel = float(np.sqrt(np.mean(values**2)))  # from the initial value: values[0] = 0
-    noise = float(np.sqrt(np.mean(series.sigma**2)))
-    if travel <= settings.moving_snr * noise + settings.resolution:
+    if not _moves(series, velocity, settings):
         return CandidateState(series, None, False)
+    values = series.values
     variation = float(np.sqrt(np.mean((values - values.mean(axis=0)) ** 2)))
     # 1 - R² that noise alone leaves to a perfect model: Σσ² T / Σ‖y - ȳ‖².
     noise_score = float(np.sum(series.sigma**2) / (variation**2 * values.shape[1]))
     fit = model.fit(t, values, period=velocity.period)
     return CandidateState(series, fit, True, noise_score=noise_score)
+
+
+def _moves(series: FeatureSeries, velocity: JointVelocity, settings: RecognitionSettings) -> bool:
+    """True when the feature travels from its initial value by more than ``moving_snr`` times
+    its noise σ plus ``resolution`` (RMS over samples and components); sets the series' σ."""
+    series.sigma = feature_noise(series.jacobians, velocity.sigma_q)
+    travel = float(np.sqrt(np.mean(series.values**2)))  # from the initial value: values[0] = 0
+    noise = float(np.sqrt(np.mean(series.sigma**2)))
+    return travel > settings.moving_snr * noise + settings.resolution
+
+
+def _frame_candidate(
+    still: FeatureSeries,
+    t: np.ndarray,
+    path: FramePath,
+    velocity: JointVelocity,
+    settings: RecognitionSettings,
+) -> FeatureSeries:
+    """A frame candidate's series: ``still`` (its target at the initial value) when the frame
+    does not move, else the series at its fitted target
+    (:func:`taskrec.recognition.frame_fit.fit_frame_target`)."""
+    if not _moves(still, velocity, settings):
+        return still
+    dims = still.candidate.dims or DEFAULT_ROWS
+    return frame_series(still.candidate, path, fit_frame_target(t, path, dims).target)
 
 
 def _gaze_candidate(

@@ -69,7 +69,12 @@ from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
 from taskrec.recognition.assembly import recognized_task, remaining_history
-from taskrec.recognition.candidates import CandidateLike, check_candidates, default_candidates
+from taskrec.recognition.candidates import (
+    Candidate,
+    CandidateLike,
+    check_candidates,
+    default_candidates,
+)
 from taskrec.recognition.constraints import PriorConstraints, constrain
 from taskrec.recognition.damping import (
     ADOPTION_MARGIN,
@@ -79,14 +84,19 @@ from taskrec.recognition.damping import (
     refresh_top_tests,
     stack_law_residual,
 )
-from taskrec.recognition.evidence import CandidateState
+from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.fits import fit_pool, gaze_variants
 from taskrec.recognition.holds import with_holds
 from taskrec.recognition.observation import Observation, observe
 from taskrec.recognition.priority import Estimate, order
 from taskrec.recognition.problem import UNDAMPED, Problem
 from taskrec.recognition.result import RecognitionResult
-from taskrec.recognition.second_order import refit_second_order
+from taskrec.recognition.second_order import (
+    has_second_order,
+    is_second_order,
+    refit_second_order,
+    use_second_order,
+)
 from taskrec.recognition.selection import Selection, select
 from taskrec.recognition.settings import RecognitionSettings
 from taskrec.recognition.simplify import Variants, simplify
@@ -94,6 +104,22 @@ from taskrec.robot import Robot
 
 #: Fewest samples a motion needs for recognition.
 MIN_SAMPLES = 10
+
+
+def _fitted_pool(
+    robot: Robot,
+    library: list[Candidate],
+    prior: PriorConstraints,
+    observed: Observation,
+    model: TemporalModel,
+) -> list[CandidateState]:
+    """Every candidate fitted by ``model`` (step 2), and by the PD model where its evidence
+    prefers a second order (:mod:`taskrec.recognition.second_order`; with the default
+    exponential model only)."""
+    pool = fit_pool(robot, library, prior, observed, model)
+    if isinstance(model, ExponentialModel):
+        refit_second_order(pool, observed.t, observed.full_rate.period)
+    return pool
 
 
 def recognize(
@@ -131,13 +157,9 @@ def recognize(
     observed = observe(robot, motion, settings)  # 0. velocities
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
     problem = prior.problem
-    pool = fit_pool(robot, library, prior, observed, model)  # 2. fits
-    if isinstance(model, ExponentialModel):  # and second-order ones where evidence says so
-        refit_second_order(pool, observed.t, observed.full_rate.period)
+    pool = _fitted_pool(robot, library, prior, observed, model)  # 2. fits
     variants = gaze_variants(prior, observed, model)
-    stack, law = _stack(problem, pool, variants), None  # 3.-5.
-    if settings.controller is None:  # the damping law, estimated with the stack
-        law, stack = _with_estimated_law(problem, pool, variants, stack)
+    law, stack = _first_or_second_order(problem, pool, variants)  # 3.-5.
     selection, ordered, estimates = stack[0], stack[1], with_holds(stack[1], stack[2], settings)
     shares = remaining_history(problem, ordered)
     stop: dict[str, Any] = {"criterion": selection.criterion, "value": shares[-1]}
@@ -172,6 +194,50 @@ def _stack(
 _Stack = tuple[Selection, list[CandidateState], dict[str, "Estimate"]]
 
 
+def _under_law(
+    problem: Problem, pool: list[CandidateState], variants: Variants
+) -> tuple[LawEstimate | None, _Stack]:
+    """Steps 3 to 5 under the settings' damping law, or under the law estimated with the stack
+    when the settings give none (:func:`_with_estimated_law`)."""
+    given = problem.settings.controller
+    start = given if given is not None else UNDAMPED
+    if problem.law != start:  # a law estimated by an earlier run
+        problem.law = start
+        refresh_top_tests(problem, pool)
+    stack = _stack(problem, pool, variants)
+    if given is not None:
+        return None, stack
+    return _with_estimated_law(problem, pool, variants, stack)
+
+
+def _first_or_second_order(
+    problem: Problem, pool: list[CandidateState], variants: Variants
+) -> tuple[LawEstimate | None, _Stack]:
+    """The stack recognized first order, or second order when that one does not hold and the
+    second-order one does (:mod:`taskrec.recognition.second_order`), with its damping law."""
+    first = _under_law(problem, pool, variants)
+    if not has_second_order(pool) or _stack_holds(problem, first[1]):
+        return first
+    use_second_order(pool, True)
+    second = _under_law(problem, pool, variants)
+    if _stack_holds(problem, second[1]):
+        return second
+    use_second_order(pool, False)  # neither holds: the simpler hypothesis, recognized again
+    return _under_law(problem, pool, variants)
+
+
+def _stack_holds(problem: Problem, stack: _Stack) -> bool:
+    """True when the selection left no significant motion, each second-order task is
+    explained by its PD fit down to the noise, and each first-order task follows the
+    controller's law below the tasks before it."""
+    selection, ordered, _ = stack
+    if not selection.complete:
+        return False
+    if any(is_second_order(c) and not fit_full(c) for c in ordered):
+        return False
+    return all_consistent(problem, ordered, problem.law)
+
+
 def _with_estimated_law(
     problem: Problem, pool: list[CandidateState], variants: Variants, undamped: _Stack
 ) -> tuple[LawEstimate, _Stack]:
@@ -185,13 +251,16 @@ def _with_estimated_law(
     best, residual, stack = problem.law, first, undamped
     if all_consistent(problem, undamped[1], problem.law):
         return LawEstimate(best, residual, first, False), stack
+    damped, damped_residual = best, np.inf
     for law in hypotheses(problem, undamped[1]):
         problem.law = law
         refresh_top_tests(problem, pool)
         stack = _stack(problem, pool, variants)
         tried = stack_law_residual(problem, stack[1], law)
-        if tried < residual - ADOPTION_MARGIN:
-            best, residual = law, tried
+        if tried < damped_residual:
+            damped, damped_residual = law, tried
+    if damped_residual < residual - ADOPTION_MARGIN:  # the margin is against no damping
+        best, residual = damped, damped_residual
     if problem.law != best:  # the bookkeeping of the candidates is the last run's: redo
         problem.law = best
         refresh_top_tests(problem, pool)

@@ -3,11 +3,18 @@ inverse-dynamics controller such as TSID) rather than ``ė = -λ e``.
 
 After the exponential fits (step 2 of :mod:`taskrec.recognition.pipeline`), each moving
 candidate that its exponential does not explain down to the noise is also fitted by the PD
-model (:class:`taskrec.models.pd.PDModel`), and keeps whichever of the two its evidence
-prefers: the smaller BIC (:func:`taskrec.models.evidence.compare_evidence`), which charges the
-PD model for its extra parameters. A candidate the exponential explains down to the noise
-shows no sign of a second order, so it is not fitted again (nothing could be gained, and the
-residuals of two exact fits only differ by rounding).
+model (:class:`taskrec.models.pd.PDModel`), and that fit is kept aside where its evidence
+prefers it: the smaller BIC (:func:`taskrec.models.evidence.compare_evidence`), which charges
+the PD model for its extra parameters. A candidate the exponential explains down to the noise
+shows no sign of a second order, so it is not fitted again.
+
+Which order the motion has is decided for the whole stack, not per candidate: a lower task of a
+first-order stack is no exponential either (the tasks above block it), and a PD response, two
+poles with a free initial velocity per component, fits such a feature better by its
+flexibility alone. So the motion is recognized first order first, the simpler hypothesis; only
+when that stack does not hold (motion left unexplained, or a task that follows neither its
+model nor the controller's law) is it recognized again with the PD fits in place
+(:func:`use_second_order`), and that stack is kept when it holds.
 
 A second-order task does not follow the first-order controller law that
 :mod:`taskrec.recognition.law` tests, so it is placed by its own fit: when its PD fit explains
@@ -34,8 +41,9 @@ def is_second_order(cand: CandidateState) -> bool:
 
 def refit_second_order(pool: list[CandidateState], t: np.ndarray, period: float) -> None:
     """Fit the PD model to every moving candidate of ``pool`` its exponential does not explain
-    down to the noise, and keep the PD fit where BIC prefers it (module doc; in place).
-    ``t`` are the decision times [s] from 0 and ``period`` the sampling period [s]."""
+    down to the noise, and keep the PD fit aside (``second_order``) where BIC prefers it
+    (module doc; in place). ``t`` are the decision times [s] from 0 and ``period`` the
+    sampling period [s]."""
     model = PDModel()
     for cand in pool:
         if not cand.moving or cand.fit is None or fit_full(cand):
@@ -45,4 +53,21 @@ def refit_second_order(pool: list[CandidateState], t: np.ndarray, period: float)
         except TaskrecError:
             continue
         if compare_evidence([cand.fit, second]).best == 1:
-            cand.fit = second
+            cand.second_order = second
+
+
+def has_second_order(pool: list[CandidateState]) -> bool:
+    """True when some candidate of ``pool`` has a PD fit its evidence prefers."""
+    return any(cand.second_order is not None for cand in pool)
+
+
+def use_second_order(pool: list[CandidateState], second: bool) -> None:
+    """Put the PD fits kept aside in place of the exponential ones (``second``), or back
+    (in place)."""
+    for cand in pool:
+        if cand.second_order is None:
+            continue
+        if second and cand.first_order is None:
+            cand.first_order, cand.fit = cand.fit, cand.second_order
+        elif not second and cand.first_order is not None:
+            cand.fit, cand.first_order = cand.first_order, None

@@ -1,8 +1,11 @@
 """The simplification of the selected set (step 4 of :mod:`taskrec.recognition.pipeline`).
 
-The selection is greedy, so a task selected early can become redundant. Four passes, each a
+The selection is greedy, so a task selected early can become redundant. Five passes, each a
 function from a task list to a task list, make the set minimal and simple:
 
+0. :func:`frame_look_alikes`: a frame's world position and the translation rows of its local
+   SE(3) error (``frame[012]``, :class:`taskrec.tasks.FrameTask`) are look-alikes; the one
+   better explained by its model takes the other's place;
 1. :func:`drop_redundant`: drop each task whose removal leaves no significant motion, possibly
    with another task swapped for a variant (a gaze point at another depth);
 2. :func:`merge_pairs`: merge two tasks into one candidate that explains them both (position and
@@ -23,10 +26,12 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 
-from taskrec.recognition.evidence import CandidateState, fully_explained
+from taskrec.models.evidence import parameter_count
+from taskrec.recognition.evidence import SCORE_FLOOR, CandidateState, fully_explained
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.selection import complexity
+from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 
 #: A look-alike that explains the same motion with a fit this many times better (1 - R²)
 #: replaces a selected task: noise-free, a gaze decays as an exponential and the neck joints
@@ -48,13 +53,14 @@ def simplify(
     tasks: list[CandidateState],
     variants: Variants | None = None,
 ) -> list[CandidateState]:
-    """Make the selected ``tasks`` minimal and simple: the four passes of the module doc, in
-    order, over candidates of ``pool``.
+    """Make the selected ``tasks`` minimal and simple: the passes of the module doc, in order,
+    over candidates of ``pool``.
 
     ``variants(c)`` gives the same candidate with other values of a parameter its fit leaves
     loose (a gaze point's depth, :mod:`taskrec.recognition.gaze_fit`): a task may be dropped, or
     replaced by a smaller one, with a variant put in place of the candidate it names."""
     alternatives = variants or _no_variants
+    tasks = frame_look_alikes(problem, pool, tasks)
     tasks = drop_redundant(problem, tasks, alternatives)
     tasks = merge_pairs(problem, pool, tasks)
     tasks = shrink(problem, pool, tasks, alternatives)
@@ -101,6 +107,89 @@ def _take_place(new: CandidateState, old: CandidateState) -> None:
 def _contains(tasks: list[CandidateState], cand: CandidateState) -> bool:
     """True when ``cand`` itself (not only its name) is one of ``tasks``."""
     return any(c is cand for c in tasks)
+
+
+# --- pass 0: a frame's position or the translation rows of its SE(3) error ---------------------
+
+
+def _look_alike_key(cand: CandidateState) -> tuple[str, str] | None:
+    """``(kind, frame)`` of a world position of a frame on all three axes or of a frame
+    candidate on the translation rows; None for other candidates."""
+    candidate = cand.series.candidate
+    if candidate.kind == "position" and candidate.dims in (None, (0, 1, 2)):
+        return "position", candidate.frames[0]
+    if candidate.kind == "frame" and candidate.dims in (None, FRAME_ROWS):
+        return "frame", candidate.frames[0]
+    return None
+
+
+def frame_look_alikes(
+    problem: Problem, pool: list[CandidateState], tasks: list[CandidateState]
+) -> list[CandidateState]:
+    """``tasks`` with each moving world position of a frame replaced by the translation rows of
+    its local SE(3) error (``frame[012]`` of the same frame), or the reverse, when the
+    look-alike of ``pool`` is explained by its model better (smaller ``1 - R²``) and explains
+    the same motion in its place.
+
+    Why the fit scores decide: the two are the same task when the frame does not rotate (the
+    log's translation rows are then ``R*ᵀ (p - p*)``) and differ by the rotation's coupling
+    ``V⁻¹(θ)`` otherwise. With an orientation or any task that turns the frame also in the set,
+    both row spaces together with it span the same joint motion, so what the motion explains
+    cannot tell them apart; what does is the paper's rule, the task whose feature its model
+    explains best: under the true one the feature is an exponential, and the look-alike's is
+    bent by the rotation. Scores within
+    :data:`~taskrec.recognition.evidence.SCORE_FLOOR` of each other (what kinematics leaves even
+    to the true task's model, below which fits count as equally full; a frame that barely turns
+    gives the two features one up to a rotation) keep the world position, which assumes nothing
+    of the uncontrolled target rotation."""
+    tasks = list(tasks)
+    for cand in list(tasks):
+        key = _look_alike_key(cand)
+        if key is None or not cand.moving or not _contains(tasks, cand):
+            continue
+        for other in pool:
+            other_key = _look_alike_key(other)
+            if other_key is None or other_key[1] != key[1] or other_key[0] == key[0]:
+                continue
+            if not other.moving or not _acceptable(other, tasks):
+                continue
+            if not _better_explained(other, cand):
+                continue
+            i = next(k for k, c in enumerate(tasks) if c is cand)
+            trial = [*tasks[:i], other, *tasks[i + 1 :]]
+            if redundant(problem, cand, trial):
+                _take_place(other, cand)
+                tasks = trial
+                break
+    return tasks
+
+
+def _better_explained(new: CandidateState, old: CandidateState) -> bool:
+    """True when ``new``'s model explains its feature better than ``old``'s does its own
+    (smaller ``1 - R²``); scores within ``SCORE_FLOOR`` are a tie, which goes to a world
+    position.
+
+    Both are scored by the same model, the exponential, when both have its fit
+    (:func:`first_order_score`): a PD model's two poles also fit a feature bent by the frame's
+    rotation, so a second-order fit of the look-alike would beat the true task's exponential by
+    its flexibility alone."""
+    new_first, old_first = first_order_score(new), first_order_score(old)
+    new_score, old_score = new.score, old.score
+    if new_first is not None and old_first is not None:
+        new_score, old_score = new_first, old_first
+    if new.series.kind == "position":
+        return new_score <= old_score + SCORE_FLOOR
+    return new_score < old_score - SCORE_FLOOR
+
+
+def first_order_score(cand: CandidateState) -> float | None:
+    """``1 - R²`` of a candidate's exponential fit (the one a PD fit replaced, or its kept
+    fit); None when it has none."""
+    if cand.first_order is not None:
+        return float(cand.first_order.score)
+    if cand.fit is not None and cand.fit.model == "exponential":
+        return float(cand.score)
+    return None
 
 
 # --- pass 1: drop ------------------------------------------------------------------------------
@@ -154,13 +243,26 @@ def merge_pairs(
     problem: Problem, pool: list[CandidateState], tasks: list[CandidateState]
 ) -> list[CandidateState]:
     """``tasks`` with pairs merged, as long as one can be: two tasks are replaced by a
-    candidate of ``pool`` on exactly their frames, joints or CoM, no larger than both together,
-    that makes both redundant (it explains the sum of their shares, and is selected when the
+    candidate of ``pool`` on exactly their frames, joints or CoM, no larger than both together
+    in components and in its temporal model's parameters (:func:`model_size`), that makes both
+    redundant (it explains the sum of their shares, and is selected when the
     first of them was)."""
     tasks = list(tasks)
     while (merged := _merge_once(problem, pool, tasks)) is not None:
         tasks = merged
     return tasks
+
+
+def model_size(cand: CandidateState) -> int:
+    """Parameters of a task's temporal model (:func:`taskrec.models.parameter_count`); 0 for a
+    hold, which has none.
+
+    A merge is a simplification only when the merged task's description is no longer than the
+    pair's: a PD model with free initial velocities (``2 + 3m`` parameters) fits any two
+    exponentials of rates ``a`` and ``b`` on disjoint components as one overdamped response
+    with poles ``-a``, ``-b``, so without this count a position over an orientation of the
+    same frame would read as one second-order pose."""
+    return 0 if cand.fit is None else parameter_count(cand.fit)
 
 
 def _merge_once(
@@ -173,6 +275,8 @@ def _merge_once(
             if not _acceptable(other, tasks) or anchors(other) != union:
                 continue
             if other.series.dim > first.series.dim + second.series.dim:
+                continue
+            if model_size(other) > model_size(first) + model_size(second):
                 continue
             trial = [c for c in tasks if c is not first and c is not second] + [other]
             if redundant(problem, first, trial) and redundant(problem, second, trial):

@@ -2,6 +2,7 @@
 
 from taskrec.tasks.base import Task
 from taskrec.tasks.com import ComTask
+from taskrec.tasks.frame import FrameTask
 from taskrec.tasks.gaze import GazeTask
 from taskrec.tasks.orientation import OrientationTask
 from taskrec.tasks.pose import PoseTask
@@ -13,6 +14,7 @@ from taskrec.tasks.spec import TASK_KINDS, build_task
 __all__ = [
     "TASK_KINDS",
     "ComTask",
+    "FrameTask",
     "GazeTask",
     "OrientationTask",
     "PoseTask",

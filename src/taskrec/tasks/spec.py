@@ -13,6 +13,10 @@ kind                          acts on                target / offset
                                                      world axes, applied on the left
 ``pose``                      ``frames: [F]``        ``{translation, rotation}`` (3, 3×3) /
                                                      ``{translation, rotation}`` (3 [m], 3 [rad])
+``frame``                     ``frames: [F]``,       as for ``pose`` (the whole placement, also
+                              ``dims`` (rows 0..5    the rows not controlled: their part of the
+                              of ``log6``, default   target sets the axes the error is taken in)
+                              ``[0, 1, 2]``)
 ``com``                       ``dims`` (optional)    CoM [m] / displacement [m] on ``dims``
 ``relative_position``         ``frames: [A, B]``     ``p_B - p_A`` [m] / change of it [m]
 ``gaze``                      ``frames: [F]``        ``point: [x, y, z]`` [m] (target is 0)
@@ -32,6 +36,7 @@ from taskrec.errors import TaskSpecError
 from taskrec.robot import Robot
 from taskrec.tasks.base import Task, as_rotation, as_vector, check_dims
 from taskrec.tasks.com import ComTask
+from taskrec.tasks.frame import FrameTask
 from taskrec.tasks.gaze import GazeTask
 from taskrec.tasks.orientation import OrientationTask
 from taskrec.tasks.pose import PoseTask
@@ -45,6 +50,7 @@ TASK_KINDS: dict[str, type[Task]] = {
         PositionTask,
         OrientationTask,
         PoseTask,
+        FrameTask,
         ComTask,
         RelativePositionTask,
         GazeTask,
@@ -57,12 +63,20 @@ _KEYS: dict[str, set[str]] = {
     "position": _COMMON_KEYS | {"frames", "dims"},
     "orientation": _COMMON_KEYS | {"frames"},
     "pose": _COMMON_KEYS | {"frames"},
+    "frame": _COMMON_KEYS | {"frames", "dims"},
     "com": _COMMON_KEYS | {"dims", "frames"},
     "relative_position": _COMMON_KEYS | {"frames", "dims"},
     "gaze": {"name", "kind", "gain", "frames", "point"},
     "posture": _COMMON_KEYS | {"joints"},
 }
-_FRAME_COUNT = {"position": 1, "orientation": 1, "pose": 1, "relative_position": 2, "gaze": 1}
+_FRAME_COUNT = {
+    "position": 1,
+    "orientation": 1,
+    "pose": 1,
+    "frame": 1,
+    "relative_position": 2,
+    "gaze": 1,
+}
 
 
 def task_name(entry: Mapping[str, Any]) -> str:
@@ -112,6 +126,8 @@ def build_task(robot: Robot, entry: Mapping[str, Any], data0: pin.Data) -> Task:
         task = OrientationTask(robot, frames[0], np.eye(3), gain, name)
     elif kind == "pose":
         task = PoseTask(robot, frames[0], pin.SE3.Identity(), gain, name)
+    elif kind == "frame":
+        task = FrameTask(robot, frames[0], pin.SE3.Identity(), gain, entry.get("dims"), name)
     elif kind == "gaze":
         if "point" not in entry:
             raise TaskSpecError(f"task '{name}': a gaze task needs 'point: [x, y, z]' (world, m)")
@@ -149,7 +165,7 @@ def _target(task: Task, initial: Any, entry: Mapping[str, Any], name: str) -> An
             return as_rotation(entry["target"], f"{what} target")
         offset = as_vector(entry.get("offset", [0, 0, 0]), 3, f"{what} offset")
         return pin.exp3(offset) @ initial
-    if isinstance(task, PoseTask):
+    if isinstance(task, PoseTask | FrameTask):
         if "target" in entry:
             target = entry["target"]
             if not isinstance(target, dict) or set(target) != {"translation", "rotation"}:

@@ -1,0 +1,168 @@
+"""The frame candidate (translation rows of a frame's local SE(3) error): its target fit, its
+series, its name in the default library, its look-alike rule against the world position, and
+recognition of motions made by the controller with a frame task or a world position task."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from _recognition_cases import FEET, moving_names
+from _synthetic import constant, problem, state
+
+import taskrec
+from taskrec.control.stackfile import Scenario, scenario_from_dict
+from taskrec.kinematics import FramePath, along_motion
+from taskrec.motion import Motion
+from taskrec.recognition.candidates import Candidate, as_candidate, default_candidates
+from taskrec.recognition.evidence import SCORE_FLOOR
+from taskrec.recognition.features import target_from_final
+from taskrec.recognition.frame_fit import fit_frame_target, frame_series
+from taskrec.recognition.simplify import frame_look_alikes
+from taskrec.tasks import FrameTask, PositionTask
+
+#: The hand's translation offset [m] and the lower orientation task's rotation [rad].
+SHIFT = [0.15, -0.1, 0.2]
+TURN = [0.3, -0.4, 0.5]
+FRAME = Candidate("frame", "frame:right_hand[012]", frames=("right_hand",), dims=(0, 1, 2))
+POSITION = Candidate("position", "position:right_hand", frames=("right_hand",))
+
+
+def _entries(kind: str) -> list[dict[str, Any]]:
+    """A reaching right hand (world position, or the translation rows of its SE(3) error with
+    the target rotation its initial one, as pink's frame tasks without orientation cost), and
+    below it an orientation task that turns the hand."""
+    reach: dict[str, Any] = {"kind": kind, "frames": ["right_hand"], "gain": 2.0}
+    if kind == "frame":
+        reach |= {"dims": [0, 1, 2], "offset": {"translation": SHIFT, "rotation": [0, 0, 0]}}
+    else:
+        reach["offset"] = SHIFT
+    turn = {"kind": "orientation", "frames": ["right_hand"], "gain": 1.0, "offset": TURN}
+    return [reach, turn]
+
+
+def _simulate(robot: taskrec.Robot, kind: str) -> tuple[Scenario, Motion]:
+    """The stack of :func:`_entries` below both feet, 3 s at 5 ms, and its motion."""
+    scenario = scenario_from_dict(
+        {"robot": "talos", "dt": 0.005, "duration": 3.0, "contacts": FEET, "tasks": _entries(kind)}
+    )
+    motion = taskrec.simulate(robot, scenario.q0, scenario.stack, scenario.dt, scenario.duration)
+    return scenario, motion
+
+
+@pytest.fixture(scope="module")
+def motions(talos: taskrec.Robot) -> dict[str, tuple[Scenario, Motion]]:
+    return {kind: _simulate(talos, kind) for kind in ("frame", "position")}
+
+
+def _true_reach(scenario: Scenario) -> FrameTask | PositionTask:
+    """The reaching task of a simulated stack (after the two contacts)."""
+    task = scenario.stack.tasks[len(FEET)]
+    assert isinstance(task, FrameTask | PositionTask)
+    return task
+
+
+def test_the_target_fit_recovers_the_frame_task(
+    talos: taskrec.Robot, motions: dict[str, tuple[Scenario, Motion]]
+) -> None:
+    """On the hand's path the fitted target is the true one, and the series at it is
+    ``e - e(0)`` of the true task, an exponential."""
+    scenario, motion = motions["frame"]
+    truth = _true_reach(scenario)
+    assert isinstance(truth, FrameTask)
+    q = motion.q[::10]
+    t = motion.t[::10]
+    path = along_motion(talos, q, [truth.frame_id], with_com=False).frame(truth.frame_id)
+    fitted = fit_frame_target(t, path)
+    np.testing.assert_allclose(fitted.target.translation, truth.target.translation, atol=1e-4)
+    np.testing.assert_allclose(fitted.target.rotation, truth.target.rotation, atol=1e-12)
+    assert fitted.cost < 1e-6
+    series = frame_series(FRAME, path, fitted.target)
+    errors = np.array([truth.error(talos, talos.compute_kinematics(x)) for x in q])
+    np.testing.assert_allclose(series.values, errors - errors[0], atol=1e-4)
+    assert series.values.shape == (len(q), 3) and np.all(series.values[0] == 0)
+    assert series.jacobians.shape == (len(q), 3, talos.nv)
+    # The feature drives to -e(0): the target it names is the fitted one.
+    assert series.target_error is not None
+    target = target_from_final(series, -series.target_error)
+    np.testing.assert_allclose(target.homogeneous, fitted.target.homogeneous, atol=1e-12)
+
+
+def test_frame_candidates_are_in_the_default_library(talos: taskrec.Robot) -> None:
+    names = [c.name for c in default_candidates(talos)]
+    assert {"frame:right_hand[012]", "frame:left_hand[012]"} <= set(names)
+    assert as_candidate({"kind": "frame", "frames": ["right_hand"]}).name == "frame:right_hand[012]"
+    assert as_candidate({"kind": "frame", "frames": "head", "dims": [0, 2, 5]}).name == (
+        "frame:head[025]"
+    )
+
+
+def _noisy(robot: taskrec.Robot, motion: Motion, sigma: float) -> Motion:
+    """``motion`` with encoder noise σ ``sigma`` [rad] (none when 0)."""
+    if not sigma:
+        return motion
+    return taskrec.add_encoder_noise(robot, motion, taskrec.EncoderNoise(sigma, seed=1))
+
+
+@pytest.mark.parametrize("sigma", [0.0, 1e-3])
+def test_recognition_finds_the_frame_task(
+    talos: taskrec.Robot, motions: dict[str, tuple[Scenario, Motion]], sigma: float
+) -> None:
+    """Also under noise, where the world position's bend by the rotation is at the noise level
+    and the look-alike rule (the better fit score) decides."""
+    scenario, motion = motions["frame"]
+    result = taskrec.recognize(talos, _noisy(talos, motion, sigma))
+    assert result.complete and result.contacts == FEET
+    assert moving_names(result) == {"frame:right_hand[012]", "orientation:right_hand"}
+    found, truth = result.task("frame:right_hand[012]"), _true_reach(scenario)
+    assert isinstance(truth, FrameTask)
+    assert found.gain == pytest.approx(truth.gain, rel=0.02)
+    error = np.subtract(found.target["translation"], truth.target.translation)
+    assert np.linalg.norm(error) < 5e-3
+
+
+@pytest.mark.parametrize("sigma", [0.0, 1e-3])
+def test_recognition_keeps_a_world_position_task(
+    talos: taskrec.Robot, motions: dict[str, tuple[Scenario, Motion]], sigma: float
+) -> None:
+    scenario, motion = motions["position"]
+    result = taskrec.recognize(talos, _noisy(talos, motion, sigma))
+    assert result.complete
+    assert moving_names(result) == {"position:right_hand", "orientation:right_hand"}
+    found, truth = result.task("position:right_hand"), _true_reach(scenario)
+    assert isinstance(truth, PositionTask)
+    assert found.gain == pytest.approx(truth.gain, rel=0.02)
+    assert np.linalg.norm(np.subtract(found.target, truth.target)) < 5e-3
+
+
+def test_the_better_explained_look_alike_takes_the_place() -> None:
+    """The one with the smaller fit score is kept; a tie (within the score floor) keeps the
+    world position; a look-alike that does not explain the same motion is not brought in."""
+    run = problem(constant([1.0, 0.0, 0.0, 0.0]))
+    rows = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+    local = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.0]]  # other rows
+    position = state(POSITION, rows, score=1e-3, selected=1, explained=0.9)
+    frame = state(FRAME, local, score=1e-6)
+    assert frame_look_alikes(run, [position, frame], [position]) == [frame]
+    assert frame.selected == 1 and frame.explained == 0.9
+    position, frame = state(POSITION, rows, score=1e-3), state(FRAME, local, score=1e-3)
+    assert frame_look_alikes(run, [position, frame], [frame]) == [position]
+    assert frame_look_alikes(run, [position, frame], [position]) == [position]
+    close = state(FRAME, local, score=1e-3 - 0.5 * SCORE_FLOOR)  # better, within the floor
+    assert frame_look_alikes(run, [position, close], [position]) == [position]
+    other = state(FRAME, [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], score=1e-6)
+    assert frame_look_alikes(run, [position, other], [position]) == [position]
+
+
+def test_a_frame_target_moves_with_its_final_value() -> None:
+    """A final value other than ``-e(0)`` moves the fitted target along the rows it leaves."""
+    target = pin.SE3(pin.exp3(np.array([0.1, 0.2, -0.3])), np.array([0.3, -0.2, 0.9]))
+    rotations = np.array([target.rotation] * 2)
+    translations = np.array([target.translation + np.array([0.1, 0.0, 0.0]), target.translation])
+    path = FramePath(rotations, translations, np.zeros((2, 6, 1)))  # no Jacobian needed
+    series = frame_series(FRAME, path, target)
+    assert series.target_error is not None
+    moved = target_from_final(series, -series.target_error + np.array([0.0, 0.02, 0.0]))
+    np.testing.assert_allclose(target.actInv(moved).translation, [0.0, 0.02, 0.0], atol=1e-12)
