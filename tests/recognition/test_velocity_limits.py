@@ -35,6 +35,20 @@ def test_the_saturated_samples_are_flagged() -> None:
     assert 0 < int(flags["head_1_joint"].sum()) < len(motion) // 2
 
 
+def test_a_joint_faster_than_its_limit_is_not_saturated() -> None:
+    """The same neck task without the velocity clamp runs the head joints above their limit:
+    no bound was enforced, so no sample is a constraint."""
+    robot = taskrec.load_robot("talos")
+    q0 = robot.posture()
+    entry = {"name": "posture:neck", "kind": "posture", "joints": ["head_1_joint", "head_2_joint"]}
+    stack = build_stack(robot, [entry | {"gain": GAIN, "offset": [0.6, -0.4]}], q0, 0.005)
+    motion = simulate(robot, q0, stack, 0.005, 3.0)
+    velocity = joint_velocities(robot, motion)
+    iv = robot.model.joints[robot.joint_id("head_1_joint")].idx_v
+    assert np.max(np.abs(velocity.v[:, iv])) > 1.2 * robot.model.velocityLimit[iv]
+    assert "head_1_joint" not in velocity_limit_samples(robot, velocity)
+
+
 def test_the_gain_is_found_beside_the_saturation() -> None:
     robot = taskrec.load_robot("talos")
     limit = robot.model.velocityLimit[robot.model.joints[robot.joint_id("head_1_joint")].idx_v]

@@ -61,11 +61,13 @@ VELOCITY_LIMIT_SHARE = 1e-3
 
 
 def velocity_limit_samples(robot: Robot, velocity: JointVelocity) -> dict[str, np.ndarray]:
-    """For each 1-DoF joint whose speed reaches its velocity limit (the model's
+    """For each 1-DoF joint whose speed sits at its velocity limit (the model's
     ``velocityLimit``, within :data:`VELOCITY_LIMIT_SHARE` of it plus 3 σ of the velocity
-    noise), the samples where it does, shape ``(T,)`` (bool). There the controller's velocity
-    bound, not the tasks, sets the joint's velocity (pink, placo and the SoT clamp it): like a
-    joint at a position limit, it is a prior constraint on those samples only."""
+    noise, on either side), the samples where it does, shape ``(T,)`` (bool). There the
+    controller's velocity bound, not the tasks, sets the joint's velocity (pink, placo and the
+    SoT clamp it): like a joint at a position limit, it is a prior constraint on those samples
+    only. A speed beyond the limit is no saturation: whatever made the motion did not enforce
+    that bound."""
     limits = np.asarray(robot.model.velocityLimit, dtype=float)
     out: dict[str, np.ndarray] = {}
     for jid in range(1, robot.model.njoints):
@@ -77,7 +79,8 @@ def velocity_limit_samples(robot: Robot, velocity: JointVelocity) -> dict[str, n
         if not (np.isfinite(limit) and limit > 0):
             continue
         tol = VELOCITY_LIMIT_SHARE * limit + 3.0 * velocity.sigma_v[..., iv]
-        flags = np.abs(velocity.v[:, iv]) >= limit - tol
+        # At the bound, not beyond it: a joint faster than its limit has no clamp active.
+        flags = np.abs(np.abs(velocity.v[:, iv]) - limit) <= tol
         if np.any(flags):
             out[robot.model.names[jid]] = flags
     return out
