@@ -558,11 +558,13 @@ def _generated_match(
     if task.gain is not None and found.gain is not None:
         gain = logged_gain(task.gain, generated.control_period, log)
         gain_error = abs(found.gain - gain) / gain
-    elif task.stiffness is not None and found.stiffness is not None:
-        # A PD truth: the worse of the Kp and Kd errors (a first-order answer has neither).
+    elif task.stiffness is not None and found.rate is not None and found.damping_ratio:
+        # A PD truth (a continuous law, integrated finely): the worse of the errors of the
+        # continuous Kp = rate² and Kd = 2 ζ rate (a first-order answer has neither).
+        stiffness, damping = found.rate**2, 2.0 * found.damping_ratio * found.rate
         gain_error = max(
-            abs(found.stiffness - task.stiffness) / task.stiffness,
-            abs((found.damping or 0.0) - task.damping) / task.damping,
+            abs(stiffness - task.stiffness) / task.stiffness,
+            abs(damping - task.damping) / task.damping,
         )
     position, angle = None, None
     try:

@@ -283,7 +283,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             peaks.append(peak)
         floor, seconds = statistics.median(floors), statistics.median(times)
         frames = statistics.median(frame_floors)
-        rows[length] = (floor, seconds, max(peaks))
+        rows[length] = (floor, seconds, max(peaks), frames)
         print(
             f"{length:>10g} {floor:>10.3f} {seconds:>16.3f} {seconds / floor:>7.2f} "
             f"{length / seconds:>12.1f} {max(peaks) / 2**20:>9.0f} MiB {frames:>11.3f} "
@@ -291,9 +291,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     standard = rows.get(10.0)
     if standard is not None:
-        floor, seconds, _ = standard
+        floor, seconds, _, frames = standard
         print("\nTargets (standard case, 10 s):")
         print(f"  {'PASS' if seconds <= 3 * floor else 'FAIL'}  recognition ≤ 3 × kinematic floor")
+        verdict = "PASS" if seconds <= 3 * frames else "FAIL"
+        print(
+            f"  {verdict}  recognition ≤ 3 × minimal Pinocchio floor "
+            f"({seconds / frames:.1f} ×, frame kinematics alone)"
+        )
         print(f"  {'PASS' if 10.0 / seconds >= 50 else 'FAIL'}  ≥ 50 × faster than real time")
         longest = max(rows)
         if longest > 10.0:

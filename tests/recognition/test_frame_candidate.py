@@ -121,6 +121,9 @@ def test_recognition_finds_the_frame_task(
     assert found.gain == pytest.approx(truth.gain, rel=0.02)
     error = np.subtract(found.target["translation"], truth.target.translation)
     assert np.linalg.norm(error) < 5e-3
+    assert found.dims == [0, 1, 2]
+    # Re-executed as a frame task on the same rows, it reproduces the motion.
+    assert taskrec.replay(talos, result, motion).joint_rms < 10 * sigma + 1e-3
 
 
 @pytest.mark.parametrize("sigma", [0.0, 1e-3])

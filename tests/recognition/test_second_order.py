@@ -47,6 +47,9 @@ def test_a_pd_task_is_reported_with_its_gains(stiffness: float, damping: float) 
     assert task.stiffness == pytest.approx(stiffness, rel=0.05)
     assert task.damping == pytest.approx(damping, rel=0.05)
     assert task.rate == pytest.approx(np.sqrt(stiffness), rel=1e-6)
+    # The continuous law, whatever the period: Kd = 2 ζ √Kp.
+    assert task.damping_ratio is not None
+    assert 2.0 * task.damping_ratio * task.rate == pytest.approx(damping, rel=1e-4)
     robot = _talos()
     index = [robot.model.joints[robot.joint_id(n)].idx_q for n in NECK]
     expected = robot.posture()[index] + [0.3, -0.2]

@@ -15,8 +15,9 @@ from taskrec.recognition.priority import HOLD, Estimate
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.result import RecognizedTask
 
-#: Kinds whose ``dims`` the result reports (all three axes when the candidate names none).
-_DIMS_KINDS = ("position", "com", "relative_position")
+#: Kinds whose ``dims`` the result reports (all three axes, or the translation rows of a frame's
+#: ``log6``, when the candidate names none).
+_DIMS_KINDS = ("position", "com", "relative_position", "frame")
 
 
 def recognized_task(
@@ -38,9 +39,9 @@ def recognized_task(
         dims = list(candidate.dims) if candidate.dims is not None else [0, 1, 2]
     params = cand.fit.params if cand.fit is not None else None
     rate = params.rate if isinstance(params, ExponentialParams) else None
-    stiffness, damping = None, None
+    stiffness, damping, ratio = None, None, None
     if isinstance(params, PDParams) and estimate.source == "pd":  # gains from the PD fit
-        rate = params.natural_frequency
+        rate, ratio = params.natural_frequency, float(params.damping_ratio)
         stiffness, damping = _reported_pd(params, periods)
     return RecognizedTask(
         name=series.name,
@@ -60,6 +61,7 @@ def recognized_task(
         estimate=estimate.source,
         stiffness=stiffness,
         damping=damping,
+        damping_ratio=ratio,
     )
 
 

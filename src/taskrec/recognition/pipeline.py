@@ -213,17 +213,27 @@ def _under_law(
 def _first_or_second_order(
     problem: Problem, pool: list[CandidateState], variants: Variants
 ) -> tuple[LawEstimate | None, _Stack]:
-    """The stack recognized first order, or second order when that one does not hold and the
-    second-order one does (:mod:`taskrec.recognition.second_order`), with its damping law."""
+    """The stack recognized first order, or second order (:mod:`taskrec.recognition.second_order`)
+    when that one holds and the first-order one does not or needs more moving tasks (of two
+    hypotheses of the temporal law that both explain the motion, the one with the shorter
+    stack; a tie goes to the first order, the simpler model), with its damping law."""
     first = _under_law(problem, pool, variants)
-    if not has_second_order(pool) or _stack_holds(problem, first[1]):
+    if not has_second_order(pool):
         return first
+    first_holds, first_size = _stack_holds(problem, first[1]), _moving_count(first[1])
     use_second_order(pool, True)
     second = _under_law(problem, pool, variants)
-    if _stack_holds(problem, second[1]):
+    if _stack_holds(problem, second[1]) and (
+        not first_holds or _moving_count(second[1]) < first_size
+    ):
         return second
-    use_second_order(pool, False)  # neither holds: the simpler hypothesis, recognized again
+    use_second_order(pool, False)  # the first order: recognized again for its bookkeeping
     return _under_law(problem, pool, variants)
+
+
+def _moving_count(stack: _Stack) -> int:
+    """Number of moving tasks of a recognized stack."""
+    return sum(1 for cand in stack[1] if cand.moving)
 
 
 def _stack_holds(problem: Problem, stack: _Stack) -> bool:

@@ -23,8 +23,9 @@ from the priority analysis, for a task that higher tasks keep from its exponenti
 A task its evidence says is second order (:class:`taskrec.models.pd.PDModel`, estimate ``pd``)
 also has ``stiffness`` ``Kp`` [1/s²] and ``damping`` ``Kd`` [1/s] of ``ë = -Kp e - Kd ė``, at
 the control period like ``gain`` (null for first-order tasks); its ``rate`` is then the
-natural frequency ``√Kp`` of the continuous law [rad/s], and its ``gain`` that first-order
-equivalent, which is what a replay by our first-order controller runs.
+natural frequency ``√Kp`` of the continuous law [rad/s] and ``damping_ratio`` its ``ζ`` (the
+continuous law is ``Kp = rate²``, ``Kd = 2 ζ rate``, whatever the control period), and its
+``gain`` that first-order equivalent, which is what a replay by our first-order controller runs.
 """
 
 from __future__ import annotations
@@ -67,6 +68,7 @@ class RecognizedTask:
     estimate: str = "fit"
     stiffness: float | None = None
     damping: float | None = None
+    damping_ratio: float | None = None
 
     def candidate_entry(self) -> dict[str, Any]:
         """The task as a candidate entry: name, kind, frames or joints, dims."""
@@ -75,7 +77,7 @@ class RecognizedTask:
             entry["frames"] = list(self.frames)
         if self.joints:
             entry["joints"] = list(self.joints)
-        if self.kind in ("position", "com", "relative_position"):
+        if self.kind in ("position", "com", "relative_position", "frame"):
             entry["dims"] = list(self.dims)
         return entry
 
