@@ -70,7 +70,6 @@ from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
 from taskrec.recognition.assembly import recognized_task, remaining_history
 from taskrec.recognition.candidates import (
-    Candidate,
     CandidateLike,
     check_candidates,
     default_candidates,
@@ -104,22 +103,6 @@ from taskrec.robot import Robot
 
 #: Fewest samples a motion needs for recognition.
 MIN_SAMPLES = 10
-
-
-def _fitted_pool(
-    robot: Robot,
-    library: list[Candidate],
-    prior: PriorConstraints,
-    observed: Observation,
-    model: TemporalModel,
-) -> list[CandidateState]:
-    """Every candidate fitted by ``model`` (step 2), and by the PD model where its evidence
-    prefers a second order (:mod:`taskrec.recognition.second_order`; with the default
-    exponential model only)."""
-    pool = fit_pool(robot, library, prior, observed, model)
-    if isinstance(model, ExponentialModel):
-        refit_second_order(pool, observed.t, observed.full_rate.period)
-    return pool
 
 
 def recognize(
@@ -157,9 +140,10 @@ def recognize(
     observed = observe(robot, motion, settings)  # 0. velocities
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
     problem = prior.problem
-    pool = _fitted_pool(robot, library, prior, observed, model)  # 2. fits
+    pool = fit_pool(robot, library, prior, observed, model)  # 2. fits
     variants = gaze_variants(prior, observed, model)
-    law, stack = _first_or_second_order(problem, pool, variants)  # 3.-5.
+    second = observed if isinstance(model, ExponentialModel) else None
+    law, stack = _first_or_second_order(problem, pool, variants, second)  # 3.-5.
     selection, ordered, estimates = stack[0], stack[1], with_holds(stack[1], stack[2], settings)
     shares = remaining_history(problem, ordered)
     stop: dict[str, Any] = {"criterion": selection.criterion, "value": shares[-1]}
@@ -211,29 +195,27 @@ def _under_law(
 
 
 def _first_or_second_order(
-    problem: Problem, pool: list[CandidateState], variants: Variants
+    problem: Problem,
+    pool: list[CandidateState],
+    variants: Variants,
+    observed: Observation | None,
 ) -> tuple[LawEstimate | None, _Stack]:
-    """The stack recognized first order, or second order (:mod:`taskrec.recognition.second_order`)
-    when that one holds and the first-order one does not or needs more moving tasks (of two
-    hypotheses of the temporal law that both explain the motion, the one with the shorter
-    stack; a tie goes to the first order, the simpler model), with its damping law."""
+    """The stack recognized first order, or, when that one does not hold, second order
+    (:mod:`taskrec.recognition.second_order`: the PD fits of ``observed``'s candidates where
+    their evidence prefers them) when that one holds; with its damping law. ``observed`` None
+    (a temporal model other than the exponential) keeps the first order."""
     first = _under_law(problem, pool, variants)
+    if observed is None or _stack_holds(problem, first[1]):
+        return first
+    refit_second_order(pool, observed.t, observed.full_rate.period)
     if not has_second_order(pool):
         return first
-    first_holds, first_size = _stack_holds(problem, first[1]), _moving_count(first[1])
     use_second_order(pool, True)
     second = _under_law(problem, pool, variants)
-    if _stack_holds(problem, second[1]) and (
-        not first_holds or _moving_count(second[1]) < first_size
-    ):
+    if _stack_holds(problem, second[1]):
         return second
-    use_second_order(pool, False)  # the first order: recognized again for its bookkeeping
+    use_second_order(pool, False)  # neither holds: the first order, recognized again
     return _under_law(problem, pool, variants)
-
-
-def _moving_count(stack: _Stack) -> int:
-    """Number of moving tasks of a recognized stack."""
-    return sum(1 for cand in stack[1] if cand.moving)
 
 
 def _stack_holds(problem: Problem, stack: _Stack) -> bool:
