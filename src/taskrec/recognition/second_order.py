@@ -1,9 +1,9 @@
 """Second-order tasks: a candidate whose feature follows ``ë = -Kp e - Kd ė`` (the task of an
 inverse-dynamics controller such as TSID) rather than ``ė = -λ e``.
 
-After the exponential fits (step 2 of :mod:`taskrec.recognition.pipeline`), each moving
-candidate that its exponential does not explain down to the noise is also fitted by the PD
-model (:class:`taskrec.models.pd.PDModel`), and that fit is kept aside where its evidence
+When the first-order stack does not hold (below), each moving candidate that its exponential
+(step 2 of :mod:`taskrec.recognition.pipeline`) does not explain down to the noise is fitted
+by the PD model (:class:`taskrec.models.pd.PDModel`), and that fit is kept aside where its evidence
 prefers it: the smaller BIC (:func:`taskrec.models.evidence.compare_evidence`), which charges
 the PD model for its extra parameters. A candidate the exponential explains down to the noise
 shows no sign of a second order, so it is not fitted again.
