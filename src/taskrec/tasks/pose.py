@@ -10,6 +10,10 @@ import pinocchio as pin
 from taskrec.kinematics import MotionKinematics
 from taskrec.robot import Robot
 from taskrec.tasks.base import Task
+from taskrec.tasks.frame import relative_log
+
+#: The six rows of ``log6`` (linear, then angular).
+ALL_ROWS = (0, 1, 2, 3, 4, 5)
 
 
 class PoseTask(Task):
@@ -58,14 +62,7 @@ class PoseTask(Task):
 
     def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
         path = kinematics.frame(self.frame_id)
-        rotation, origin = self.target.rotation, self.target.translation
-        relative = np.zeros((kinematics.samples, 4, 4))  # M*⁻¹ M at every sample
-        relative[:, :3, :3] = rotation.T @ path.rotations
-        relative[:, :3, 3] = (path.translations - origin) @ rotation
-        relative[:, 3, 3] = 1.0
-        placements = [pin.SE3(m) for m in relative]
-        errors = np.array([pin.log6(m).vector for m in placements])
-        jlog = np.array([pin.Jlog6(m) for m in placements])
+        errors, jlog = relative_log(path.rotations, path.translations, self.target, ALL_ROWS)
         return errors, jlog @ path.jacobians
 
     def set_target_from_value(self, value: Any) -> None:
