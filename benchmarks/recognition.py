@@ -359,11 +359,11 @@ def run_scenario(
             motion = taskrec.add_encoder_noise(robot, motion, noise)
         started = time.perf_counter()
         result = taskrec.recognize(robot, motion)
-        report = taskrec.replay(robot, result, motion)
+        rms = _replay_rms(robot, result, motion)
         seconds = time.perf_counter() - started
         settings = repr(result.settings)
         trial = evaluate(
-            robot, scenario, result, report, index, sigma, seconds, variant, clean, conditioning
+            robot, scenario, result, rms, index, sigma, seconds, variant, clean, conditioning
         )
         trials.append(trial)
     return ScenarioRun(index, trials, scenario.attempts, scenario.rejections, generated, settings)
@@ -385,7 +385,7 @@ def evaluate(
     robot: Robot,
     scenario: RandomScenario,
     result: RecognitionResult,
-    report: taskrec.ReplayReport,
+    replay_rms: float,
     index: int,
     sigma: float,
     seconds: float,
@@ -426,7 +426,7 @@ def evaluate(
         holds_found=holds_found,
         found_holds=sorted(found_holds),
         matched=matched,
-        replay_rms=report.joint_rms,
+        replay_rms=replay_rms,
         seconds=seconds,
         complete=result.complete,
         damped=damped_tasks(scenario, conditioning, _damping_threshold(variant)),

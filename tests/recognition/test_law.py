@@ -12,7 +12,7 @@ def test_realized_share_is_the_damped_projector_of_the_singular_values() -> None
     value is above the damping threshold, and the damped form elsewhere (small and
     rank-deficient samples), as computed from the SVD of ``J Z``."""
     from taskrec.control.controller import SolverSettings, damped_inverse_singular_values
-    from taskrec.recognition.law import _realized
+    from taskrec.recognition.law import realized_projector
 
     rng = np.random.default_rng(6)
     samples, m, r = 30, 3, 7
@@ -20,7 +20,7 @@ def test_realized_share_is_the_damped_projector_of_the_singular_values() -> None
     product[:10, 2] *= 0.03  # a singular value below the threshold of 0.1: damped
     product[10:15, 2] = product[10:15, 0]  # rank 2
     control = SolverSettings()
-    realized, exact = _realized(product, control)
+    realized, exact = realized_projector(product, control)
     u, s, _ = np.linalg.svd(product, full_matrices=False)
     keep = s > proj.RANK_TOLERANCE * np.maximum(1.0, s[:, :1])
     rho = np.where(

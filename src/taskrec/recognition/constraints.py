@@ -160,5 +160,14 @@ def _problem(
         )
     law = settings.controller if settings.controller is not None else UNDAMPED
     return Problem(
-        v, weights, velocity.sigma_v, basis0, total, settings, noise_total, velocity.window, law
+        v,
+        weights,
+        velocity.sigma_v,
+        basis0,
+        total,
+        settings,
+        noise_total,
+        velocity.window,
+        law,
+        max_gain=1.0 / velocity.period,
     )

@@ -65,7 +65,9 @@ def smallest_eigenvalue_bound(gram: np.ndarray, det: np.ndarray | None = None) -
         return gram[..., 0, 0]
     det = adjugate(gram)[1] if det is None else det
     size = np.sqrt(np.sum(gram**2, axis=(-2, -1)))
-    return det / np.maximum(size, 1e-300) ** (m - 1)
+    scale = size ** (m - 1)
+    # A zero matrix, or one so small that the power underflows, has no positive bound.
+    return np.where(scale > 0, det / np.where(scale > 0, scale, 1.0), 0.0)
 
 
 def shares(

@@ -25,7 +25,9 @@ projector onto the null space of what has been explained so far
    order is free and it may be lower); the simplest acceptable candidate that explains the most
    remaining motion is pushed (:func:`~taskrec.recognition.selection.best_candidate`), or, when
    none is acceptable, the moving candidate best explained by its model (smallest ``1 - R²``, the
-   paper's rule). Then ``P`` is updated (recursive projector, eq. 4).
+   paper's rule). Then ``P`` is updated (recursive projector, eq. 4). The loop also stops when
+   the motion left is a weighted QP's posture regularizer's (the configuration keeps its
+   invariant, :mod:`~taskrec.recognition.regularizer`), which no task of the library explains.
 4. **Simplification** (:mod:`~taskrec.recognition.simplify`). The selection is greedy, so a task
    selected early can become redundant (an elbow whose motion the hand's task explains too): each
    task whose removal leaves the remaining motion insignificant is dropped; two tasks are merged
@@ -89,6 +91,7 @@ from taskrec.recognition.holds import with_holds
 from taskrec.recognition.observation import Observation, observe
 from taskrec.recognition.priority import Estimate, order
 from taskrec.recognition.problem import UNDAMPED, Problem
+from taskrec.recognition.regularizer import regularizer_series, regularizer_test
 from taskrec.recognition.result import RecognitionResult
 from taskrec.recognition.second_order import (
     has_second_order,
@@ -140,14 +143,14 @@ def recognize(
     observed = observe(robot, motion, settings)  # 0. velocities
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
     problem = prior.problem
+    problem.regularizer = regularizer_series(robot, observed)
     pool = fit_pool(robot, library, prior, observed, model)  # 2. fits
     variants = gaze_variants(prior, observed, model)
     second = observed if isinstance(model, ExponentialModel) else None
     law, stack = _first_or_second_order(problem, pool, variants, second)  # 3.-5.
     selection, ordered, estimates = stack[0], stack[1], with_holds(stack[1], stack[2], settings)
     shares = remaining_history(problem, ordered)
-    stop: dict[str, Any] = {"criterion": selection.criterion, "value": shares[-1]}
-    stop["threshold"] = problem.remaining(ordered)[1] / problem.total
+    stop = _stop(problem, selection, ordered, shares[-1])
     info = _info(observed, prior, contacts is not None, len(pool), model) | {
         "damping_law": _law_info(problem, law)
     }
@@ -272,10 +275,26 @@ def _law_info(problem: Problem, law: LawEstimate | None) -> dict[str, Any]:
     return used if law is None else used | {"estimate": law.to_dict()}
 
 
+def _stop(
+    problem: Problem, selection: Selection, ordered: list[CandidateState], left: float
+) -> dict[str, Any]:
+    """The result's ``stop``: why the selection stopped, the share of motion ``left`` after the
+    ``ordered`` tasks and its threshold, and the posture regularizer when that motion keeps
+    its invariant (:mod:`taskrec.recognition.regularizer`)."""
+    remaining = problem.remaining(ordered)
+    stop: dict[str, Any] = {"criterion": selection.criterion, "value": left}
+    stop["threshold"] = remaining[1] / problem.total
+    regularized = regularizer_test(problem, problem.regularizer, remaining[2])
+    if regularized is not None and regularized.follows:
+        stop["regularizer"] = {"target": "first sample", "explained": regularized.explained}
+    return stop
+
+
 def _complete(stop: dict[str, Any], selection: Selection) -> bool:
-    """True when the motion left after every task is within its threshold and the selection
-    ended with nothing significant left unexplained."""
-    return bool(stop["value"] <= stop["threshold"]) and selection.complete
+    """True when the motion left after every task is within its threshold or follows a posture
+    regularizer, and the selection ended with nothing significant left unexplained."""
+    left_explained = stop["value"] <= stop["threshold"] or "regularizer" in stop
+    return bool(left_explained) and selection.complete
 
 
 def _info(

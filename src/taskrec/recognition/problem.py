@@ -53,6 +53,11 @@ class Problem:
         law: The damping law the controller-law test assumes
             (:mod:`taskrec.recognition.law`): the settings' ``controller`` when given, else
             undamped until :mod:`taskrec.recognition.damping` estimates another.
+        max_gain: The fastest first-order gain [1/s] a law may have, ``1/Δt`` of the motion's
+            sampling period: a faster one would correct more than the whole error between two
+            samples, which no controller sampled at that rate runs and no sample can show.
+        regularizer: The posture of every one-dof joint, whose law the motion left below the
+            tasks is tested against (:mod:`taskrec.recognition.regularizer`); None: not tested.
     """
 
     v: np.ndarray
@@ -64,6 +69,8 @@ class Problem:
     noise_total: float = 0.0
     window: int = 1
     law: SolverSettings = field(default_factory=lambda: UNDAMPED)
+    max_gain: float = np.inf
+    regularizer: FeatureSeries | None = None
     #: Null spaces of task chains (:meth:`remaining`), keyed by their Jacobians' identities;
     #: each entry keeps those Jacobians alive, so that an identity is never reused.
     _chains: dict[tuple[int, ...], _Chain] = field(default_factory=dict, repr=False)

@@ -13,6 +13,7 @@ from taskrec.recognition.energy_shares import shares
 from taskrec.recognition.evidence import CandidateState, evidence_rank, fit_full, fully_explained
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
+from taskrec.recognition.regularizer import RegularizerTest, regularizer_test
 
 #: Shares of the motion closer than this are equal: two candidates that explain the same
 #: remaining motion (the head's and the torso's orientation once the neck is explained) tie
@@ -30,11 +31,14 @@ class Selection:
         tasks: The pushed candidates, in the order they were pushed.
         criterion: Why the loop stopped (the result's ``stop.criterion``).
         complete: False when significant motion remains that no candidate explains.
+        regularizer: The test that stopped the loop when the motion left follows a posture
+            regularizer (:mod:`taskrec.recognition.regularizer`); None otherwise.
     """
 
     tasks: list[CandidateState] = field(default_factory=list)
     criterion: str = ""
     complete: bool = True
+    regularizer: RegularizerTest | None = None
 
 
 def complexity(cand: CandidateState) -> int:
@@ -120,7 +124,10 @@ def _tested_bases(
 
 def select(problem: Problem, pool: list[CandidateState]) -> Selection:
     """The selection loop of section III.A (module doc of the pipeline, step 3): sets the
-    pushed candidates' ``explained`` and ``selected``."""
+    pushed candidates' ``explained`` and ``selected``. It stops when the motion left is at the
+    noise level, or follows the problem's posture regularizer
+    (:mod:`taskrec.recognition.regularizer`), or when no candidate explains a significant part
+    of it."""
     selection = Selection()
     basis = problem.basis0
     chosen: set[str] = set()
@@ -130,6 +137,11 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
         noise = proj.noise_energy(problem.weights, basis, problem.sigma_v)
         if remaining - noise <= problem.settings.floor * problem.total:
             selection.criterion = "remaining motion at the noise level"
+            return selection
+        regularized = regularizer_test(problem, problem.regularizer, basis)
+        if regularized is not None and regularized.follows:
+            selection.criterion = "remaining motion follows a posture regularizer"
+            selection.regularizer = regularized
             return selection
         eligible = _eligible(problem, basis, u, [c for c in pool if c.name not in chosen])
         if not eligible:

@@ -1,0 +1,83 @@
+"""The posture regularizer of a weighted-QP IK as the motion left below the tasks
+(:mod:`taskrec.recognition.regularizer`), and the fastest gain a law may have."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _synthetic import problem
+
+from taskrec.recognition import projection as proj
+from taskrec.recognition.candidates import Candidate
+from taskrec.recognition.features import FeatureSeries
+from taskrec.recognition.law import consistency
+from taskrec.recognition.regularizer import regularizer_test
+from taskrec.robot import Robot
+
+SAMPLES, NV = 50, 4
+
+
+def _posture(values: np.ndarray) -> FeatureSeries:
+    """A posture over all four joints of a robot with no free flyer, ``values`` ``(T, 4)``."""
+    jacobians = np.broadcast_to(np.eye(NV), (SAMPLES, NV, NV)).copy()
+    candidate = Candidate("posture", "posture:all", joints=("a", "b", "c", "d"))
+    return FeatureSeries(candidate, values, jacobians, np.zeros(NV), sigma=np.full(NV, 1e-6))
+
+
+def _first_joint_task(samples: int = SAMPLES) -> np.ndarray:
+    """A task on joint 0 alone, ``(T, 1, 4)``."""
+    rows = np.zeros((samples, 1, NV))
+    rows[:, 0, 0] = 1.0
+    return rows
+
+
+def test_the_invariant_holds_when_the_posture_error_is_where_the_task_is():
+    """The regularizer has removed every part of ``q - q0`` the free directions (joints 1-3
+    below a task on joint 0) reach: the invariant holds. A displacement of joint 2, which the
+    free directions reach, breaks it."""
+    t = np.linspace(0.0, 1.0, SAMPLES)
+    moved = np.zeros((SAMPLES, NV))
+    moved[:, 0] = 0.3 * (1 - np.exp(-3 * t))  # the task's joint: invisible below the task
+    v = np.gradient(moved, t, axis=0) + 1e-3  # some motion left, not at the noise level
+    prob = problem(v)
+    below_task = proj.reduce(prob.basis0, proj.row_space(_first_joint_task(), prob.basis0))
+    held = regularizer_test(prob, _posture(moved), below_task)
+    assert held is not None and held.follows and held.residual < 1e-20
+    drifted = moved.copy()
+    drifted[:, 2] = 0.01 * t
+    broken = regularizer_test(prob, _posture(drifted), below_task)
+    assert broken is not None and not broken.follows
+    assert broken.residual > 10 * broken.allowance
+    assert regularizer_test(prob, None, below_task) is None
+
+
+def test_a_law_faster_than_the_samples_is_not_consistent():
+    """A feature that follows ``ḟ = -λ f`` exactly passes the law test at ``λ`` below the
+    problem's fastest gain, and fails it once that bound is below ``λ``."""
+    t = np.arange(SAMPLES) * 0.01
+    f = np.exp(-5.0 * t)[:, None] * np.array([[0.2, -0.1, 0.05, 0.3]])
+    v = -5.0 * f
+    prob = problem(v)
+    series = _posture(f - f[0])
+    test = consistency(prob, series, prob.basis0)
+    assert test.consistent and test.gain == pytest.approx(5.0, rel=1e-3)
+    prob.max_gain = 4.0
+    assert not consistency(prob, series, prob.basis0).consistent
+
+
+def test_pink_motion_stops_at_its_regularizer(talos: Robot):
+    """Dev scenario 9 of seed 0 run by pink (a moving right-hand pose, a head hold, and pink's
+    posture regularizer over every joint): recognition stops on the regularizer with the one
+    true moving task, instead of adding elbows for the null-space motion the regularizer
+    makes."""
+    pytest.importorskip("pink")
+    import taskrec
+    from taskrec.experiments.scenarios import random_scenario, scenario_rng
+    from taskrec.experiments.third_party.pink_controller import generate_pink
+
+    generated = generate_pink(talos, random_scenario(talos, scenario_rng(0, 9)))
+    result = taskrec.recognize(talos, generated.motion)
+    assert [t.name for t in result.tasks if t.moving] == ["pose:right_hand"]
+    assert result.stop["criterion"] == "remaining motion follows a posture regularizer"
+    assert result.stop["value"] > result.stop["threshold"] and result.complete
+    assert result.stop["regularizer"]["explained"] == pytest.approx(result.stop["value"])
