@@ -114,15 +114,6 @@ def _velocity_noise_gain(window: int, dt: float, pos: int | None = None) -> floa
     return float(np.linalg.norm(combined) / dt)
 
 
-@functools.lru_cache(maxsize=256)
-def smoothing_noise_gain(window: int) -> float:
-    """Standard deviation of a Savitzky–Golay smoothed position per unit encoder noise (the
-    norm of the filter's central coefficients; 1 when ``window <= 1``, not smoothed)."""
-    if window <= 1:
-        return 1.0
-    return float(np.linalg.norm(savgol_coeffs(window, SMOOTHING_ORDER, use="dot")))
-
-
 def _noise_gains(window: int, dt: float, samples: int) -> np.ndarray:
     """:func:`_velocity_noise_gain` of every sample of a record of ``samples``, shape ``(T,)``."""
     gains = np.full(samples, _velocity_noise_gain(window, dt))

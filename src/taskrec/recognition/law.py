@@ -21,7 +21,7 @@ from taskrec.recognition import projection as proj
 from taskrec.recognition.energy_shares import smallest_eigenvalue_bound
 from taskrec.recognition.features import FeatureSeries
 from taskrec.recognition.problem import Problem
-from taskrec.velocity import SMOOTHING_ORDER, smoothing_noise_gain
+from taskrec.velocity import SMOOTHING_ORDER
 
 
 @dataclass
@@ -34,7 +34,6 @@ class Consistency:
         gain: The least-squares ``λ`` [1/s].
         final: ``x3 = c / λ``, the feature value the task drives to, shape ``(m,)``.
         noise: What velocity noise alone puts into ``Σ w ‖y‖²``.
-        energy: ``Σ w ‖y‖²``, what the law is fitted to.
         max_gain: The fastest gain a law may have (:attr:`Problem.max_gain`) [1/s].
     """
 
@@ -43,7 +42,6 @@ class Consistency:
     gain: float
     final: np.ndarray
     noise: float = 0.0
-    energy: float = 0.0
     max_gain: float = np.inf
 
     @property
@@ -106,34 +104,16 @@ def _law_velocity(
     return gain_matrix
 
 
-def _feature_noise(
-    problem: Problem, series: FeatureSeries, realized: np.ndarray, gain: float
-) -> float:
-    """What the feature's own noise puts into the residual through ``λ R f``:
-    ``λ² g² Σ_t w_t Σ_ij R_ij² σ_j²``, with ``σ`` the feature's noise and ``g`` the smoothing
-    filter's gain (:func:`taskrec.velocity.smoothing_noise_gain`). Negligible beside the
-    velocity noise for the gains of tasks; it is what matters for a law as fast as the control
-    period (a regularizer that corrects its whole error at every step, ``λ = 1/Δt``)."""
-    sigma = series.sigma
-    if sigma.shape != (realized.shape[1],) or not np.any(sigma):
-        return 0.0
-    spread = np.einsum("tij,j->t", realized**2, sigma**2)
-    scale = (gain * smoothing_noise_gain(problem.window)) ** 2
-    return float(scale * np.sum(problem.weights * spread))
-
-
 def consistency(
     problem: Problem,
     series: FeatureSeries,
     basis: proj.NullSpace,
     law: SolverSettings | None = None,
-    target_free: bool = True,
 ) -> Consistency:
     """Test the candidate of ``series`` against the controller's law at the level below the
     tasks of ``basis`` (module doc): least squares of ``y = R (-λ f + c)`` over the samples,
     weighted by the problem's integration weights; ``R`` is that of ``law`` (the problem's
-    when None). ``target_free`` False fixes the target at the feature's initial value
-    (``c = 0``: ``y = -λ R f``)."""
+    when None)."""
     w = problem.weights
     jac, v = series.jacobians, problem.v
     projected = basis.project(jac)  # J Z
@@ -142,20 +122,16 @@ def consistency(
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
     f = _smoothed(series.values, problem.window)
     m = f.shape[1]
-    design = -(realized @ f[:, :, None])  # (T, m, 1)
-    if target_free:
-        design = np.concatenate([design, realized], axis=2)  # (T, m, 1 + m)
+    design = np.concatenate([-(realized @ f[:, :, None]), realized], axis=2)  # (T, m, 1 + m)
     sw = np.sqrt(w)[:, None]
-    a = (design * sw[:, :, None]).reshape(-1, design.shape[2])
+    a = (design * sw[:, :, None]).reshape(-1, m + 1)
     b = (y * sw).reshape(-1)
     theta, *_ = np.linalg.lstsq(a, b, rcond=None)
     residual = float(np.sum((a @ theta - b) ** 2))
     variance = np.broadcast_to(problem.sigma_v**2, (len(w), jac.shape[2]))
     noise = float(np.sum(w * np.einsum("tmv,tmv,tv->t", gain_matrix, gain_matrix, variance)))
-    lam = float(theta[0])
-    noise += _feature_noise(problem, series, realized, lam)
     settings = problem.settings
-    energy = float(np.sum(b**2))
-    allowance = settings.significance * noise + settings.feasibility * energy
-    final = theta[1:] / lam if target_free and abs(lam) > 1e-9 else np.zeros(m)
-    return Consistency(residual, allowance, lam, final, noise, energy, problem.max_gain)
+    allowance = settings.significance * noise + settings.feasibility * float(np.sum(b**2))
+    lam = float(theta[0])
+    final = theta[1:] / lam if abs(lam) > 1e-9 else np.zeros(m)
+    return Consistency(residual, allowance, lam, final, noise, problem.max_gain)
