@@ -100,7 +100,7 @@ QUICK_SCENARIOS = 10
 GAIN_TOLERANCE = 0.02
 POSITION_TOLERANCE = 5e-3
 ANGLE_TOLERANCE = 0.02
-_POSITION_LIKE = ("position", "com", "relative_position")
+_POSITION_LIKE = ("position", "com", "relative_position", "relative_position_in_a")
 #: Below this singular value of ``J_i P_{i-1}`` the controller damps a task [task units/rad].
 DAMPING_THRESHOLD = SolverSettings().damping_threshold
 #: A recognized extra task explaining less than this share of the motion is a "small extra".

@@ -22,6 +22,7 @@ from taskrec.tasks import (
     PoseTask,
     PositionTask,
     PostureTask,
+    RelativePositionInATask,
     RelativePositionTask,
     Task,
 )
@@ -46,6 +47,8 @@ def make_tasks(robot: Robot, q: np.ndarray, rng: np.random.Generator) -> list[Ta
         ComTask(robot, rng.normal(size=3), 1.0),
         ComTask(robot, rng.normal(size=2), 1.0, dims=[0, 1]),
         RelativePositionTask(robot, "left_hand", "right_hand", rng.normal(size=3), 1.0),
+        RelativePositionInATask(robot, "left_hand", "right_hand", rng.normal(size=3), 1.0),
+        RelativePositionInATask(robot, "left_foot", "right_hand", rng.normal(size=2), 1.0, [1, 2]),
         GazeTask(robot, "head", point, 1.0),
         PostureTask(robot, joints, rng.normal(size=2), 1.0),
     ]

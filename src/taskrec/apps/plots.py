@@ -26,6 +26,7 @@ ERROR_UNITS = {
     "pose": "m | rad",
     "com": "m",
     "relative_position": "m",
+    "relative_position_in_a": "m",
     "gaze": "image plane (tan of angle)",
     "posture": "rad",
 }
@@ -33,6 +34,7 @@ _AXES = {
     "position": "xyz",
     "com": "xyz",
     "relative_position": "xyz",
+    "relative_position_in_a": "xyz",
     "orientation": ["rx", "ry", "rz"],
     "pose": ["x", "y", "z", "rx", "ry", "rz"],
     "gaze": ["u = y/x", "v = z/x"],

@@ -17,7 +17,7 @@ from taskrec.recognition.result import RecognizedTask
 
 #: Kinds whose ``dims`` the result reports (all three axes, or the translation rows of a frame's
 #: ``log6``, when the candidate names none).
-_DIMS_KINDS = ("position", "com", "relative_position", "frame")
+_DIMS_KINDS = ("position", "com", "relative_position", "relative_position_in_a", "frame")
 
 
 def recognized_task(

@@ -11,7 +11,8 @@ orientation, pose, and the translation rows of their local SE(3) error, ``frame:
 the error of pink's, mink's and TSID's frame tasks without orientation cost), the head
 (position, orientation, gaze), both feet (position, pose), both elbows (position), the torso
 (position, orientation), the centre of mass (xy and xyz), the hands' and the feet's relative
-positions, and two posture candidates, the neck joints and the torso joints.
+positions, the right hand's position in the left hand's axes (placo's relative position task),
+and two posture candidates, the neck joints and the torso joints.
 Candidates on contact frames are dropped by recognition (a contact does not move).
 """
 
@@ -232,6 +233,8 @@ def default_candidates(robot: Robot) -> list[Candidate]:
     for pair in (("left_hand", "right_hand"), ("left_foot", "right_foot")):
         if set(pair) <= has:
             entries.append({"kind": "relative_position", "frames": list(pair)})
+    if {"left_hand", "right_hand"} <= has:
+        entries.append({"kind": "relative_position_in_a", "frames": ["left_hand", "right_hand"]})
     for part, joints in (("neck", _neck_joints(robot)), ("torso", _torso_joints(robot))):
         if joints:
             entries.append({"name": f"posture:{part}", "kind": "posture", "joints": joints})

@@ -77,7 +77,7 @@ class RecognizedTask:
             entry["frames"] = list(self.frames)
         if self.joints:
             entry["joints"] = list(self.joints)
-        if self.kind in ("position", "com", "relative_position", "frame"):
+        if self.kind in ("position", "com", "relative_position", "relative_position_in_a", "frame"):
             entry["dims"] = list(self.dims)
         return entry
 

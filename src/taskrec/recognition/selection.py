@@ -20,7 +20,7 @@ from taskrec.recognition.regularizer import RegularizerTest, regularizer_test
 #: exactly, up to the rounding of their projections.
 TIE = 1e-9
 #: Candidates that combine two features rank after single features fitted as well.
-COMPLEXITY = {"pose": 2, "relative_position": 2}
+COMPLEXITY = {"pose": 2, "relative_position": 2, "relative_position_in_a": 2}
 
 
 @dataclass

@@ -4,8 +4,9 @@ The selection is greedy, so a task selected early can become redundant. Five pas
 function from a task list to a task list, make the set minimal and simple:
 
 0. :func:`frame_look_alikes`: a frame's world position and the translation rows of its local
-   SE(3) error (``frame[012]``, :class:`taskrec.tasks.FrameTask`) are look-alikes; the one
-   better explained by its model takes the other's place;
+   SE(3) error (``frame[012]``, :class:`taskrec.tasks.FrameTask`) are look-alikes, and so are
+   two frames' relative position in world axes and in the first frame's axes; the one better
+   explained by its model takes the other's place;
 1. :func:`drop_redundant`: drop each task whose removal leaves no significant motion, possibly
    with another task swapped for a variant (a gaze point at another depth);
 2. :func:`merge_pairs`: merge two tasks into one candidate that explains them both (position and
@@ -112,14 +113,24 @@ def _contains(tasks: list[CandidateState], cand: CandidateState) -> bool:
 # --- pass 0: a frame's position or the translation rows of its SE(3) error ---------------------
 
 
+#: Kinds that take their error in world axes: a tie with a look-alike in a frame's own axes
+#: goes to them (:func:`_better_explained`).
+_WORLD_KINDS = ("position", "relative_position")
+
+
 def _look_alike_key(cand: CandidateState) -> tuple[str, str] | None:
-    """``(kind, frame)`` of a world position of a frame on all three axes or of a frame
-    candidate on the translation rows; None for other candidates."""
+    """``(kind, frames)`` of a world position of a frame on all three axes or of a frame
+    candidate on the translation rows, and of a relative position of two frames in world axes
+    or in the first frame's axes (the same task while that frame does not turn); None for
+    other candidates."""
     candidate = cand.series.candidate
-    if candidate.kind == "position" and candidate.dims in (None, (0, 1, 2)):
+    whole = candidate.dims in (None, (0, 1, 2))
+    if candidate.kind == "position" and whole:
         return "position", candidate.frames[0]
     if candidate.kind == "frame" and candidate.dims in (None, FRAME_ROWS):
         return "frame", candidate.frames[0]
+    if candidate.kind in ("relative_position", "relative_position_in_a") and whole:
+        return candidate.kind, ",".join(candidate.frames)
     return None
 
 
@@ -129,7 +140,8 @@ def frame_look_alikes(
     """``tasks`` with each moving world position of a frame replaced by the translation rows of
     its local SE(3) error (``frame[012]`` of the same frame), or the reverse, when the
     look-alike of ``pool`` is explained by its model better (smaller ``1 - R²``) and explains
-    the same motion in its place.
+    the same motion in its place; likewise a relative position in world axes and in the first
+    frame's (``R_Aᵀ (p_B - p_A)``, which differs from it by frame A's rotation only).
 
     Why the fit scores decide: the two are the same task when the frame does not rotate (the
     log's translation rows are then ``R*ᵀ (p - p*)``) and differ by the rotation's coupling
@@ -166,8 +178,8 @@ def frame_look_alikes(
 
 def _better_explained(new: CandidateState, old: CandidateState) -> bool:
     """True when ``new``'s model explains its feature better than ``old``'s does its own
-    (smaller ``1 - R²``); scores within ``SCORE_FLOOR`` are a tie, which goes to a world
-    position.
+    (smaller ``1 - R²``); scores within ``SCORE_FLOOR`` are a tie, which goes to the one in
+    world axes (:data:`_WORLD_KINDS`).
 
     Both are scored by the same model, the exponential, when both have its fit
     (:func:`first_order_score`): a PD model's two poles also fit a feature bent by the frame's
@@ -177,7 +189,7 @@ def _better_explained(new: CandidateState, old: CandidateState) -> bool:
     new_score, old_score = new.score, old.score
     if new_first is not None and old_first is not None:
         new_score, old_score = new_first, old_first
-    if new.series.kind == "position":
+    if new.series.kind in _WORLD_KINDS:
         return new_score <= old_score + SCORE_FLOOR
     return new_score < old_score - SCORE_FLOOR
 

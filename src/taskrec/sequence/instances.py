@@ -20,6 +20,7 @@ SAME_TARGET = {
     "position": 0.01,
     "com": 0.01,
     "relative_position": 0.01,
+    "relative_position_in_a": 0.01,
     "pose": 0.01,
     "orientation": 0.05,
     "posture": 0.05,

@@ -8,7 +8,7 @@ from taskrec.tasks.orientation import OrientationTask
 from taskrec.tasks.pose import PoseTask
 from taskrec.tasks.position import PositionTask
 from taskrec.tasks.posture import PostureTask
-from taskrec.tasks.relative_position import RelativePositionTask
+from taskrec.tasks.relative_position import RelativePositionInATask, RelativePositionTask
 from taskrec.tasks.spec import TASK_KINDS, build_task
 
 __all__ = [
@@ -20,6 +20,7 @@ __all__ = [
     "PoseTask",
     "PositionTask",
     "PostureTask",
+    "RelativePositionInATask",
     "RelativePositionTask",
     "Task",
     "build_task",

@@ -77,3 +77,63 @@ class RelativePositionTask(Task):
             "gain": self.gain,
             "target": self.target.tolist(),
         }
+
+
+class RelativePositionInATask(RelativePositionTask):
+    """Drive frame B's origin expressed in frame A's axes, ``[m]``: placo's relative position
+    task (what it controls, although its documentation says world axes).
+
+    ``s(q) = (R_Aᵀ (p_B - p_A))[dims]``; with ``d = p_B - p_A`` and ``ω_A`` frame A's angular
+    velocity in its own axes, ``ṡ = R_Aᵀ ḋ + [R_Aᵀ d]× ω_A`` (``Ṙ_Aᵀ = -[ω_A]× R_Aᵀ``), so
+    ``J = (R_Aᵀ (J_B - J_A)_linear,world + [s]× J_A,angular,local)[dims]``. The world relative
+    position is the same task while frame A does not turn.
+    """
+
+    kind = "relative_position_in_a"
+
+    def __init__(
+        self,
+        robot: Robot,
+        frame_a: str,
+        frame_b: str,
+        target: Sequence[float] | np.ndarray,
+        gain: float,
+        dims: Sequence[int] | None = None,
+        name: str | None = None,
+    ) -> None:
+        label = name or f"relative_position_in_a:{frame_a}->{frame_b}"
+        super().__init__(robot, frame_a, frame_b, target, gain, dims, label)
+
+    def value(self, robot: Robot, data: pin.Data) -> np.ndarray:
+        a, b = data.oMf[self.frame_a_id], data.oMf[self.frame_b_id]
+        return (a.rotation.T @ (b.translation - a.translation))[list(self.dims)]
+
+    def jacobian(self, robot: Robot, data: pin.Data) -> np.ndarray:
+        model = robot.model
+        rotation_a = data.oMf[self.frame_a_id].rotation
+        jac_a = pin.getFrameJacobian(model, data, self.frame_a_id, pin.LOCAL_WORLD_ALIGNED)
+        jac_b = pin.getFrameJacobian(model, data, self.frame_b_id, pin.LOCAL_WORLD_ALIGNED)
+        local = rotation_a.T @ (
+            data.oMf[self.frame_b_id].translation - data.oMf[self.frame_a_id].translation
+        )
+        rows = rotation_a.T @ (jac_b[:3] - jac_a[:3]) + pin.skew(local) @ (rotation_a.T @ jac_a[3:])
+        return rows[list(self.dims)]
+
+    def along(self, robot: Robot, kinematics: MotionKinematics) -> tuple[np.ndarray, np.ndarray]:
+        a, b = kinematics.frame(self.frame_a_id), kinematics.frame(self.frame_b_id)
+        dims = list(self.dims)
+        turn = a.rotations.transpose(0, 2, 1)  # R_Aᵀ
+        local = (turn @ (b.translations - a.translations)[:, :, None])[:, :, 0]
+        rows = turn @ (b.world_linear() - a.world_linear())
+        rows += _skew_rows(local) @ a.jacobians[:, 3:]
+        return local[:, dims] - self.target, rows[:, dims]
+
+
+def _skew_rows(vectors: np.ndarray) -> np.ndarray:
+    """``[v]×`` of every row of ``vectors`` ``(T, 3)``, shape ``(T, 3, 3)``."""
+    x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+    zero = np.zeros_like(x)
+    return np.stack(
+        [np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)],
+        axis=1,
+    )

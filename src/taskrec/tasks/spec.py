@@ -19,6 +19,7 @@ kind                          acts on                target / offset
                               ``[0, 1, 2]``)
 ``com``                       ``dims`` (optional)    CoM [m] / displacement [m] on ``dims``
 ``relative_position``         ``frames: [A, B]``     ``p_B - p_A`` [m] / change of it [m]
+``relative_position_in_a``    ``frames: [A, B]``     ``R_Aᵀ (p_B - p_A)`` [m], A's axes / change
 ``gaze``                      ``frames: [F]``        ``point: [x, y, z]`` [m] (target is 0)
 ``posture``                   ``joints: [...]``      angles [rad] / change of them [rad]
 ============================  =====================  ==========================================
@@ -42,7 +43,7 @@ from taskrec.tasks.orientation import OrientationTask
 from taskrec.tasks.pose import PoseTask
 from taskrec.tasks.position import PositionTask
 from taskrec.tasks.posture import PostureTask
-from taskrec.tasks.relative_position import RelativePositionTask
+from taskrec.tasks.relative_position import RelativePositionInATask, RelativePositionTask
 
 TASK_KINDS: dict[str, type[Task]] = {
     cls.kind: cls
@@ -53,6 +54,7 @@ TASK_KINDS: dict[str, type[Task]] = {
         FrameTask,
         ComTask,
         RelativePositionTask,
+        RelativePositionInATask,
         GazeTask,
         PostureTask,
     )
@@ -66,6 +68,7 @@ _KEYS: dict[str, set[str]] = {
     "frame": _COMMON_KEYS | {"frames", "dims"},
     "com": _COMMON_KEYS | {"dims", "frames"},
     "relative_position": _COMMON_KEYS | {"frames", "dims"},
+    "relative_position_in_a": _COMMON_KEYS | {"frames", "dims"},
     "gaze": {"name", "kind", "gain", "frames", "point"},
     "posture": _COMMON_KEYS | {"joints"},
 }
@@ -75,6 +78,7 @@ _FRAME_COUNT = {
     "pose": 1,
     "frame": 1,
     "relative_position": 2,
+    "relative_position_in_a": 2,
     "gaze": 1,
 }
 
@@ -117,11 +121,10 @@ def build_task(robot: Robot, entry: Mapping[str, Any], data0: pin.Data) -> Task:
     elif kind == "com":
         dims = check_dims(entry.get("dims"), name)
         task = ComTask(robot, [0.0] * len(dims), gain, dims, name)
-    elif kind == "relative_position":
+    elif kind in ("relative_position", "relative_position_in_a"):
         dims = check_dims(entry.get("dims"), name)
-        task = RelativePositionTask(
-            robot, frames[0], frames[1], [0.0] * len(dims), gain, dims, name
-        )
+        relative = RelativePositionTask if kind == "relative_position" else RelativePositionInATask
+        task = relative(robot, frames[0], frames[1], [0.0] * len(dims), gain, dims, name)
     elif kind == "orientation":
         task = OrientationTask(robot, frames[0], np.eye(3), gain, name)
     elif kind == "pose":
