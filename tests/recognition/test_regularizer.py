@@ -11,7 +11,7 @@ from taskrec.recognition import projection as proj
 from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.features import FeatureSeries
 from taskrec.recognition.law import consistency
-from taskrec.recognition.regularizer import regularizer_test
+from taskrec.recognition.regularizer import PostureRegularizer, _seen, regularizer_test
 from taskrec.robot import Robot
 
 SAMPLES, NV = 50, 4
@@ -22,6 +22,15 @@ def _posture(values: np.ndarray) -> FeatureSeries:
     jacobians = np.broadcast_to(np.eye(NV), (SAMPLES, NV, NV)).copy()
     candidate = Candidate("posture", "posture:all", joints=("a", "b", "c", "d"))
     return FeatureSeries(candidate, values, jacobians, np.zeros(NV), sigma=np.full(NV, 1e-6))
+
+
+def _regularizer(displacement: np.ndarray, unseen: tuple[int, ...] = ()) -> PostureRegularizer:
+    """The regularizer of ``displacement`` ``(T, nv)``, blind to the coordinates ``unseen``."""
+    sigma = np.full(displacement.shape[1], 1e-6)
+    sigma[list(unseen)] = 0.0
+    seen = displacement.copy()
+    seen[:, list(unseen)] = 0.0
+    return PostureRegularizer(seen, sigma, np.array(unseen, dtype=int))
 
 
 def _first_joint_task(samples: int = SAMPLES) -> np.ndarray:
@@ -41,14 +50,37 @@ def test_the_invariant_holds_when_the_posture_error_is_where_the_task_is():
     v = np.gradient(moved, t, axis=0) + 1e-3  # some motion left, not at the noise level
     prob = problem(v)
     below_task = proj.reduce(prob.basis0, proj.row_space(_first_joint_task(), prob.basis0))
-    held = regularizer_test(prob, _posture(moved), below_task)
+    held = regularizer_test(prob, _regularizer(moved), below_task)
     assert held is not None and held.follows and held.residual < 1e-20
     drifted = moved.copy()
     drifted[:, 2] = 0.01 * t
-    broken = regularizer_test(prob, _posture(drifted), below_task)
+    broken = regularizer_test(prob, _regularizer(drifted), below_task)
     assert broken is not None and not broken.follows
     assert broken.residual > 10 * broken.allowance
     assert regularizer_test(prob, None, below_task) is None
+
+
+def test_the_seen_part_and_its_noise_equal_the_projector_onto_the_posture_directions():
+    """``‖R S d‖²`` and ``trace(R diag(σ²))`` without a decomposition of ``S Z`` equal the ones
+    from the SVD of ``S Z``, on a random null space that mixes a coordinate the posture does
+    not see (a free flyer's) into its directions, with rows removed from it."""
+    rng = np.random.default_rng(4)
+    samples, nv = 30, 6
+    base = np.linalg.qr(rng.normal(size=(samples, nv, 4)))[0]  # Z0, (T, 6, 4)
+    basis = proj.NullSpace(base, np.zeros((samples, 0, 4)))
+    basis = proj.reduce(basis, proj.row_space(rng.normal(size=(samples, 1, nv)), basis))
+    regularizer = _regularizer(rng.normal(size=(samples, nv)), unseen=(0, 1))
+    regularizer.sigma[2:] = rng.uniform(0.5, 2.0, nv - 2)
+    seen, noise = _seen(basis, regularizer)
+    z = basis.project(np.broadcast_to(np.eye(nv), (samples, nv, nv)))  # Z, (T, 6, r)
+    posture = z[:, 2:, :]  # S Z
+    u, s, _ = np.linalg.svd(posture, full_matrices=False)
+    u = u[:, :, : int(np.sum(s[0] > 1e-9))]
+    projector = u @ u.transpose(0, 2, 1)
+    x = regularizer.displacement[:, 2:]
+    np.testing.assert_allclose(seen, np.sum((projector @ x[:, :, None])[:, :, 0] ** 2, axis=1))
+    variance = regularizer.sigma[2:] ** 2
+    np.testing.assert_allclose(noise, np.einsum("tii,i->t", projector, variance))
 
 
 def test_a_law_faster_than_the_samples_is_not_consistent():

@@ -91,7 +91,7 @@ from taskrec.recognition.holds import with_holds
 from taskrec.recognition.observation import Observation, observe
 from taskrec.recognition.priority import Estimate, order
 from taskrec.recognition.problem import UNDAMPED, Problem
-from taskrec.recognition.regularizer import regularizer_series, regularizer_test
+from taskrec.recognition.regularizer import posture_regularizer, regularizer_test
 from taskrec.recognition.result import RecognitionResult
 from taskrec.recognition.second_order import (
     has_second_order,
@@ -143,7 +143,7 @@ def recognize(
     observed = observe(robot, motion, settings)  # 0. velocities
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
     problem = prior.problem
-    problem.regularizer = regularizer_series(robot, observed)
+    problem.regularizer = posture_regularizer(robot, observed)
     pool = fit_pool(robot, library, prior, observed, model)  # 2. fits
     variants = gaze_variants(prior, observed, model)
     second = observed if isinstance(model, ExponentialModel) else None

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -15,6 +15,9 @@ from taskrec.recognition import projection as proj
 from taskrec.recognition.energy_shares import shares
 from taskrec.recognition.features import FeatureSeries
 from taskrec.recognition.settings import RecognitionSettings
+
+if TYPE_CHECKING:
+    from taskrec.recognition.regularizer import PostureRegularizer
 
 
 class HasSeries(Protocol):
@@ -56,8 +59,9 @@ class Problem:
         max_gain: The fastest first-order gain [1/s] a law may have, ``1/Δt`` of the motion's
             sampling period: a faster one would correct more than the whole error between two
             samples, which no controller sampled at that rate runs and no sample can show.
-        regularizer: The posture of every one-dof joint, whose law the motion left below the
-            tasks is tested against (:mod:`taskrec.recognition.regularizer`); None: not tested.
+        regularizer: The posture of every one-dof joint, whose invariant the motion left below
+            the tasks is tested against (:mod:`taskrec.recognition.regularizer`); None: not
+            tested.
     """
 
     v: np.ndarray
@@ -70,7 +74,7 @@ class Problem:
     window: int = 1
     law: SolverSettings = field(default_factory=lambda: UNDAMPED)
     max_gain: float = np.inf
-    regularizer: FeatureSeries | None = None
+    regularizer: PostureRegularizer | None = None
     #: Null spaces of task chains (:meth:`remaining`), keyed by their Jacobians' identities;
     #: each entry keeps those Jacobians alive, so that an identity is never reused.
     _chains: dict[tuple[int, ...], _Chain] = field(default_factory=dict, repr=False)

@@ -21,8 +21,11 @@ component that the free directions could remove,
 whatever ``λ`` (the velocity law ``R S q̇ = -λ R S (q - q_0)`` would need ``λ`` from an error
 that is itself below the encoder noise at ``λ = 1/Δt``). :func:`regularizer_test` measures
 ``Σ_t w_t ‖R S (q - q_0)‖²`` against what encoder noise alone gives it
-(``Σ_t w_t Σ_ij R_ij² 2σ_j²``: the sample and the first sample are both noisy), with the law
-test's ``significance`` and ``feasibility`` (:mod:`taskrec.recognition.law`). With a task
+(``Σ_t w_t trace(R diag(2σ²))``: the sample and the first sample are both noisy), with the law
+test's ``significance`` and ``feasibility`` (:mod:`taskrec.recognition.law`). Both come without
+a decomposition of ``S Z`` (:func:`_seen`): ``(S Z)ᵀ S Z = I - Fᵀ F`` with ``F`` the rows of
+``Z`` the posture does not see (the free flyer), so its inverse is a Woodbury correction of the
+size of ``F``. With a task
 missing from the set, its displacement is in the free directions and the measure is orders of
 magnitude above the noise. The selection (:func:`taskrec.recognition.selection.select`) stops
 when the motion left is significant and the invariant holds; the regularizer is reported in the
@@ -36,15 +39,29 @@ from dataclasses import dataclass
 import numpy as np
 
 from taskrec.recognition import projection as proj
-from taskrec.recognition.candidates import Candidate
-from taskrec.recognition.features import FeatureSeries
-from taskrec.recognition.law import realized_projector
 from taskrec.recognition.observation import Observation
-from taskrec.recognition.problem import UNDAMPED, Problem
+from taskrec.recognition.problem import Problem
 from taskrec.robot import Robot
 
-#: The name of the regularizer's posture (its series' candidate name).
-REGULARIZER_NAME = "posture:regularizer"
+#: Below this, ``1 -`` an eigenvalue of ``F Fᵀ`` is a direction the posture does not see.
+_UNSEEN = 1e-9
+
+
+@dataclass(frozen=True)
+class PostureRegularizer:
+    """A posture of every one-dof joint towards the first sample, on the decision samples.
+
+    Attributes:
+        displacement: ``Sᵀ S (q - q_0)`` in the tangent space, shape ``(T, nv)`` [rad]: the
+            joints' displacements, 0 on the coordinates the posture does not see.
+        sigma: Noise σ of a displacement per tangent coordinate, shape ``(nv,)``: that of a
+            difference of two samples (``√2`` times the encoder's), 0 where not seen.
+        unseen: The tangent coordinates the posture does not see (the free flyer's).
+    """
+
+    displacement: np.ndarray
+    sigma: np.ndarray
+    unseen: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -68,10 +85,9 @@ class RegularizerTest:
         return self.residual <= self.allowance
 
 
-def regularizer_series(robot: Robot, observed: Observation) -> FeatureSeries | None:
-    """The posture of every one-dof joint on ``observed``'s decision samples: ``S (q - q_0)``
-    [rad], Jacobian ``S`` (the selection of their velocity columns), noise σ that of a difference
-    of two samples (``√2`` times the encoder's); None for a robot without one-dof joints."""
+def posture_regularizer(robot: Robot, observed: Observation) -> PostureRegularizer | None:
+    """The posture regularizer of ``robot`` along ``observed``'s decision samples; None for a
+    robot without one-dof joints."""
     model = robot.model
     joints = [j for j in range(1, model.njoints) if model.joints[j].nq == 1 == model.joints[j].nv]
     if not joints:
@@ -79,27 +95,47 @@ def regularizer_series(robot: Robot, observed: Observation) -> FeatureSeries | N
     idx_q = [model.joints[j].idx_q for j in joints]
     idx_v = [model.joints[j].idx_v for j in joints]
     q = observed.motion.q[:, idx_q]
-    jacobians = np.zeros((len(q), len(joints), robot.nv))
-    jacobians[:, np.arange(len(joints)), idx_v] = 1.0
-    names = tuple(model.names[j] for j in joints)
-    candidate = Candidate("posture", REGULARIZER_NAME, joints=names)
-    sigma = np.sqrt(2.0) * np.asarray(observed.velocity.sigma_q)[idx_v]
-    return FeatureSeries(candidate, q - q[0], jacobians, q[0].copy(), sigma=sigma)
+    displacement = np.zeros((len(q), robot.nv))
+    displacement[:, idx_v] = q - q[0]
+    sigma = np.zeros(robot.nv)
+    sigma[idx_v] = np.sqrt(2.0) * np.asarray(observed.velocity.sigma_q)[idx_v]
+    unseen = np.setdiff1d(np.arange(robot.nv), idx_v)
+    return PostureRegularizer(displacement, sigma, unseen)
+
+
+def _seen(basis: proj.NullSpace, regularizer: PostureRegularizer) -> tuple[np.ndarray, np.ndarray]:
+    """``‖R S d‖²`` and ``trace(R diag(σ²))`` at every sample, shape ``(T,)`` each (module
+    doc). With ``Z = Z0 C`` (``C = I - WᵀW``), ``A = S Z`` and ``H = F0 C`` the unseen rows:
+    ``AᵀA = C - HᵀH`` on the range of ``C``, whose pseudo-inverse is ``C + Hᵀ K H`` with
+    ``K = (I - H Hᵀ)⁻¹``; so ``‖R x‖² = ‖u‖² + (H u)ᵀ K (H u)`` for ``u = Aᵀ x`` (the null-space
+    coordinates of ``Sᵀ x``), and the noise is ``trace(C N) + trace(K H N Hᵀ)`` for the noise
+    metric ``N = Z0ᵀ diag(σ²) Z0``."""
+    u = proj.coordinates(basis, regularizer.displacement)
+    rows = basis.rows
+    unseen = basis.base[:, regularizer.unseen, :]
+    if rows.shape[1]:
+        unseen = unseen - (unseen @ rows.transpose(0, 2, 1)) @ rows
+    values, vectors = np.linalg.eigh(unseen @ unseen.transpose(0, 2, 1))
+    inverse = np.where(1.0 - values > _UNSEEN, 1.0 / np.maximum(1.0 - values, _UNSEEN), 0.0)
+    kernel = (vectors * inverse[:, None, :]) @ vectors.transpose(0, 2, 1)  # K
+    hu = (unseen @ u[:, :, None])[:, :, 0]
+    seen = np.sum(u**2, axis=1) + np.einsum("ti,tij,tj->t", hu, kernel, hu)
+    metric = proj.noise_metric(basis, regularizer.sigma)
+    coupled = unseen @ metric @ unseen.transpose(0, 2, 1)
+    noise = proj.noise_power(basis, regularizer.sigma) + np.einsum("tij,tji->t", kernel, coupled)
+    return seen, noise
 
 
 def regularizer_test(
-    problem: Problem, series: FeatureSeries | None, basis: proj.NullSpace
+    problem: Problem, regularizer: PostureRegularizer | None, basis: proj.NullSpace
 ) -> RegularizerTest | None:
     """The regularizer's invariant below the tasks of ``basis`` (module doc); None without a
-    regularizer series."""
-    if series is None:
+    regularizer."""
+    if regularizer is None:
         return None
-    projector, _ = realized_projector(basis.project(series.jacobians), UNDAMPED)
-    seen = (projector @ series.values[:, :, None])[:, :, 0]
-    residual = proj.energy(problem.weights, seen)
-    noise = float(np.sum(problem.weights * np.einsum("tij,j->t", projector**2, series.sigma**2)))
-    settings = problem.settings
-    allowance = settings.significance * noise
-    allowance += settings.feasibility * proj.energy(problem.weights, series.values)
-    left = proj.energy(problem.weights, proj.coordinates(basis, problem.v))
-    return RegularizerTest(residual, allowance, left / problem.total)
+    seen, noise = _seen(basis, regularizer)
+    weights, settings = problem.weights, problem.settings
+    allowance = settings.significance * float(np.sum(weights * noise))
+    allowance += settings.feasibility * proj.energy(weights, regularizer.displacement)
+    left = proj.energy(weights, proj.coordinates(basis, problem.v))
+    return RegularizerTest(float(np.sum(weights * seen)), allowance, left / problem.total)
