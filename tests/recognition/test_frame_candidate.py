@@ -20,6 +20,7 @@ from taskrec.recognition.candidates import Candidate, as_candidate, default_cand
 from taskrec.recognition.evidence import SCORE_FLOOR
 from taskrec.recognition.features import target_from_final
 from taskrec.recognition.frame_fit import fit_frame_target, frame_series
+from taskrec.recognition.selection import conventions_only
 from taskrec.recognition.simplify import frame_look_alikes
 from taskrec.tasks import FrameTask, PositionTask
 
@@ -157,6 +158,32 @@ def test_the_better_explained_look_alike_takes_the_place() -> None:
     assert frame_look_alikes(run, [position, close], [position]) == [position]
     other = state(FRAME, [[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], score=1e-6)
     assert frame_look_alikes(run, [position, other], [position]) == [position]
+
+
+def test_a_score_gap_within_the_noise_fluctuation_is_a_tie() -> None:
+    """A frame candidate fitted better than the world position by less than the noise's
+    fluctuation of a perfect model's score (3 standard deviations of ``noise_score · χ²_n/n``)
+    does not take its place; the same gap without noise does."""
+    run = problem(constant([1.0, 0.0, 0.0, 0.0]))
+    rows = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+    local = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.0]]
+    gap = 0.2  # the frame's score is 20 % below the position's
+    for noise_score, swapped in ((1e-2, False), (0.0, True)):
+        position = state(POSITION, rows, score=1e-2 + SCORE_FLOOR)
+        frame = state(FRAME, local, score=(1 - gap) * (1e-2 + SCORE_FLOOR))
+        position.noise_score = frame.noise_score = noise_score
+        # 50 samples of 3 rows: 3 σ of the noise's score is 3·√(2/150) = 35 % of noise_score.
+        kept = frame_look_alikes(run, [position, frame], [position])
+        assert kept == ([frame] if swapped else [position])
+
+
+def test_selection_leaves_a_frame_candidate_to_its_world_positions_look_alike_pass() -> None:
+    """A frame candidate on the translation rows whose frame has a world position candidate is
+    not selected on its own; one without is."""
+    rows = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+    elbow = Candidate("frame", "frame:left_elbow[012]", frames=("left_elbow",), dims=(0, 1, 2))
+    pool = [state(POSITION, rows), state(FRAME, rows), state(elbow, rows)]
+    assert conventions_only(pool) == {"frame:right_hand[012]"}
 
 
 def test_a_frame_target_moves_with_its_final_value() -> None:

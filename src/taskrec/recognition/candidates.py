@@ -9,8 +9,8 @@ JSON) is a list of such entries; mappings are parsed into :class:`Candidate` onc
 The default library of a humanoid (:func:`default_candidates`): both hands (position,
 orientation, pose, and the translation rows of their local SE(3) error, ``frame:<hand>[012]``,
 the error of pink's, mink's and TSID's frame tasks without orientation cost), the head
-(position, orientation, gaze), both feet (position, pose), both elbows (position), the torso
-(position, orientation), the centre of mass (xy and xyz), the hands' and the feet's relative
+(position, its frame rows, orientation, gaze), both feet (position, pose), both elbows
+(position, frame rows), the torso (position, frame rows, orientation), the centre of mass (xy and xyz), the hands' and the feet's relative
 positions, the right hand's position in the left hand's axes (placo's relative position task),
 and two posture candidates, the neck joints and the torso joints.
 Candidates on contact frames are dropped by recognition (a contact does not move).
@@ -212,6 +212,7 @@ def default_candidates(robot: Robot) -> list[Candidate]:
     if "head" in has:
         entries += [
             {"kind": "position", "frames": ["head"]},
+            {"kind": "frame", "frames": ["head"], "dims": [0, 1, 2]},
             {"kind": "orientation", "frames": ["head"]},
             {"kind": "gaze", "frames": ["head"]},
         ]
@@ -223,10 +224,14 @@ def default_candidates(robot: Robot) -> list[Candidate]:
             ]
     for name in ("right_elbow", "left_elbow"):
         if name in has:
-            entries.append({"kind": "position", "frames": [name]})
+            entries += [
+                {"kind": "position", "frames": [name]},
+                {"kind": "frame", "frames": [name], "dims": [0, 1, 2]},
+            ]
     if "torso" in has:
         entries += [
             {"kind": "position", "frames": ["torso"]},
+            {"kind": "frame", "frames": ["torso"], "dims": [0, 1, 2]},
             {"kind": "orientation", "frames": ["torso"]},
         ]
     entries += [{"kind": "com", "dims": [0, 1]}, {"kind": "com", "dims": [0, 1, 2]}]

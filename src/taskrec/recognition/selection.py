@@ -14,6 +14,7 @@ from taskrec.recognition.evidence import CandidateState, evidence_rank, fit_full
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import RegularizerTest, regularizer_test
+from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 
 #: Shares of the motion closer than this are equal: two candidates that explain the same
 #: remaining motion (the head's and the torso's orientation once the neck is explained) tie
@@ -130,7 +131,7 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
     of it."""
     selection = Selection()
     basis = problem.basis0
-    chosen: set[str] = set()
+    chosen: set[str] = conventions_only(pool)
     while True:
         u = proj.coordinates(basis, problem.v)
         remaining = proj.energy(problem.weights, u)
@@ -157,6 +158,28 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
         cand.selected = len(selection.tasks)
         chosen.add(cand.name)
         basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+
+
+def conventions_only(pool: list[CandidateState]) -> set[str]:
+    """Names of the frame candidates on translation rows (``frame:F[012]``) whose frame's world
+    position is a candidate too: the selection works with the world position, and the
+    simplification's look-alike pass (:func:`taskrec.recognition.simplify.frame_look_alikes`)
+    decides which convention the task has. The two explain the same motion where the frame does
+    not turn, so a frame candidate picked by the selection could only be the convention of a
+    position task or a stand-in, fitted with a target of its own, for motion another task
+    drags the frame through."""
+    positions = {
+        c.series.candidate.frames[0]
+        for c in pool
+        if c.series.kind == "position" and c.series.candidate.dims in (None, (0, 1, 2))
+    }
+    return {
+        c.name
+        for c in pool
+        if c.series.kind == "frame"
+        and c.series.candidate.dims in (None, FRAME_ROWS)
+        and c.series.candidate.frames[0] in positions
+    }
 
 
 def _exclusion_bases(problem: Problem, tasks: list[CandidateState]) -> list[proj.NullSpace]:

@@ -27,6 +27,8 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 
+import numpy as np
+
 from taskrec.models.evidence import parameter_count
 from taskrec.recognition.evidence import SCORE_FLOOR, CandidateState, fully_explained
 from taskrec.recognition.law import consistency
@@ -178,8 +180,9 @@ def frame_look_alikes(
 
 def _better_explained(new: CandidateState, old: CandidateState) -> bool:
     """True when ``new``'s model explains its feature better than ``old``'s does its own
-    (smaller ``1 - R²``); scores within ``SCORE_FLOOR`` are a tie, which goes to the one in
-    world axes (:data:`_WORLD_KINDS`).
+    (smaller ``1 - R²``); scores closer than ``SCORE_FLOOR`` plus how far noise alone moves the
+    score of a perfect model of either feature (:func:`_noise_spread`) are a tie, which the
+    data cannot break: it goes to the one in world axes (:data:`_WORLD_KINDS`).
 
     Both are scored by the same model, the exponential, when both have its fit
     (:func:`first_order_score`): a PD model's two poles also fit a feature bent by the frame's
@@ -189,9 +192,22 @@ def _better_explained(new: CandidateState, old: CandidateState) -> bool:
     new_score, old_score = new.score, old.score
     if new_first is not None and old_first is not None:
         new_score, old_score = new_first, old_first
+    tie = SCORE_FLOOR + max(_noise_spread(new), _noise_spread(old))
     if new.series.kind in _WORLD_KINDS:
-        return new_score <= old_score + SCORE_FLOOR
-    return new_score < old_score - SCORE_FLOOR
+        return new_score <= old_score + tie
+    return new_score < old_score - tie
+
+
+#: How many standard deviations of its noise fluctuation two scores must differ by.
+SCORE_SIGNIFICANCE = 3.0
+
+
+def _noise_spread(cand: CandidateState) -> float:
+    """:data:`SCORE_SIGNIFICANCE` standard deviations of the ``1 - R²`` that noise alone
+    leaves to a perfect model of ``cand``'s feature: that score is ``noise_score · χ²_n / n``
+    over the feature's ``n`` values, whose relative deviation is ``√(2/n)``."""
+    n = max(cand.series.values.size, 1)
+    return SCORE_SIGNIFICANCE * cand.noise_score * float(np.sqrt(2.0 / n))
 
 
 def first_order_score(cand: CandidateState) -> float | None:
