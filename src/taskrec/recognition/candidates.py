@@ -10,9 +10,10 @@ The default library of a humanoid (:func:`default_candidates`): both hands (posi
 orientation, pose, and the translation rows of their local SE(3) error, ``frame:<hand>[012]``,
 the error of pink's, mink's and TSID's frame tasks without orientation cost), the head
 (position, its frame rows, orientation, gaze), both feet (position, pose), both elbows
-(position, frame rows), the torso (position, frame rows, orientation), the centre of mass (xy and xyz), the hands' and the feet's relative
-positions, the right hand's position in the left hand's axes (placo's relative position task),
-and two posture candidates, the neck joints and the torso joints.
+(position, frame rows), the torso (position, frame rows, orientation), the centre of mass
+(xy and xyz), the hands' and the feet's relative positions, the right hand's position in the
+left hand's axes (placo's relative position task), and two posture candidates, the neck joints
+and the torso joints.
 Candidates on contact frames are dropped by recognition (a contact does not move).
 """
 
