@@ -196,3 +196,21 @@ def test_a_frame_target_moves_with_its_final_value() -> None:
     assert series.target_error is not None
     moved = target_from_final(series, -series.target_error + np.array([0.0, 0.02, 0.0]))
     np.testing.assert_allclose(target.actInv(moved).translation, [0.0, 0.02, 0.0], atol=1e-12)
+
+
+def test_translated_targets_give_the_log6_errors() -> None:
+    """With the target rotation fixed, the translation rows at a translated target (linear in
+    the shift, from ``V⁻¹(θ)`` read once) equal ``log6(M*⁻¹ M)`` computed at every sample."""
+    from taskrec.recognition.frame_fit import _Problem
+
+    rng = np.random.default_rng(8)
+    samples = 40
+    rotations = np.array([pin.exp3(rng.normal(scale=0.6, size=3)) for _ in range(samples)])
+    path = FramePath(rotations, rng.normal(size=(samples, 3)), np.zeros((samples, 6, 4)))
+    start = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+    fit = _Problem(np.linspace(0.0, 1.0, samples), path, (0, 2), 1.0)
+    assert fit.translated_errors(np.zeros(3)) is None
+    fit.fix_rotation(start)
+    shift = rng.normal(scale=0.1, size=3)
+    moved = pin.SE3(start.rotation, start.translation + shift)
+    np.testing.assert_allclose(fit.translated_errors(shift), fit.errors(moved), atol=1e-12)

@@ -116,13 +116,41 @@ class _Problem:
     dims: Sequence[int]
     scale: float
 
+    #: Without rotation rows, ``R*`` fixed: ``V⁻¹(θ_k) R*ᵀ`` at every sample, ``(T, 3, 3)``,
+    #: and the translation rows at the start (:meth:`fix_rotation`).
+    coupling: np.ndarray | None = None
+    at_start: np.ndarray | None = None
+
+    def fix_rotation(self, start: pin.SE3) -> None:
+        """Prepare the errors of the targets ``(R_s, p_s + δp)``: the translation rows of
+        ``log6(M*⁻¹ M)`` are ``V⁻¹(θ) R*ᵀ (p - p*)`` with ``θ = log3(R*ᵀ R)``, which does not
+        depend on ``p*``, so they are linear in ``δp``. ``V⁻¹(θ_k)`` is read once per sample
+        from Pinocchio's ``log6`` of the unit translations."""
+        relative = start.rotation.T @ self.path.rotations
+        units = np.eye(3)
+        inverse = np.array(
+            [[pin.log6(pin.SE3(r, units[i])).linear for i in range(3)] for r in relative]
+        ).transpose(0, 2, 1)  # V⁻¹(θ_k): its columns are the images of the unit translations
+        self.coupling = inverse @ start.rotation.T
+        offsets = self.path.translations - start.translation
+        self.at_start = (self.coupling @ offsets[:, :, None])[:, :, 0]
+
     def errors(self, target: pin.SE3) -> np.ndarray:
         """``log6(M*⁻¹ M)[dims]`` along the path, shape ``(T, m)``."""
         return relative_errors(self.path.rotations, self.path.translations, target, self.dims)[0]
 
+    def translated_errors(self, shift: np.ndarray) -> np.ndarray | None:
+        """:meth:`errors` at the prepared start translated by ``shift`` [m]; None when no
+        start is prepared."""
+        if self.coupling is None or self.at_start is None:
+            return None
+        return (self.at_start - self.coupling @ shift)[:, list(self.dims)]
+
     def residual(self, start: pin.SE3, translate: bool, turn: bool, x: np.ndarray) -> np.ndarray:
         """``(e - a(t) A) / scale`` flattened, ``A = a·e / a·a`` (variable projection)."""
-        errors = self.errors(_placement(start, x, translate, turn))
+        errors = None if turn else self.translated_errors(x[:3])
+        if errors is None:
+            errors = self.errors(_placement(start, x, translate, turn))
         decay = np.exp(-_rate(x[-1]) * self.t)
         amplitude = decay @ errors / max(float(decay @ decay), 1e-300)
         return (errors - decay[:, None] * amplitude[None, :]).ravel() / self.scale
@@ -153,6 +181,8 @@ def fit_frame_target(
     scale = float(np.sqrt(np.sum((errors - errors.mean(axis=0)) ** 2))) + 1e-12
     problem = _Problem(t, path, dims, scale)
     translate, turn = any(d < 3 for d in dims), any(d >= 3 for d in dims)
+    if translate and not turn:
+        problem.fix_rotation(start)
     return problem.solve(start, rate0, translate, turn)
 
 
