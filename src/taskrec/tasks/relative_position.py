@@ -32,7 +32,7 @@ class RelativePositionTask(Task):
         dims: Sequence[int] | None = None,
         name: str | None = None,
     ) -> None:
-        super().__init__(name or f"relative_position:{frame_a}->{frame_b}", gain)
+        super().__init__(name or f"{self.kind}:{frame_a}->{frame_b}", gain)
         self.frame_a, self.frame_b = frame_a, frame_b
         self.frame_a_id = robot.frame_id(frame_a)
         self.frame_b_id = robot.frame_id(frame_b)
@@ -90,19 +90,6 @@ class RelativePositionInATask(RelativePositionTask):
     """
 
     kind = "relative_position_in_a"
-
-    def __init__(
-        self,
-        robot: Robot,
-        frame_a: str,
-        frame_b: str,
-        target: Sequence[float] | np.ndarray,
-        gain: float,
-        dims: Sequence[int] | None = None,
-        name: str | None = None,
-    ) -> None:
-        label = name or f"relative_position_in_a:{frame_a}->{frame_b}"
-        super().__init__(robot, frame_a, frame_b, target, gain, dims, label)
 
     def value(self, robot: Robot, data: pin.Data) -> np.ndarray:
         a, b = data.oMf[self.frame_a_id], data.oMf[self.frame_b_id]
