@@ -71,7 +71,7 @@ import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from typing import Any
 
@@ -200,7 +200,7 @@ def target_errors(
         return None, _distance(truth["target"], found.target)
     if kind == "orientation":
         return None, _rotation_angle(truth["target"], found.target)
-    if kind == "pose":
+    if kind in ("pose", "pose_decoupled"):
         true_pose, found_pose = truth["target"], found.target
         return (
             _distance(true_pose["translation"], found_pose["translation"]),
@@ -505,6 +505,8 @@ def evaluate_generated(
 
     found_moving = {recognized_key(t): t for t in result.tasks if t.moving}
     found_holds = {recognized_key(t) for t in result.tasks if not t.moving}
+    true_keys = {task_key(t.kind, aliased(robot, t), t.joints, t.dims) for t in generated.truth}
+    found_moving = decoupled_as_truth(found_moving, true_keys)
     log = float(np.median(np.diff(generated.motion.t)))
     true_moving, true_holds, holds_found, matched, lines = [], [], [], [], []
     for task in generated.truth:
@@ -538,6 +540,68 @@ def evaluate_generated(
         true_stack=lines,
         found_stack=describe_result(result),
     )
+
+
+def decoupled_parts(pose: RecognizedTask) -> dict[str, RecognizedTask]:
+    """The two tasks a decoupled pose is, by key: the frame's world position on all axes and
+    its orientation, at the pose's gain and with its target's parts. ``e = [p - p*,
+    log3(R*ᵀ R)]`` at one gain is exactly the two tasks of equal gain at one level (placo's
+    frame task is these two tasks), and the data cannot tell them apart."""
+    frames, target = pose.frames, pose.target or {}
+    position = replace(
+        pose,
+        name=f"position:{frames[0]}",
+        kind="position",
+        dims=[0, 1, 2],
+        target=target.get("translation"),
+    )
+    orientation = replace(
+        pose,
+        name=f"orientation:{frames[0]}",
+        kind="orientation",
+        dims=[],
+        target=target.get("rotation"),
+    )
+    return {recognized_key(position): position, recognized_key(orientation): orientation}
+
+
+def decoupled_as_truth(
+    found: dict[str, RecognizedTask], true_keys: set[str]
+) -> dict[str, RecognizedTask]:
+    """``found`` (recognized moving tasks by key) in the truth's terms where the two are the
+    same task (:func:`decoupled_parts`): a recognized decoupled pose whose truth is its frame's
+    position and orientation is those two; a recognized position and orientation of a frame
+    whose truth is its decoupled pose, at one gain (the parts' PD rates within the gain
+    tolerance), are that pose (the position's fit stands for both)."""
+    out = dict(found)
+    for key, task in found.items():
+        if task.kind == "pose_decoupled" and key not in true_keys:
+            parts = decoupled_parts(task)
+            if set(parts) & true_keys:
+                del out[key]
+                out.update(parts)
+    for key in [k for k in true_keys if k.startswith("pose_decoupled:") and k not in found]:
+        frame = key.split(":", 1)[1]
+        position = out.get(f"position:{frame}[012]")
+        orientation = out.get(f"orientation:{frame}")
+        if position is None or orientation is None or not _one_rate(position, orientation):
+            continue
+        del out[f"position:{frame}[012]"], out[f"orientation:{frame}"]
+        target = {"translation": position.target, "rotation": orientation.target}
+        out[key] = replace(position, name=key, kind="pose_decoupled", dims=[], target=target)
+    return out
+
+
+def _one_rate(a: RecognizedTask, b: RecognizedTask) -> bool:
+    """True when two recognized tasks have one rate (a PD's natural frequency, else the
+    gain) and damping ratio, within :data:`GAIN_TOLERANCE`."""
+    rate_a = a.rate if a.rate is not None else a.gain
+    rate_b = b.rate if b.rate is not None else b.gain
+    if rate_a is None or rate_b is None:
+        return False
+    ratio_a, ratio_b = a.damping_ratio or 0.0, b.damping_ratio or 0.0
+    close = abs(rate_a - rate_b) <= GAIN_TOLERANCE * max(rate_a, rate_b)
+    return close and abs(ratio_a - ratio_b) <= GAIN_TOLERANCE * max(ratio_a, ratio_b, 1.0)
 
 
 def _true_law(task: Any) -> str:

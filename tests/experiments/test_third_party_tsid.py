@@ -18,7 +18,6 @@ from taskrec.experiments.scenario_checks import build_stack
 from taskrec.experiments.scenarios import POSTURE, RandomScenario
 from taskrec.experiments.third_party.job import GeneratedMotion, controller_job
 from taskrec.experiments.third_party.tsid_controller import (
-    RECOGNITION_KIND,
     TSID_DEFAULTS,
     TSID_SCRIPT,
     generate_tsid,
@@ -28,6 +27,7 @@ from taskrec.experiments.third_party.tsid_controller import (
 )
 from taskrec.motion import Motion
 from taskrec.robot import Robot
+from taskrec.tasks import TASK_KINDS
 
 HAND = {
     "name": "position:right_hand",
@@ -102,7 +102,7 @@ def test_truth_kinds_gains_and_conventions(talos: Robot) -> None:
         "regularizer",
     ]
     assert [t.kind for t in truth] == ["com", "pose_decoupled", "orientation", "posture", "posture"]
-    assert RECOGNITION_KIND["pose_decoupled"] == "pose"
+    assert "pose_decoupled" in TASK_KINDS  # a task kind, and a candidate, of recognition
     assert all(t.level == 0 and t.gain is None and t.convention for t in truth)
     com, pose = truth[0], truth[1]
     assert com.dims == (0, 1) and com.hold and not pose.hold

@@ -17,6 +17,7 @@ from taskrec.robot import Robot
 from taskrec.robots import load_robot
 from taskrec.tasks import (
     ComTask,
+    DecoupledPoseTask,
     GazeTask,
     OrientationTask,
     PoseTask,
@@ -44,6 +45,7 @@ def make_tasks(robot: Robot, q: np.ndarray, rng: np.random.Generator) -> list[Ta
         PositionTask(robot, "left_hand", rng.normal(size=2), 1.0, dims=[0, 2]),
         OrientationTask(robot, "right_hand", o_m_hand.rotation @ near.rotation, 1.0),
         PoseTask(robot, "left_foot", data.oMf[robot.frame_id("left_foot")] * near, 1.0),
+        DecoupledPoseTask(robot, "right_hand", o_m_hand * near, 1.0),
         ComTask(robot, rng.normal(size=3), 1.0),
         ComTask(robot, rng.normal(size=2), 1.0, dims=[0, 1]),
         RelativePositionTask(robot, "left_hand", "right_hand", rng.normal(size=3), 1.0),

@@ -24,6 +24,7 @@ ERROR_UNITS = {
     "position": "m",
     "orientation": "rad",
     "pose": "m | rad",
+    "pose_decoupled": "m | rad",
     "com": "m",
     "relative_position": "m",
     "relative_position_in_a": "m",
@@ -37,6 +38,7 @@ _AXES = {
     "relative_position_in_a": "xyz",
     "orientation": ["rx", "ry", "rz"],
     "pose": ["x", "y", "z", "rx", "ry", "rz"],
+    "pose_decoupled": ["x", "y", "z", "rx", "ry", "rz"],
     "gaze": ["u = y/x", "v = z/x"],
 }
 

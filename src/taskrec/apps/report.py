@@ -36,7 +36,7 @@ from taskrec.control.simulate import task_errors
 from taskrec.motion import Motion
 from taskrec.outputs import write_file
 from taskrec.recognition.replay import ReplayReport, replay, replay_stack
-from taskrec.recognition.result import RecognitionResult, RecognizedTask
+from taskrec.recognition.result import POSE_KINDS, RecognitionResult, RecognizedTask
 from taskrec.robot import Robot, position_limits
 
 _STYLE = """
@@ -156,7 +156,7 @@ def _target_text(task: RecognizedTask) -> str:
         return "-"
     if task.kind == "orientation":
         return "R " + _numbers(np.asarray(task.target).ravel())
-    if task.kind == "pose":
+    if task.kind in POSE_KINDS:
         return "p " + _numbers(task.target["translation"])
     return _numbers(task.target)
 

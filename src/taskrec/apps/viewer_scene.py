@@ -11,7 +11,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskrecError
-from taskrec.recognition.result import RecognitionResult
+from taskrec.recognition.result import POSE_KINDS, RecognitionResult
 from taskrec.robot import Robot
 from taskrec.robots import robots_directory
 
@@ -95,7 +95,7 @@ def target_markers(robot: Robot, result: RecognitionResult, q0: np.ndarray) -> l
                 data_q0 = robot.compute_kinematics(q0, data)
                 point = data_q0.oMf[robot.frame_id(task.frames[0])].translation.copy()
                 point[list(task.dims)] = target
-        elif task.kind == "pose" and task.target is not None:
+        elif task.kind in POSE_KINDS and task.target is not None:
             point = np.asarray(task.target["translation"], dtype=float)
         elif task.kind == "com" and task.target is not None:
             point = com.copy()

@@ -208,6 +208,7 @@ def default_candidates(robot: Robot) -> list[Candidate]:
                 {"kind": "position", "frames": [hand]},
                 {"kind": "orientation", "frames": [hand]},
                 {"kind": "pose", "frames": [hand]},
+                {"kind": "pose_decoupled", "frames": [hand]},
                 {"kind": "frame", "frames": [hand], "dims": [0, 1, 2]},
             ]
     if "head" in has:

@@ -12,6 +12,8 @@ starts at 0 and lives in a vector space even for Lie-group features:
   frame's local axes at the start. Under the controller ``R(t) = R* exp(e_0 a(t))`` with ``a``
   decaying from 1 to 0, so ``log3(R_0ᵀ R(t)) = e_0 (a(t) - 1)`` decays exponentially too, and the
   fitted final value ``x3`` gives the target ``R* = R_0 exp3(x3)`` (``M* = M_0 exp6(x3)``);
+* decoupled pose (TSID's): ``[p - p_0, log3(R_0ᵀ R)]``, the position's and the orientation's
+  features side by side;
 * gaze: the image-plane position ``(y/x, z/x)`` of a point that is itself fitted
   (:mod:`taskrec.recognition.gaze_fit`), so its series is built after that fit;
 * frame (rows ``dims`` of ``log6(M*⁻¹ M)``): with a proper subset of the rows, the error decays
@@ -192,12 +194,16 @@ def target_from_final(series: FeatureSeries, final: np.ndarray) -> Any:
     at ``final = -e_0``, which gives ``M*`` itself. Another ``final`` leaves the rows
     ``r = e_0 + final`` there, and the target is moved by them to first order,
     ``M* exp6(δ)`` with ``δ[dims] = r`` and 0 elsewhere (near convergence
-    ``log6(exp6(-δ) X) ≈ log6(X) - δ``)."""
+    ``log6(exp6(-δ) X) ≈ log6(X) - δ``). A decoupled pose's series is
+    ``[p - p_0, log3(R_0ᵀ R)]``: its target is ``(R_0 exp3(final[3:]), p_0 + final[:3])``."""
     kind = series.kind
     if kind == "orientation":
         return series.initial @ pin.exp3(final)
     if kind == "pose":
         return series.initial * pin.exp6(final)
+    if kind == "pose_decoupled":
+        initial, final = series.initial, np.asarray(final, dtype=float)
+        return pin.SE3(initial.rotation @ pin.exp3(final[3:]), initial.translation + final[:3])
     if kind == "frame":
         target = series.target if series.target is not None else series.initial
         start = series.target_error if series.target_error is not None else 0.0
@@ -212,7 +218,7 @@ def target_json(kind: str, target: Any) -> Any:
     """A target in the stack-file format of its kind."""
     if target is None:
         return None
-    if kind in ("pose", "frame"):
+    if kind in ("pose", "pose_decoupled", "frame"):
         return {
             "translation": np.asarray(target.translation).tolist(),
             "rotation": np.asarray(target.rotation).tolist(),

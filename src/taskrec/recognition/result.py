@@ -43,6 +43,10 @@ from taskrec.recognition.settings import (
     settings_to_dict,
 )
 
+#: Kinds whose target is a whole placement ``{translation, rotation}`` (``log6`` or TSID's
+#: decoupled error).
+POSE_KINDS = ("pose", "pose_decoupled")
+
 #: Gain [1/s] a replayed hold gets: any gain keeps a zero error at zero.
 HOLD_GAIN = 10.0
 

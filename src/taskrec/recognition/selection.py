@@ -21,7 +21,12 @@ from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 #: exactly, up to the rounding of their projections.
 TIE = 1e-9
 #: Candidates that combine two features rank after single features fitted as well.
-COMPLEXITY = {"pose": 2, "relative_position": 2, "relative_position_in_a": 2}
+COMPLEXITY = {
+    "pose": 2,
+    "pose_decoupled": 2,
+    "relative_position": 2,
+    "relative_position_in_a": 2,
+}
 
 
 @dataclass
@@ -162,7 +167,8 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
 
 def conventions_only(pool: list[CandidateState]) -> set[str]:
     """Names of the frame candidates on translation rows (``frame:F[012]``) whose frame's world
-    position is a candidate too: the selection works with the world position, and the
+    position is a candidate too, and of the decoupled poses (TSID's convention) whose frame's
+    pose is a candidate too: the selection works with the world position or the pose, and the
     simplification's look-alike pass (:func:`taskrec.recognition.simplify.frame_look_alikes`)
     decides which convention the task has. The two explain the same motion where the frame does
     not turn, so a frame candidate picked by the selection could only be the convention of a
@@ -173,13 +179,20 @@ def conventions_only(pool: list[CandidateState]) -> set[str]:
         for c in pool
         if c.series.kind == "position" and c.series.candidate.dims in (None, (0, 1, 2))
     }
-    return {
+    poses = {c.series.candidate.frames[0] for c in pool if c.series.kind == "pose"}
+    frame_rows = {
         c.name
         for c in pool
         if c.series.kind == "frame"
         and c.series.candidate.dims in (None, FRAME_ROWS)
         and c.series.candidate.frames[0] in positions
     }
+    decoupled = {
+        c.name
+        for c in pool
+        if c.series.kind == "pose_decoupled" and c.series.candidate.frames[0] in poses
+    }
+    return frame_rows | decoupled
 
 
 def _exclusion_bases(problem: Problem, tasks: list[CandidateState]) -> list[proj.NullSpace]:

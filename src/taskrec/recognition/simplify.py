@@ -5,8 +5,9 @@ function from a task list to a task list, make the set minimal and simple:
 
 0. :func:`frame_look_alikes`: a frame's world position and the translation rows of its local
    SE(3) error (``frame[012]``, :class:`taskrec.tasks.FrameTask`) are look-alikes, and so are
-   two frames' relative position in world axes and in the first frame's axes; the one better
-   explained by its model takes the other's place;
+   two frames' relative position in world axes and in the first frame's axes, and a frame's
+   pose as ``log6`` and as TSID's decoupled error; the one better explained by its model takes
+   the other's place (again after the merges of pass 2, which may make a pose);
 1. :func:`drop_redundant`: drop each task whose removal leaves no significant motion, possibly
    with another task swapped for a variant (a gaze point at another depth);
 2. :func:`merge_pairs`: merge two tasks into one candidate that explains them both (position and
@@ -65,7 +66,7 @@ def simplify(
     alternatives = variants or _no_variants
     tasks = frame_look_alikes(problem, pool, tasks)
     tasks = drop_redundant(problem, tasks, alternatives)
-    tasks = merge_pairs(problem, pool, tasks)
+    tasks = frame_look_alikes(problem, pool, merge_pairs(problem, pool, tasks))
     tasks = shrink(problem, pool, tasks, alternatives)
     return better_fits(problem, pool, tasks)
 
@@ -115,16 +116,18 @@ def _contains(tasks: list[CandidateState], cand: CandidateState) -> bool:
 # --- pass 0: a frame's position or the translation rows of its SE(3) error ---------------------
 
 
-#: Kinds that take their error in world axes: a tie with a look-alike in a frame's own axes
-#: goes to them (:func:`_better_explained`).
-_WORLD_KINDS = ("position", "relative_position")
+#: Kinds that take their error in world axes, and the pose's ``log6``: a tie with a look-alike
+#: in another convention (a frame's own axes, TSID's decoupled pose) goes to them
+#: (:func:`_better_explained`).
+_WORLD_KINDS = ("position", "relative_position", "pose")
 
 
 def _look_alike_key(cand: CandidateState) -> tuple[str, str] | None:
     """``(kind, frames)`` of a world position of a frame on all three axes or of a frame
-    candidate on the translation rows, and of a relative position of two frames in world axes
-    or in the first frame's axes (the same task while that frame does not turn); None for
-    other candidates."""
+    candidate on the translation rows, of a relative position of two frames in world axes
+    or in the first frame's axes (the same task while that frame does not turn), and of a
+    frame's pose as ``log6`` or decoupled (the same rows; the errors differ by terms of order
+    ``|θ| |Δp|``); None for other candidates."""
     candidate = cand.series.candidate
     whole = candidate.dims in (None, (0, 1, 2))
     if candidate.kind == "position" and whole:
@@ -133,6 +136,8 @@ def _look_alike_key(cand: CandidateState) -> tuple[str, str] | None:
         return "frame", candidate.frames[0]
     if candidate.kind in ("relative_position", "relative_position_in_a") and whole:
         return candidate.kind, ",".join(candidate.frames)
+    if candidate.kind in ("pose", "pose_decoupled"):
+        return candidate.kind, candidate.frames[0]
     return None
 
 

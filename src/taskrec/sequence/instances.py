@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from taskrec.recognition.result import RecognitionResult, RecognizedTask
+from taskrec.recognition.result import POSE_KINDS, RecognitionResult, RecognizedTask
 
 #: Two recognized moving tasks of the same name are the same instance when their gains agree
 #: within this share and their targets within these distances [m, rad, m for a gaze point].
@@ -22,6 +22,7 @@ SAME_TARGET = {
     "relative_position": 0.01,
     "relative_position_in_a": 0.01,
     "pose": 0.01,
+    "pose_decoupled": 0.01,
     "orientation": 0.05,
     "posture": 0.05,
     "gaze": 0.05,
@@ -58,7 +59,7 @@ def _target_distance(a: RecognizedTask, b: RecognizedTask) -> float:
     if a.kind == "orientation":
         relative = np.asarray(a.target).T @ np.asarray(b.target)
         return float(np.linalg.norm(pin.log3(relative)))
-    if a.kind == "pose":
+    if a.kind in POSE_KINDS:
         return float(np.linalg.norm(np.subtract(a.target["translation"], b.target["translation"])))
     return float(np.linalg.norm(np.subtract(a.target, b.target)))
 

@@ -17,7 +17,7 @@ from taskrec.errors import StillMotionError
 from taskrec.models.base import TemporalModel
 from taskrec.motion import Motion
 from taskrec.recognition.pipeline import MIN_SAMPLES, recognize
-from taskrec.recognition.result import RecognitionResult, RecognizedTask
+from taskrec.recognition.result import POSE_KINDS, RecognitionResult, RecognizedTask
 from taskrec.robot import Robot
 from taskrec.sequence.instances import same_stack, union_tasks
 from taskrec.sequence.law_break import chow_test
@@ -251,7 +251,7 @@ def _with_parts(tasks: list[RecognizedTask]) -> list[RecognizedTask]:
     out = list(tasks)
     names = {t.name for t in tasks}
     for task in tasks:
-        if task.kind != "pose" or task.target is None:
+        if task.kind not in POSE_KINDS or task.target is None:
             continue
         frame = task.frames[0]
         parts = [

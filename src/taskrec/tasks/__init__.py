@@ -6,6 +6,7 @@ from taskrec.tasks.frame import FrameTask
 from taskrec.tasks.gaze import GazeTask
 from taskrec.tasks.orientation import OrientationTask
 from taskrec.tasks.pose import PoseTask
+from taskrec.tasks.pose_decoupled import DecoupledPoseTask
 from taskrec.tasks.position import PositionTask
 from taskrec.tasks.posture import PostureTask
 from taskrec.tasks.relative_position import RelativePositionInATask, RelativePositionTask
@@ -14,6 +15,7 @@ from taskrec.tasks.spec import TASK_KINDS, build_task
 __all__ = [
     "TASK_KINDS",
     "ComTask",
+    "DecoupledPoseTask",
     "FrameTask",
     "GazeTask",
     "OrientationTask",

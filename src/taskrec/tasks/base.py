@@ -151,3 +151,13 @@ def check_dims(dims: Sequence[int] | None, name: str) -> tuple[int, ...]:
     if any(b <= a for a, b in pairwise(out)):
         raise TaskSpecError(f"task '{name}': dims must be increasing without repeats, got {out}")
     return out
+
+
+def skew_rows(vectors: np.ndarray) -> np.ndarray:
+    """``[v]×`` of every row of ``vectors`` ``(T, 3)``, shape ``(T, 3, 3)``."""
+    x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+    zero = np.zeros_like(x)
+    return np.stack(
+        [np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)],
+        axis=1,
+    )

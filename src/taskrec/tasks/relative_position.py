@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from taskrec.kinematics import MotionKinematics
 from taskrec.robot import Robot
-from taskrec.tasks.base import Task, as_vector, check_dims
+from taskrec.tasks.base import Task, as_vector, check_dims, skew_rows
 
 
 class RelativePositionTask(Task):
@@ -112,15 +112,6 @@ class RelativePositionInATask(RelativePositionTask):
         turn = a.rotations.transpose(0, 2, 1)  # R_Aᵀ
         local = (turn @ (b.translations - a.translations)[:, :, None])[:, :, 0]
         rows = turn @ (b.world_linear() - a.world_linear())
-        rows += _skew_rows(local) @ a.jacobians[:, 3:]
+        rows += skew_rows(local) @ a.jacobians[:, 3:]
         return local[:, dims] - self.target, rows[:, dims]
 
-
-def _skew_rows(vectors: np.ndarray) -> np.ndarray:
-    """``[v]×`` of every row of ``vectors`` ``(T, 3)``, shape ``(T, 3, 3)``."""
-    x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
-    zero = np.zeros_like(x)
-    return np.stack(
-        [np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)],
-        axis=1,
-    )

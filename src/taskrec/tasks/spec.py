@@ -13,6 +13,8 @@ kind                          acts on                target / offset
                                                      world axes, applied on the left
 ``pose``                      ``frames: [F]``        ``{translation, rotation}`` (3, 3×3) /
                                                      ``{translation, rotation}`` (3 [m], 3 [rad])
+``pose_decoupled``            ``frames: [F]``        as for ``pose``; error
+                                                     ``[Rᵀ (p - p*), log3(R*ᵀ R)]`` (TSID's)
 ``frame``                     ``frames: [F]``,       as for ``pose`` (the whole placement, also
                               ``dims`` (rows 0..5    the rows not controlled: their part of the
                               of ``log6``, default   target sets the axes the error is taken in)
@@ -41,6 +43,7 @@ from taskrec.tasks.frame import FrameTask
 from taskrec.tasks.gaze import GazeTask
 from taskrec.tasks.orientation import OrientationTask
 from taskrec.tasks.pose import PoseTask
+from taskrec.tasks.pose_decoupled import DecoupledPoseTask
 from taskrec.tasks.position import PositionTask
 from taskrec.tasks.posture import PostureTask
 from taskrec.tasks.relative_position import RelativePositionInATask, RelativePositionTask
@@ -51,6 +54,7 @@ TASK_KINDS: dict[str, type[Task]] = {
         PositionTask,
         OrientationTask,
         PoseTask,
+        DecoupledPoseTask,
         FrameTask,
         ComTask,
         RelativePositionTask,
@@ -65,6 +69,7 @@ _KEYS: dict[str, set[str]] = {
     "position": _COMMON_KEYS | {"frames", "dims"},
     "orientation": _COMMON_KEYS | {"frames"},
     "pose": _COMMON_KEYS | {"frames"},
+    "pose_decoupled": _COMMON_KEYS | {"frames"},
     "frame": _COMMON_KEYS | {"frames", "dims"},
     "com": _COMMON_KEYS | {"dims", "frames"},
     "relative_position": _COMMON_KEYS | {"frames", "dims"},
@@ -76,6 +81,7 @@ _FRAME_COUNT = {
     "position": 1,
     "orientation": 1,
     "pose": 1,
+    "pose_decoupled": 1,
     "frame": 1,
     "relative_position": 2,
     "relative_position_in_a": 2,
@@ -129,6 +135,8 @@ def build_task(robot: Robot, entry: Mapping[str, Any], data0: pin.Data) -> Task:
         task = OrientationTask(robot, frames[0], np.eye(3), gain, name)
     elif kind == "pose":
         task = PoseTask(robot, frames[0], pin.SE3.Identity(), gain, name)
+    elif kind == "pose_decoupled":
+        task = DecoupledPoseTask(robot, frames[0], pin.SE3.Identity(), gain, name)
     elif kind == "frame":
         task = FrameTask(robot, frames[0], pin.SE3.Identity(), gain, entry.get("dims"), name)
     elif kind == "gaze":

@@ -107,11 +107,13 @@ def _format_target(task: RecognizedTask) -> str:
     pose's translation, or the target vector; 3 decimals."""
     import numpy as np
 
+    from taskrec.recognition.result import POSE_KINDS
+
     if task.kind == "gaze":
         return "point " + _numbers(task.point)
     if task.kind == "orientation":
         return "R " + _numbers(np.asarray(task.target).ravel())
-    if task.kind == "pose":
+    if task.kind in POSE_KINDS:
         return "p " + _numbers(task.target["translation"])
     return _numbers(task.target)
 
