@@ -30,3 +30,25 @@ def test_equal_shares_go_to_the_candidate_listed_first() -> None:
     assert best_candidate(problem, [], [(head, share), (torso, share + 10 * TIE)])[0] is torso
     pose = hold("pose:head", "pose")  # a combined feature ranks after a single one
     assert best_candidate(problem, [], [(pose, 2 * share), (torso, share)])[0] is torso
+
+
+def moving(name: str, score: float, noise_score: float = 1e-4) -> CandidateState:
+    """A moving candidate whose fit leaves ``score`` (1 - R²), not known to follow any law."""
+    series = FeatureSeries(Candidate("position", name), np.zeros((4, 3)), np.zeros((4, 3, 5)), 0)
+    fit = SimpleNamespace(score=score, model="pd")
+    return CandidateState(series, fit, True, noise_score=noise_score)
+
+
+def test_without_evidence_the_paper_rule_is_the_last_resort_unless_evidence_only() -> None:
+    """No eligible candidate is explained down to the noise: the best-fitted one is pushed (the
+    paper's rule), or nothing when only candidates with evidence may be; one explained down to
+    the noise is pushed either way."""
+    basis0 = object()
+    problem = SimpleNamespace(total=2.0, basis0=basis0, evidence_only=False)
+    elbow, torso = moving("position:elbow", 5e-3), moving("position:torso", 2e-3)
+    eligible = [(elbow, 0.3), (torso, 0.1)]
+    assert best_candidate(problem, [basis0], eligible)[0] is torso
+    problem.evidence_only = True
+    assert best_candidate(problem, [basis0], eligible) is None
+    hand = moving("position:hand", 1e-4)  # within NOISE_SCORE_MARGIN × its noise score
+    assert best_candidate(problem, [basis0], [*eligible, (hand, 0.05)])[0] is hand

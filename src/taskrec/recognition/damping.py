@@ -26,7 +26,7 @@ import numpy as np
 
 from taskrec.control.controller import SolverSettings
 from taskrec.recognition import projection as proj
-from taskrec.recognition.evidence import CandidateState
+from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.second_order import is_second_order
@@ -96,6 +96,19 @@ def _levels(
             levels.append((cand, basis))
         basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
     return levels
+
+
+def unsupported(
+    problem: Problem, ordered: list[CandidateState], law: SolverSettings
+) -> list[CandidateState]:
+    """The moving tasks of ``ordered`` without evidence: a second-order one that its PD fit does
+    not explain down to the noise, a first-order one that neither its model explains down to
+    the noise nor follows ``law`` below the tasks before it."""
+    missing = [c for c in ordered if is_second_order(c) and not fit_full(c)]
+    for cand, basis in _levels(problem, ordered):
+        if not fit_full(cand) and not consistency(problem, cand.series, basis, law).consistent:
+            missing.append(cand)
+    return missing
 
 
 def stack_law_residual(

@@ -28,6 +28,8 @@ projector onto the null space of what has been explained so far
    paper's rule). Then ``P`` is updated (recursive projector, eq. 4). The loop also stops when
    the motion left is a weighted QP's posture regularizer's (the configuration keeps its
    invariant, :mod:`~taskrec.recognition.regularizer`), which no task of the library explains.
+   When the stack found does not hold, the motion is recognized again as second order
+   (:mod:`~taskrec.recognition.second_order`), with tasks that have evidence only.
 4. **Simplification** (:mod:`~taskrec.recognition.simplify`). The selection is greedy, so a task
    selected early can become redundant (an elbow whose motion the hand's task explains too): each
    task whose removal leaves the remaining motion insignificant is dropped; two tasks are merged
@@ -66,6 +68,7 @@ from typing import Any
 
 import numpy as np
 
+from taskrec.control.controller import SolverSettings
 from taskrec.errors import MotionError
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
@@ -84,6 +87,7 @@ from taskrec.recognition.damping import (
     hypotheses,
     refresh_top_tests,
     stack_law_residual,
+    unsupported,
 )
 from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.fits import fit_pool, gaze_variants
@@ -205,20 +209,40 @@ def _first_or_second_order(
 ) -> tuple[LawEstimate | None, _Stack]:
     """The stack recognized first order, or, when that one does not hold, second order
     (:mod:`taskrec.recognition.second_order`: the PD fits of ``observed``'s candidates where
-    their evidence prefers them) when that one holds; with its damping law. ``observed`` None
-    (a temporal model other than the exponential) keeps the first order."""
+    their evidence prefers them, and only tasks with evidence) when that one holds, or when
+    it has a second-order task, each of its tasks has evidence, and it leaves less of the
+    motion without evidence (:func:`_unexplained`) than the first-order stack; with its
+    damping law. ``observed``
+    None (a temporal model other than the exponential) keeps the first order."""
     first = _under_law(problem, pool, variants)
     if observed is None or _stack_holds(problem, first[1]):
         return first
+    first_unexplained = _unexplained(problem, first[1][1], problem.law)
     refit_second_order(pool, observed.t, observed.full_rate.period)
     if not has_second_order(pool):
         return first
     use_second_order(pool, True)
+    problem.evidence_only = True
     second = _under_law(problem, pool, variants)
+    problem.evidence_only = False
     if _stack_holds(problem, second[1]):
         return second
-    use_second_order(pool, False)  # neither holds: the first order, recognized again
+    ordered = second[1][1]
+    if any(is_second_order(c) for c in ordered) and not unsupported(problem, ordered, problem.law):
+        if _unexplained(problem, ordered, problem.law) < first_unexplained:
+            return second  # supported throughout, and less motion without evidence
+    use_second_order(pool, False)  # the first order, recognized again
     return _under_law(problem, pool, variants)
+
+
+def _unexplained(problem: Problem, ordered: list[CandidateState], law: SolverSettings) -> float:
+    """The share of the motion a stack leaves without evidence: what is left below its tasks
+    that have some (without those that have none,
+    :func:`~taskrec.recognition.damping.unsupported`, under the ``law`` it was recognized
+    under). It does not depend on the order the tasks were selected in."""
+    missing = {id(c) for c in unsupported(problem, ordered, law)}
+    supported = [c for c in ordered if id(c) not in missing]
+    return problem.remaining(supported)[0] / problem.total
 
 
 def _stack_holds(problem: Problem, stack: _Stack) -> bool:

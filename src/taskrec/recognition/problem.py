@@ -62,6 +62,9 @@ class Problem:
         regularizer: The posture of every one-dof joint, whose invariant the motion left below
             the tasks is tested against (:mod:`taskrec.recognition.regularizer`); None: not
             tested.
+        evidence_only: The selection pushes only candidates with evidence (explained by their
+            model or by the law), never the best-fitted one without (the paper's last resort),
+            and stops when none is left (:mod:`taskrec.recognition.second_order`).
     """
 
     v: np.ndarray
@@ -75,6 +78,7 @@ class Problem:
     law: SolverSettings = field(default_factory=lambda: UNDAMPED)
     max_gain: float = np.inf
     regularizer: PostureRegularizer | None = None
+    evidence_only: bool = False
     #: Null spaces of task chains (:meth:`remaining`), keyed by their Jacobians' identities;
     #: each entry keeps those Jacobians alive, so that an identity is never reused.
     _chains: dict[tuple[int, ...], _Chain] = field(default_factory=dict, repr=False)

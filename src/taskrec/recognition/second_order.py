@@ -3,10 +3,10 @@ inverse-dynamics controller such as TSID) rather than ``ė = -λ e``.
 
 When the first-order stack does not hold (below), each moving candidate that its exponential
 (step 2 of :mod:`taskrec.recognition.pipeline`) does not explain down to the noise is fitted
-by the PD model (:class:`taskrec.models.pd.PDModel`), and that fit is kept aside where its evidence
-prefers it: the smaller BIC (:func:`taskrec.models.evidence.compare_evidence`), which charges
-the PD model for its extra parameters. A candidate the exponential explains down to the noise
-shows no sign of a second order, so it is not fitted again.
+by the PD model (:class:`taskrec.models.pd.PDModel`), and that fit is kept aside where its
+evidence prefers it: the smaller BIC (:func:`taskrec.models.evidence.compare_evidence`), which
+charges the PD model for its extra parameters. A candidate the exponential explains down to
+the noise shows no sign of a second order, so it is not fitted again.
 
 Which order the motion has is decided for the whole stack, not per candidate: a lower task of a
 first-order stack is no exponential either (the tasks above block it), and a PD response, two
@@ -15,6 +15,23 @@ flexibility alone. So the motion is recognized first order first, the simpler hy
 when that stack does not hold (motion left unexplained, or a task that follows neither its
 model nor the controller's law) is it recognized again with the PD fits in place
 (:func:`use_second_order`), and that stack is kept when it holds.
+
+That second selection pushes only candidates with evidence (``Problem.evidence_only``): a hold,
+a task its model explains down to the noise, or a first-order task that follows the law; it
+never falls back on the paper's last resort, the best-fitted candidate, and stops instead,
+leaving the rest unexplained (``complete`` False). The reason is what a second-order motion
+leaves below its tasks: an inverse-dynamics controller's posture regularizer is a slow PD
+(TSID's), which keeps no invariant (:mod:`taskrec.recognition.regularizer`), and the paper's
+rule would invent tasks for its motion (an elbow, the torso, a pose of the other hand, fitted
+to 1e-3 at best). When neither stack holds, the second-order one is kept if it has a
+second-order task, each of its tasks has evidence, and it leaves less of the motion without
+evidence than the first-order one: the motion left below the tasks that have evidence,
+leaving out those that neither their model nor the law explains
+(:func:`taskrec.recognition.damping.unsupported`). A partial stack of supported tasks then says
+more than a complete one of invented tasks; a damped first-order stack with one task off its
+law under noise keeps its place against a second-order reading that leaves most of the motion
+unexplained, or that has a task without evidence itself. (Without a second-order task it is
+the first-order hypothesis with tasks left out, and the first-order stack stands.)
 
 A second-order task does not follow the first-order controller law that
 :mod:`taskrec.recognition.law` tests, so it is placed by its own fit: when its PD fit explains

@@ -20,6 +20,9 @@ from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 #: remaining motion (the head's and the torso's orientation once the neck is explained) tie
 #: exactly, up to the rounding of their projections.
 TIE = 1e-9
+#: Why an ``evidence_only`` selection stops when motion is left that no candidate with evidence
+#: explains.
+NO_EVIDENCE = "no candidate with evidence explains a significant part of the rest"
 #: Candidates that combine two features rank after single features fitted as well.
 COMPLEXITY = {
     "pose": 2,
@@ -57,7 +60,7 @@ def best_candidate(
     bases: list[proj.NullSpace],
     eligible: list[tuple[CandidateState, float]],
     more_bases: Callable[[], list[proj.NullSpace]] | None = None,
-) -> tuple[CandidateState, float]:
+) -> tuple[CandidateState, float] | None:
     """The candidate to push among the eligible ``(candidate, explained energy)``.
 
     Acceptable candidates are holds, moving candidates fully explained by their model, and
@@ -70,7 +73,8 @@ def best_candidate(
     relative position: Occam), then the one explaining the most remaining motion: a candidate
     dragged along by another task's motion may fit an exponential nearly as well, but it
     explains less of the motion. Without an acceptable candidate, the best-fitted moving one
-    (the paper's rule). The law is tested in that order and only until a candidate passes."""
+    (the paper's rule), or None when the problem asks for ``evidence_only``. The law is tested
+    in that order and only until a candidate passes."""
 
     def key(item: tuple[CandidateState, float]) -> tuple[int, float]:
         # Shares equal to TIE of the motion are one share: the first candidate of the library
@@ -94,6 +98,8 @@ def best_candidate(
             extra = more_bases() if extra is None else extra
             if any(consistency(problem, cand.series, b).consistent for b in extra):
                 return item
+    if problem.evidence_only:
+        return None
     moving = [item for item in eligible if item[0].moving]
     if moving:
         return min(moving, key=lambda item: (item[0].score, -item[1]))
@@ -155,9 +161,14 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
             selection.complete = remaining <= problem.threshold(noise)
             return selection
         bases = _tested_bases(problem, basis, selection.tasks)
-        cand, gain = best_candidate(
+        best = best_candidate(
             problem, bases, eligible, lambda: _exclusion_bases(problem, selection.tasks)
         )
+        if best is None:
+            selection.criterion = NO_EVIDENCE
+            selection.complete = False
+            return selection
+        cand, gain = best
         cand.explained = gain / problem.total
         selection.tasks.append(cand)
         cand.selected = len(selection.tasks)
