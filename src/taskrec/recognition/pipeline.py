@@ -212,8 +212,8 @@ def _first_or_second_order(
     their evidence prefers them, and only tasks with evidence) when that one holds, or when
     it has a second-order task, each of its tasks has evidence, and it leaves less of the
     motion without evidence (:func:`_unexplained`) than the first-order stack; with its
-    damping law. ``observed``
-    None (a temporal model other than the exponential) keeps the first order."""
+    damping law. ``observed`` None (a temporal model other than the exponential) keeps the
+    first order."""
     first = _under_law(problem, pool, variants)
     if observed is None or _stack_holds(problem, first[1]):
         return first
@@ -223,8 +223,10 @@ def _first_or_second_order(
         return first
     use_second_order(pool, True)
     problem.evidence_only = True
-    second = _under_law(problem, pool, variants)
-    problem.evidence_only = False
+    try:
+        second = _under_law(problem, pool, variants)
+    finally:
+        problem.evidence_only = False
     if _stack_holds(problem, second[1]):
         return second
     ordered = second[1][1]
@@ -236,10 +238,11 @@ def _first_or_second_order(
 
 
 def _unexplained(problem: Problem, ordered: list[CandidateState], law: SolverSettings) -> float:
-    """The share of the motion a stack leaves without evidence: what is left below its tasks
-    that have some (without those that have none,
-    :func:`~taskrec.recognition.damping.unsupported`, under the ``law`` it was recognized
-    under). It does not depend on the order the tasks were selected in."""
+    """The share of the motion's energy a stack leaves without evidence: what is left below
+    those of its tasks that have evidence, the others
+    (:func:`~taskrec.recognition.damping.unsupported` under ``law``, the law the stack was
+    recognized under) left out. Unlike the shares credited to tasks at selection, it does not
+    depend on the order they were selected in."""
     missing = {id(c) for c in unsupported(problem, ordered, law)}
     supported = [c for c in ordered if id(c) not in missing]
     return problem.remaining(supported)[0] / problem.total
