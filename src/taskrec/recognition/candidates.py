@@ -7,8 +7,9 @@ JSON) is a list of such entries; mappings are parsed into :class:`Candidate` onc
 (:func:`check_candidates`), and recognition works on the dataclass.
 
 The default library of a humanoid (:func:`default_candidates`): both hands (position,
-orientation, pose, and the translation rows of their local SE(3) error, ``frame:<hand>[012]``,
-the error of pink's, mink's and TSID's frame tasks without orientation cost), the head
+orientation, pose, TSID's decoupled pose, and the translation rows of their local SE(3) error,
+``frame:<hand>[012]``, the error of pink's, mink's and TSID's frame tasks without orientation
+cost), the head
 (position, its frame rows, orientation, gaze), both feet (position, pose), both elbows
 (position, frame rows), the torso (position, frame rows, orientation), the centre of mass
 (xy and xyz), the hands' and the feet's relative positions, the right hand's position in the

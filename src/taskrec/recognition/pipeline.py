@@ -217,10 +217,10 @@ def _first_or_second_order(
     first = _under_law(problem, pool, variants)
     if observed is None or _stack_holds(problem, first[1]):
         return first
-    first_unexplained = _unexplained(problem, first[1][1], problem.law)
     refit_second_order(pool, observed.t, observed.full_rate.period)
     if not has_second_order(pool):
         return first
+    first_unexplained = _unexplained(problem, first[1][1], problem.law)  # its first-order fits
     use_second_order(pool, True)
     problem.evidence_only = True
     try:

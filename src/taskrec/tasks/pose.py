@@ -31,7 +31,7 @@ class PoseTask(FrameTask):
         gain: float,
         name: str | None = None,
     ) -> None:
-        super().__init__(robot, frame, target, gain, ALL_ROWS, name or f"pose:{frame}")
+        super().__init__(robot, frame, target, gain, ALL_ROWS, name or f"{self.kind}:{frame}")
 
     def spec(self) -> dict[str, Any]:
         entry = super().spec()

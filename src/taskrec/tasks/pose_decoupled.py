@@ -3,15 +3,12 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pinocchio as pin
 
 from taskrec.kinematics import MotionKinematics
 from taskrec.robot import Robot
-from taskrec.tasks.frame import FrameTask
-from taskrec.tasks.pose import ALL_ROWS
+from taskrec.tasks.pose import PoseTask
 
 
 def decoupled_log(
@@ -37,14 +34,15 @@ def decoupled_log(
     return np.hstack([translations - target.translation, angular]), factor
 
 
-class DecoupledPoseTask(FrameTask):
+class DecoupledPoseTask(PoseTask):
     """Drive a frame's placement to a target, translation and rotation taken apart.
 
     ``e = [p - p*, log3(R*ᵀ R)]``: the origin's offset [m] in world axes, then the rotation
     [rad] in the frame's local axes; ``J = [[R, 0], [0, Jlog3]] · J_LOCAL``
-    (:func:`decoupled_log`). It has the rows of a :class:`~taskrec.tasks.PoseTask`, whose
-    ``log6(M*⁻¹ M)`` couples the translation with the rotation (``V⁻¹(θ) R*ᵀ (p - p*)``); the
-    two agree to first order, and differ by terms of order ``|θ| |p - p*|``.
+    (:func:`decoupled_log`). It is a :class:`~taskrec.tasks.PoseTask` (the same rows, target and
+    stack entry) with another error: the pose's ``log6(M*⁻¹ M)`` couples the translation with
+    the rotation (``V⁻¹(θ) R*ᵀ (p - p*)``); the two agree to first order, and differ by terms of
+    order ``|θ| |p - p*|``.
 
     This is the task TSID's ``TaskSE3Equality`` runs in local axes. It writes the translation
     error ``Rᵀ (p* - p)`` and the velocity ``Rᵀ ṗ`` in the frame's axes and asks their
@@ -55,17 +53,6 @@ class DecoupledPoseTask(FrameTask):
     """
 
     kind = "pose_decoupled"
-
-    def __init__(
-        self,
-        robot: Robot,
-        frame: str,
-        target: pin.SE3,
-        gain: float,
-        name: str | None = None,
-    ) -> None:
-        label = name or f"pose_decoupled:{frame}"
-        super().__init__(robot, frame, target, gain, ALL_ROWS, label)
 
     def _at(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
         placement = data.oMf[self.frame_id]
@@ -84,8 +71,3 @@ class DecoupledPoseTask(FrameTask):
         path = kinematics.frame(self.frame_id)
         errors, factor = decoupled_log(path.rotations, path.translations, self.target)
         return errors, factor @ path.jacobians
-
-    def spec(self) -> dict[str, Any]:
-        entry = super().spec()
-        del entry["dims"]
-        return entry

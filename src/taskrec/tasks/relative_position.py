@@ -114,4 +114,3 @@ class RelativePositionInATask(RelativePositionTask):
         rows = turn @ (b.world_linear() - a.world_linear())
         rows += skew_rows(local) @ a.jacobians[:, 3:]
         return local[:, dims] - self.target, rows[:, dims]
-
