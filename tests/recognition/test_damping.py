@@ -57,12 +57,16 @@ def test_a_motion_nothing_damps_keeps_no_damping() -> None:
 @pytest.mark.parametrize(("damping", "threshold"), [(0.2, 0.1), (0.1, 1e9)])
 def test_the_damping_of_another_controller_is_found(damping: float, threshold: float) -> None:
     # Scenario 3 has a task the controller damps low in the stack: under no damping it fails
-    # the law test, under the true law it passes.
+    # the law test, under the true law it passes. Damped everywhere (a constant damping), the
+    # stack follows the law less closely: the damped elbow is found without evidence, so it is
+    # left out of the stack (listed as unsupported) and the verdict is partial.
     result = taskrec.recognize(_talos(), _damped(3, damping, threshold))
     law = result.info["damping_law"]
     assert law["estimated"] and law["estimate"]["adopted"]
     assert law["damping"] == pytest.approx(damping)
-    assert _moving(result) == _truth(_scenario(3))
+    unsupported = [t.name for t in result.unsupported]
+    assert sorted(_moving(result) + unsupported) == _truth(_scenario(3))
+    assert result.complete == (not unsupported)
 
 
 def test_a_given_law_is_used_as_given() -> None:

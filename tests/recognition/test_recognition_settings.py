@@ -32,6 +32,8 @@ def test_to_dict_is_json_and_round_trips() -> None:
 def test_partial_dict_keeps_defaults() -> None:
     settings = settings_from_dict({"floor": 0.01, "controller": {"damping": 0.2}}, "x")
     assert settings.floor == 0.01
+    assert settings.unexplained == RecognitionSettings().unexplained == 0.002
+    assert settings_from_dict({"unexplained": 0.05}, "x").unexplained == 0.05
     assert settings.controller.damping == 0.2
     default = RecognitionSettings()
     assert settings.significance == default.significance
@@ -64,6 +66,8 @@ def test_ints_and_yaml_exponent_strings_are_numbers() -> None:
         ({"significance": 0.0}, "significance"),
         ({"floor": -0.1}, "floor"),
         ({"floor": 1.0}, "floor"),
+        ({"unexplained": -0.01}, "unexplained"),
+        ({"unexplained": 1.5}, "unexplained"),
         ({"decision_step": float("nan")}, "decision_step"),
         ({"decision_step": float("inf")}, "decision_step"),
         ({"window": 4}, "window"),

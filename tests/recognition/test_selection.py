@@ -6,6 +6,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+import taskrec
+from taskrec.control.stackfile import scenario_from_dict
 from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.features import FeatureSeries
@@ -52,3 +54,36 @@ def test_without_evidence_the_paper_rule_is_the_last_resort_unless_evidence_only
     assert best_candidate(problem, [basis0], eligible) is None
     hand = moving("position:hand", 1e-4)  # within NOISE_SCORE_MARGIN × its noise score
     assert best_candidate(problem, [basis0], [*eligible, (hand, 0.05)])[0] is hand
+
+
+def test_candidates_explaining_the_same_motion_are_listed_as_alternatives(
+    talos: taskrec.Robot,
+) -> None:
+    """The elbow alone and the elbow with a neck joint that does not move explain the same
+    motion equally well: the result names one and lists the other beside it, and each gets
+    half of the confidence."""
+    stack = {
+        "robot": "talos",
+        "dt": 0.005,
+        "duration": 2.0,
+        "contacts": ["left_foot", "right_foot"],
+        "tasks": [
+            {"kind": "posture", "joints": ["arm_right_4_joint"], "gain": 2.0, "offset": [-0.4]}
+        ],
+    }
+    motion = scenario_from_dict(stack).simulate(noisy=False)
+    candidates = [
+        {"name": "elbow", "kind": "posture", "joints": ["arm_right_4_joint"]},
+        {
+            "name": "elbow_and_neck",
+            "kind": "posture",
+            "joints": ["arm_right_4_joint", "head_2_joint"],
+        },
+        {"kind": "position", "frames": ["left_hand"]},
+    ]
+    result = taskrec.recognize(talos, motion, candidates=candidates)
+    (task,) = result.moving
+    assert task.name == "elbow" and task.alternatives == ["elbow_and_neck"]
+    assert task.confidence is not None and 0.4 < task.confidence <= 0.5
+    alone = taskrec.recognize(talos, motion, candidates=[candidates[0], candidates[2]])
+    assert alone.moving[0].alternatives == [] and alone.moving[0].confidence > 0.8

@@ -9,11 +9,15 @@ import numpy as np
 from taskrec.models.exponential import ExponentialParams, gain_at_period
 from taskrec.models.pd import PDParams, discrete_gains
 from taskrec.recognition import projection as proj
+from taskrec.recognition.confidence import confidence, numbers
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.features import target_from_final, target_json
 from taskrec.recognition.priority import HOLD, Estimate
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.result import RecognizedTask
+from taskrec.recognition.verdict import HOLD as HOLD_EVIDENCE
+from taskrec.recognition.verdict import NONE as NO_EVIDENCE
+from taskrec.recognition.verdict import support
 
 #: Kinds whose ``dims`` the result reports (all three axes, or the translation rows of a frame's
 #: ``log6``, when the candidate names none).
@@ -62,7 +66,50 @@ def recognized_task(
         stiffness=stiffness,
         damping=damping,
         damping_ratio=ratio,
+        alternatives=[other.name for other in cand.alternatives],
     )
+
+
+def rated_tasks(
+    problem: Problem,
+    ordered: list[CandidateState],
+    estimates: dict[str, Estimate],
+    evidence: dict[str, str],
+    shares: list[float],
+    periods: tuple[float, float],
+) -> list[RecognizedTask]:
+    """The result entries of the stack ``ordered`` (:func:`recognized_task`) with their
+    evidence, support and confidence (:mod:`taskrec.recognition.confidence`), and as
+    ``explained`` the drop of the remaining-motion curve ``shares`` at each."""
+    tasks = [recognized_task(c, estimates[c.name], periods) for c in ordered]
+    for k, (task, cand) in enumerate(zip(tasks, ordered, strict=True)):
+        kind = HOLD_EVIDENCE if not task.moving else evidence[task.name]
+        _rate(task, kind, cand, support(problem, ordered, cand))
+        task.explained = shares[k] - shares[k + 1]
+    return tasks
+
+
+def unsupported_tasks(
+    problem: Problem,
+    ordered: list[CandidateState],
+    dropped: list[tuple[CandidateState, Estimate]],
+    periods: tuple[float, float],
+) -> list[RecognizedTask]:
+    """The result entries of the tasks left out of the stack ``ordered`` without evidence,
+    each with its support beside the stack."""
+    tasks = [recognized_task(c, estimate, periods) for c, estimate in dropped]
+    for task, (cand, _) in zip(tasks, dropped, strict=True):
+        _rate(task, NO_EVIDENCE, cand, support(problem, [*ordered, cand], cand))
+    return tasks
+
+
+def _rate(task: RecognizedTask, evidence: str, cand: CandidateState, share: float) -> None:
+    """Set ``task``'s evidence, noise score, ``support`` and confidence; indistinguishable
+    alternatives share the probability of being the true one."""
+    task.evidence, task.noise_score, task.support = evidence, cand.noise_score, share
+    score = task.score if task.moving else None
+    alike = 1 + len(task.alternatives)
+    task.confidence = confidence(numbers(evidence, score, cand.noise_score, share)) / alike
 
 
 def _reported_pd(params: PDParams, periods: tuple[float, float] | None) -> tuple[float, float]:

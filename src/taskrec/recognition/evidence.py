@@ -6,7 +6,7 @@ bookkeeping; with the thresholds that decide when a candidate is explained down 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,6 +37,11 @@ class CandidateState:
             (:mod:`taskrec.recognition.second_order`); None otherwise.
         second_order: Its PD fit when evidence prefers it to the exponential, kept aside
             until the motion is recognized as second order; None otherwise.
+        alternatives: Candidates that explain the same motion as well when it was selected
+            (:func:`taskrec.recognition.selection.alternatives`).
+        law_at_selection: The selection pushed it because it follows the controller's law
+            below some of the tasks selected before it (:func:`~taskrec.recognition.selection.
+            best_candidate`).
     """
 
     series: FeatureSeries
@@ -48,6 +53,8 @@ class CandidateState:
     top: Consistency | None = None
     first_order: Fit | None = None
     second_order: Fit | None = None
+    alternatives: list[CandidateState] = field(default_factory=list)
+    law_at_selection: bool = False
 
     @property
     def name(self) -> str:

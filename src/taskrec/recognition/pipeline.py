@@ -53,6 +53,15 @@ projector onto the null space of what has been explained so far
    noise σ plus ``resolution``, the test of a moving feature) is a hold that higher tasks or the
    controller's damping keep from holding exactly, and is reported as one.
 
+6. **Verdict** (:mod:`~taskrec.recognition.verdict`, :mod:`~taskrec.recognition.confidence`,
+   :mod:`~taskrec.recognition.plausibility`). Each task's evidence: a hold, its model explains
+   it down to the noise, or it follows the law; tasks without (pushed by the paper's last
+   resort) are left out of the stack and listed as ``unsupported``, and the stack is ordered
+   again without them. The verdict is ``explained`` when the tasks with evidence leave no more
+   than the share of the motion the settings accept unexplained, else ``partial`` (with how
+   much is left, and when) or ``unexplained``; each task gets a confidence, and the result
+   warnings on what no robot could have run.
+
 Significance, derived from the data: with ``N`` the energy that the estimated velocity noise
 alone would give to the same quantity, a remaining motion is insignificant when
 ``E ≤ κ N + ε E_0`` and a candidate's share is significant when ``E_c > κ N_c + ε E_0``
@@ -73,8 +82,9 @@ from taskrec.errors import MotionError
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
-from taskrec.recognition.assembly import recognized_task, remaining_history
+from taskrec.recognition.assembly import rated_tasks, remaining_history, unsupported_tasks
 from taskrec.recognition.candidates import (
+    Candidate,
     CandidateLike,
     check_candidates,
     default_candidates,
@@ -93,10 +103,12 @@ from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.fits import fit_pool, gaze_variants
 from taskrec.recognition.holds import with_holds
 from taskrec.recognition.observation import Observation, observe
+from taskrec.recognition.plausibility import plausibility_warnings
+from taskrec.recognition.priority import HOLD as HOLD_SOURCE
 from taskrec.recognition.priority import Estimate, order
 from taskrec.recognition.problem import UNDAMPED, Problem
 from taskrec.recognition.regularizer import posture_regularizer, regularizer_test
-from taskrec.recognition.result import RecognitionResult
+from taskrec.recognition.result import EXPLAINED, RecognitionResult
 from taskrec.recognition.second_order import (
     has_second_order,
     is_second_order,
@@ -106,6 +118,7 @@ from taskrec.recognition.second_order import (
 from taskrec.recognition.selection import Selection, select
 from taskrec.recognition.settings import RecognitionSettings
 from taskrec.recognition.simplify import Variants, simplify
+from taskrec.recognition.verdict import HOLD, NONE, evidence_of, judge, support
 from taskrec.robot import Robot
 
 #: Fewest samples a motion needs for recognition.
@@ -133,17 +146,12 @@ def recognize(
         settings: Thresholds (:class:`RecognitionSettings`).
 
     Returns:
-        The recognized stack; ``complete`` is False when motion remains that no candidate
-        explains. Its ``settings`` are the thresholds used.
-    """
+        The recognized stack with its verdict, the tasks left out of it, its warnings, and
+        the thresholds used (``settings``)."""
     started, settings = time.perf_counter(), settings or RecognitionSettings()
     model = model or ExponentialModel()
-    motion = motion.check_robot(robot)
-    if len(motion) < MIN_SAMPLES:
-        raise MotionError(f"too few samples to recognize tasks: {len(motion)} (at least 10)")
-    library = (
-        default_candidates(robot) if candidates is None else check_candidates(robot, candidates)
-    )
+    motion = _checked(robot, motion)
+    library = _library(robot, candidates)
     observed = observe(robot, motion, settings)  # 0. velocities
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
     problem = prior.problem
@@ -152,24 +160,43 @@ def recognize(
     variants = gaze_variants(prior, observed, model)
     second = observed if isinstance(model, ExponentialModel) else None
     law, stack = _first_or_second_order(problem, pool, variants, second)  # 3.-5.
-    selection, ordered, estimates = stack[0], stack[1], with_holds(stack[1], stack[2], settings)
+    selection, ordered, estimates, evidence, dropped = _with_evidence(problem, stack, second)
     shares = remaining_history(problem, ordered)
     stop = _stop(problem, selection, ordered, shares[-1])
-    info = _info(observed, prior, contacts is not None, len(pool), model) | {
-        "damping_law": _law_info(problem, law)
-    }
+    verdict = judge(problem, ordered, evidence, observed.t, [cand.name for cand, _ in dropped])
+    info = _info(observed, prior, contacts is not None, len(pool), model)
+    info["damping_law"] = _law_info(problem, law)
     gain_periods = (observed.full_rate.period, settings.control_period or observed.full_rate.period)
+    tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods)
+    unsupported = unsupported_tasks(problem, ordered, dropped, gain_periods)
+    warnings = plausibility_warnings(robot, motion, tasks, gain_periods[1])
     info["seconds"] = time.perf_counter() - started
     return RecognitionResult(
         robot.name,
         list(prior.contacts),
-        [recognized_task(c, estimates[c.name], gain_periods) for c in ordered],
+        tasks,
         shares,
         stop,
-        _complete(stop, selection),
+        verdict.state == EXPLAINED,
         info,
         settings=settings,
+        verdict=verdict,
+        warnings=warnings,
+        unsupported=unsupported,
     )
+
+
+def _library(robot: Robot, candidates: Sequence[CandidateLike] | None) -> list[Candidate]:
+    """The candidates asked for, checked, or the robot's default library."""
+    return default_candidates(robot) if candidates is None else check_candidates(robot, candidates)
+
+
+def _checked(robot: Robot, motion: Motion) -> Motion:
+    """``motion`` checked against ``robot``, with enough samples to recognize tasks."""
+    motion = motion.check_robot(robot)
+    if len(motion) < MIN_SAMPLES:
+        raise MotionError(f"too few samples to recognize tasks: {len(motion)} (at least 10)")
+    return motion
 
 
 def _stack(
@@ -302,6 +329,65 @@ def _law_info(problem: Problem, law: LawEstimate | None) -> dict[str, Any]:
     return used if law is None else used | {"estimate": law.to_dict()}
 
 
+def _with_evidence(
+    problem: Problem, stack: _Stack, controller: Observation | None
+) -> tuple[
+    Selection,
+    list[CandidateState],
+    dict[str, Estimate],
+    dict[str, str],
+    list[tuple[CandidateState, Estimate]],
+]:
+    """The stack without its tasks that have no evidence or no support
+    (:mod:`taskrec.recognition.verdict`, :func:`_left_out`): its selection, its tasks in
+    priority order with their estimates (holds included,
+    :func:`~taskrec.recognition.holds.with_holds`) and evidence, ordered again without the
+    others (a task's evidence is tested below the tasks before it, so it is tested again), and
+    the tasks left out, with their estimates in the stack they were found in. Without
+    ``controller`` (the observation of a motion recognized with the exponential model: only a
+    controller's model and law can give a task evidence; a human motion's models are
+    approximate, and its tasks keep the paper's rule), no task is left out."""
+    selection, ordered, estimates = stack
+    settings = problem.settings
+    dropped: list[tuple[CandidateState, Estimate]] = []
+    estimates = with_holds(ordered, estimates, settings)
+    evidence = _evidence(problem, ordered, estimates)
+    out = _left_out(problem, ordered, evidence) if controller is not None else []
+    while out:
+        dropped += [(c, estimates[c.name]) for c in out]
+        gone = {id(c) for c in out}
+        ordered, estimates = order(problem, [c for c in ordered if id(c) not in gone])
+        estimates = with_holds(ordered, estimates, settings)
+        evidence = _evidence(problem, ordered, estimates)
+        out = _left_out(problem, ordered, evidence)
+    return selection, ordered, estimates, evidence, dropped
+
+
+def _left_out(
+    problem: Problem, ordered: list[CandidateState], evidence: dict[str, str]
+) -> list[CandidateState]:
+    """The tasks of ``ordered`` to leave out next: all those without evidence, else the one
+    with the least support when that is below 1 (:func:`~taskrec.recognition.verdict.support`:
+    what it alone explains, given the rest, is insignificant by the selection's own test, so
+    the rest explains the motion as well without it; one at a time, since two tasks that
+    explain the same motion each have no support while the other is there)."""
+    missing = [c for c in ordered if evidence[c.name] == NONE]
+    if missing or len(ordered) < 2:
+        return missing
+    weakest = min(ordered, key=lambda c: support(problem, ordered, c))
+    return [weakest] if support(problem, ordered, weakest) < 1.0 else []
+
+
+def _evidence(
+    problem: Problem, ordered: list[CandidateState], estimates: dict[str, Estimate]
+) -> dict[str, str]:
+    """Each task's evidence (:func:`~taskrec.recognition.verdict.evidence_of`), ``hold`` for a
+    moving candidate whose estimate is a hold (its target is its initial value)."""
+    evidence = evidence_of(problem, ordered, problem.law)
+    holds = {name: HOLD for name, estimate in estimates.items() if estimate.source == HOLD_SOURCE}
+    return evidence | {name: kind for name, kind in holds.items() if name in evidence}
+
+
 def _stop(
     problem: Problem, selection: Selection, ordered: list[CandidateState], left: float
 ) -> dict[str, Any]:
@@ -315,13 +401,6 @@ def _stop(
     if regularized is not None and regularized.follows:
         stop["regularizer"] = {"target": "first sample", "explained": regularized.explained}
     return stop
-
-
-def _complete(stop: dict[str, Any], selection: Selection) -> bool:
-    """True when the motion left after every task is within its threshold or follows a posture
-    regularizer, and the selection ended with nothing significant left unexplained."""
-    left_explained = stop["value"] <= stop["threshold"] or "regularizer" in stop
-    return bool(left_explained) and selection.complete
 
 
 def _info(

@@ -93,10 +93,12 @@ def best_candidate(
             b is not problem.basis0 and consistency(problem, cand.series, b).consistent
             for b in bases
         ):
+            cand.law_at_selection = True
             return item
         if more_bases is not None:
             extra = more_bases() if extra is None else extra
             if any(consistency(problem, cand.series, b).consistent for b in extra):
+                cand.law_at_selection = True
                 return item
     if problem.evidence_only:
         return None
@@ -108,17 +110,20 @@ def best_candidate(
 
 def _eligible(
     problem: Problem, basis: proj.NullSpace, u: np.ndarray, free: list[CandidateState]
-) -> list[tuple[CandidateState, float]]:
+) -> tuple[list[tuple[CandidateState, float]], dict[str, float]]:
     """The candidates of ``free`` whose share of the motion left by ``basis`` (coordinates
-    ``u``) is significant, with that share [rad²/s]."""
+    ``u``) is significant, with that share [rad²/s]; and by name, what noise alone gives each
+    share [rad²/s]."""
     gains, gain_noises = shares(
         problem.weights, basis, u, [c.series.jacobians for c in free], problem.sigma_v
     )
-    return [
+    items = [
         (cand, float(gain))
         for cand, gain, gain_noise in zip(free, gains, gain_noises, strict=True)
         if gain > problem.threshold(float(gain_noise))
     ]
+    noises = {cand.name: float(noise) for cand, noise in zip(free, gain_noises, strict=True)}
+    return items, noises
 
 
 def _tested_bases(
@@ -137,25 +142,33 @@ def _tested_bases(
 def select(problem: Problem, pool: list[CandidateState]) -> Selection:
     """The selection loop of section III.A (module doc of the pipeline, step 3): sets the
     pushed candidates' ``explained`` and ``selected``. It stops when the motion left is at the
-    noise level, or follows the problem's posture regularizer
+    noise level (within the settings' ``floor``, or the share they accept ``unexplained``, when
+    larger), or follows the problem's posture regularizer
     (:mod:`taskrec.recognition.regularizer`), or when no candidate explains a significant part
     of it."""
     selection = Selection()
     basis = problem.basis0
     chosen: set[str] = conventions_only(pool)
+    for cand in pool:
+        cand.law_at_selection = False
     while True:
         u = proj.coordinates(basis, problem.v)
         remaining = proj.energy(problem.weights, u)
         noise = proj.noise_energy(problem.weights, basis, problem.sigma_v)
-        if remaining - noise <= problem.settings.floor * problem.total:
-            selection.criterion = "remaining motion at the noise level"
+        floor, accepted = problem.settings.floor, problem.settings.unexplained
+        if remaining - noise <= max(floor, accepted) * problem.total:
+            selection.criterion = (
+                "remaining motion at the noise level"
+                if accepted <= floor
+                else "remaining motion within the share accepted unexplained"
+            )
             return selection
         regularized = regularizer_test(problem, problem.regularizer, basis)
         if regularized is not None and regularized.follows:
             selection.criterion = "remaining motion follows a posture regularizer"
             selection.regularizer = regularized
             return selection
-        eligible = _eligible(problem, basis, u, [c for c in pool if c.name not in chosen])
+        eligible, noises = _eligible(problem, basis, u, [c for c in pool if c.name not in chosen])
         if not eligible:
             selection.criterion = "no candidate explains a significant part of the rest"
             selection.complete = remaining <= problem.threshold(noise)
@@ -174,6 +187,34 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
         cand.selected = len(selection.tasks)
         chosen.add(cand.name)
         basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+        cand.alternatives = alternatives(problem, best, eligible, noises, basis)
+
+
+def alternatives(
+    problem: Problem,
+    best: tuple[CandidateState, float],
+    eligible: list[tuple[CandidateState, float]],
+    noises: dict[str, float],
+    after: proj.NullSpace,
+) -> list[CandidateState]:
+    """The eligible candidates that explain the same motion as the one pushed, ``best``: as
+    simple, acceptable by their own evidence (a hold, a fit down to the noise, or the law
+    directly below the contacts), with a share that differs from its share by no more than
+    the significance threshold of that difference (``κ`` times what noise gives the larger
+    share, ``noises``, plus ``ε E_0``: a smaller difference is no evidence), and nothing
+    significant left to explain once it is pushed (``after``). The selection still pushes one
+    of them (the first of the library among those tied, :func:`best_candidate`); the result
+    lists the others."""
+    cand, gain = best
+    close = [
+        other
+        for other, share in eligible
+        if other is not cand
+        and complexity(other) == complexity(cand)
+        and (not other.moving or fully_explained(other))
+        and abs(share - gain) <= problem.threshold(max(noises[cand.name], noises[other.name]))
+    ]
+    return [other for other in close if not problem.explains(other, after)]
 
 
 def conventions_only(pool: list[CandidateState]) -> set[str]:

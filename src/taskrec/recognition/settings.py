@@ -9,6 +9,7 @@ motion)::
 
     significance: 3.0
     floor: 0.002
+    unexplained: 0.01
     decision_step: 0.05
     controller:
       damping: 0.1
@@ -37,7 +38,12 @@ class RecognitionSettings:
 
     Attributes:
         significance: ``κ``, multiple of the noise-only energy a share must exceed.
-        floor: ``ε``, share of the motion's energy below which remaining motion is insignificant.
+        floor: ``ε``, share of the motion's energy below which remaining motion is insignificant
+            (what kinematics does not model exactly; it also bounds a task's share from below).
+        unexplained: Share of the motion's energy (beyond its noise) the user accepts left
+            unexplained: the selection stops once no more is left, and the verdict
+            (:mod:`taskrec.recognition.verdict`) is ``explained`` when the tasks with evidence
+            leave no more. The default is ``floor``: what kinematics does not model exactly.
         moving_snr: A feature moves when its RMS variation exceeds this many noise σ
             (plus ``resolution``).
         resolution: Smallest feature variation that counts as motion [m, rad].
@@ -63,6 +69,7 @@ class RecognitionSettings:
 
     significance: float = 3.0
     floor: float = 2e-3
+    unexplained: float = 2e-3
     moving_snr: float = 5.0
     resolution: float = 1e-4
     feasibility: float = 1e-5
@@ -79,6 +86,7 @@ _FloatRange = tuple[float, bool, float | None]
 _RECOGNITION_FLOATS: dict[str, _FloatRange] = {
     "significance": (0.0, False, None),
     "floor": (0.0, True, 1.0),
+    "unexplained": (0.0, True, 1.0),
     "moving_snr": (0.0, True, None),
     "resolution": (0.0, True, None),
     "feasibility": (0.0, True, None),
