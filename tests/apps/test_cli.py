@@ -219,7 +219,9 @@ def test_recognize_with_a_candidate_file(scale_motion: Path, tmp_path: Path) -> 
     )
     result = run("recognize", str(scale_motion), "--candidates", str(candidates), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert "incomplete" in result.stdout  # the right hand and the holds are not candidates
+    # The right hand and the holds are not candidates: the verdict says partial, and when.
+    assert "verdict: partial" in result.stdout and "unexplained at 0.00-" in result.stdout
+    assert "incomplete" in result.stdout
     bad = tmp_path / "bad.yaml"
     bad.write_text("- {kind: position, frames: [left_hand], target: [1, 2, 3]}\n")
     result = run("recognize", str(scale_motion), "--candidates", str(bad), cwd=tmp_path)
@@ -301,3 +303,15 @@ def test_follow_refuses_a_bad_flag_before_reading_the_stream(
 ) -> None:
     assert main(["recognize", "--follow", "--decision-step", "-1"]) == 2
     assert "--decision-step: field 'decision_step'" in capsys.readouterr().err
+
+
+def test_recognize_accepts_more_unexplained_motion(scale_motion: Path, tmp_path: Path) -> None:
+    """``--unexplained`` is the share of motion left unexplained the user accepts: the holds
+    and part of the stack go, and the verdict is explained, with the share left printed."""
+    full = run("recognize", str(scale_motion), cwd=tmp_path)
+    loose = run("recognize", str(scale_motion), "--unexplained", "0.6", cwd=tmp_path)
+    assert full.returncode == loose.returncode == 0, loose.stderr
+    assert "verdict: explained (0.00 %" in full.stdout
+    assert "verdict: explained" in loose.stdout and "60.00 % accepted" in loose.stdout
+    assert "within the share accepted unexplained" in loose.stdout
+    assert loose.stdout.count(" hold ") < full.stdout.count(" hold ")

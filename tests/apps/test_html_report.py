@@ -124,8 +124,11 @@ def test_incomplete_result_is_flagged(talos: Robot, recognized) -> None:
     _, _, motion, result = recognized
     content = result.to_dict()
     content["complete"] = False
+    content["verdict"] |= {"state": "partial", "unexplained": 0.25, "intervals": [[0.5, 1.25]]}
+    content["warnings"] = [{"kind": "out_of_reach", "task": "gaze:head", "message": "too far"}]
     text = build_report(talos, RecognitionResult.from_dict(content), motion)
-    assert 'class="warn"' in text and "Incomplete" in text
+    assert 'class="warn"' in text and "<b>partial</b>: 25.00% of the motion" in text
+    assert "Unexplained motion at 0.50–1.25 s" in text and "Warning: gaze:head: too far" in text
 
 
 def test_report_cli_and_recognize_report(

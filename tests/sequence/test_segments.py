@@ -36,7 +36,16 @@ def test_json_layout_and_file(tmp_path) -> None:
     content = json.loads(_result().to_json())
     assert set(content) == {"robot", "segments", "switches", "info"}
     first = content["segments"][0]
-    assert set(first) == {"start", "end", "tasks", "contacts", "remaining_motion", "complete"}
+    assert set(first) == {
+        "start",
+        "end",
+        "tasks",
+        "contacts",
+        "remaining_motion",
+        "complete",
+        "verdict",
+        "warnings",
+    }
     assert (first["start"], first["end"], first["contacts"]) == (0.0, 1.2, ["left_foot"])
     assert content["switches"][1] == {
         "time": 1.2,

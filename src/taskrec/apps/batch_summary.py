@@ -26,6 +26,9 @@ SUMMARY_COLUMNS = (
     "task_names",
     "contacts",
     "complete",
+    "verdict",
+    "unexplained",
+    "warnings",
     "remaining",
     "seconds",
 )
@@ -70,6 +73,7 @@ def result_fields(content: dict[str, Any]) -> dict[str, Any]:
     tasks = content.get("tasks", [])
     remaining = content.get("remaining_motion") or [None]
     info = content.get("info", {})
+    verdict = content.get("verdict") or {}
     return {
         "robot": content.get("robot"),
         "samples": info.get("samples"),
@@ -79,6 +83,9 @@ def result_fields(content: dict[str, Any]) -> dict[str, Any]:
         "task_names": ";".join(str(t.get("name")) for t in tasks),
         "contacts": ";".join(content.get("contacts", [])),
         "complete": bool(content.get("complete", True)),
+        "verdict": verdict.get("state"),
+        "unexplained": verdict.get("unexplained"),
+        "warnings": len(content.get("warnings") or []),
         "remaining": remaining[-1],
         "seconds": info.get("seconds"),
     }
@@ -129,6 +136,8 @@ def _parquet(rows: list[dict[str, Any]]) -> bytes:
         "moving_tasks": pa.int64(),
         "duration_s": pa.float64(),
         "remaining": pa.float64(),
+        "unexplained": pa.float64(),
+        "warnings": pa.int64(),
         "seconds": pa.float64(),
     }
     schema = pa.schema([(name, types.get(name, pa.string())) for name in SUMMARY_COLUMNS])

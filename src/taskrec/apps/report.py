@@ -130,18 +130,32 @@ def _e(value: object) -> str:
 
 
 def _verdict(result: RecognitionResult) -> str:
+    """The verdict paragraph: the stack's size, the verdict with the share left unexplained
+    and where, and the warnings."""
     moving = len(result.moving)
     holds = len(result.tasks) - moving
     text = (
         f"{len(result.tasks)} task(s) ({moving} moving, {holds} hold) below "
         f"{len(result.contacts)} contact(s): {_e(', '.join(result.contacts) or 'none')}."
     )
-    if result.complete:
-        return f'<p class="ok">{text} The stack explains the motion down to its noise.</p>'
-    return (
-        f'<p class="warn">{text} Incomplete: part of the motion is explained by no candidate '
-        "(more candidates may explain it).</p>"
-    )
+    verdict = result.verdict
+    if verdict is None:
+        state = "explained" if result.complete else "partial"
+        said = " The stack explains the motion down to its noise." if result.complete else ""
+    else:
+        state = verdict.state
+        said = (
+            f" Verdict: <b>{_e(state)}</b>: {verdict.unexplained:.2%} of the motion is left "
+            f"unexplained ({verdict.accepted:.2%} accepted)."
+        )
+        if verdict.unsupported:
+            said += f" Without evidence: {_e(', '.join(verdict.unsupported))}."
+        if verdict.intervals:
+            spans = ", ".join(f"{a:.2f}–{b:.2f} s" for a, b in verdict.intervals[:8])
+            said += f" Unexplained motion at {spans}."
+    css = "ok" if state == "explained" else "warn"
+    warnings = "".join(f'<p class="warn">Warning: {_e(w.line())}</p>' for w in result.warnings)
+    return f'<p class="{css}">{text}{said}</p>{warnings}'
 
 
 def _numbers(values: object) -> str:
@@ -164,21 +178,25 @@ def _target_text(task: RecognizedTask) -> str:
 def _stack_table(result: RecognitionResult) -> str:
     head = (
         "<tr><th>priority</th><th>task</th><th>kind</th><th>gain [1/s]</th><th>score "
-        "(1 − R²)</th><th>state</th><th>target</th><th>estimate</th><th>explained</th></tr>"
+        "(1 − R²)</th><th>state</th><th>target</th><th>estimate</th><th>explained</th>"
+        "<th>evidence</th><th>confidence</th></tr>"
     )
     rows = [
         f"<tr><td>0</td><td>contact:{_e(c)}</td><td>pose</td><td></td><td></td>"
-        "<td>fixed</td><td>initial placement</td><td>prior</td><td></td></tr>"
+        "<td>fixed</td><td>initial placement</td><td>prior</td><td></td><td></td><td></td></tr>"
         for c in result.contacts
     ]
     for task in result.tasks:
         gain = "-" if task.gain is None else f"{task.gain:.3f}"
         score = "-" if task.score is None else f"{task.score:.2e}"
+        confidence = "-" if task.confidence is None else f"{task.confidence:.2f}"
+        name = " | ".join([task.name, *task.alternatives])
         rows.append(
-            f'<tr><td class="num">{task.priority}</td><td>{_e(task.name)}</td>'
+            f'<tr><td class="num">{task.priority}</td><td>{_e(name)}</td>'
             f'<td>{_e(task.kind)}</td><td class="num">{gain}</td><td class="num">{score}</td>'
             f"<td>{'moving' if task.moving else 'hold'}</td><td>{_e(_target_text(task))}</td>"
-            f'<td>{_e(task.estimate)}</td><td class="num">{task.explained:.2%}</td></tr>'
+            f'<td>{_e(task.estimate)}</td><td class="num">{task.explained:.2%}</td>'
+            f'<td>{_e(task.evidence or "-")}</td><td class="num">{confidence}</td></tr>'
         )
     return f'<table id="stack-table">{head}{"".join(rows)}</table>'
 
@@ -209,6 +227,7 @@ def _parameters_table(result: RecognitionResult, motion: Motion, sources: dict[s
         ("period dt [s]", f"{motion.dt:g}"),
         ("contacts", ", ".join(result.contacts) or "none"),
         ("complete", result.complete),
+        ("verdict", result.verdict.state if result.verdict is not None else "-"),
     ]
     entries += [(f"stop {k}", v) for k, v in result.stop.items()]
     entries += [(f"info {k}", v) for k, v in result.info.items()]

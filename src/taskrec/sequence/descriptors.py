@@ -54,9 +54,9 @@ def segment_descriptors(
     for k, seg in enumerate(segments):
         q0 = np.clip(motion.q[seg.first], lower, upper)
         duration = float(motion.t[seg.last] - motion.t[seg.first])
-        if not seg.result.tasks or duration <= 0:
+        if not seg.result.found or duration <= 0:
             continue
-        stack = replay_stack(robot, _replayable(seg.result, motion.dt), q0, motion.dt)
+        stack = replay_stack(robot, _replayable(_found_stack(seg.result), motion.dt), q0, motion.dt)
         replayed = simulate(robot, q0, stack, motion.dt, duration)
         robot.compute_kinematics(replayed.q[0], data)
         before = [data.oMf[i].translation.copy() for i in ids]
@@ -65,6 +65,16 @@ def segment_descriptors(
             [data.oMf[i].translation - b for i, b in zip(ids, before, strict=True)]
         )
     return out
+
+
+def _found_stack(result: RecognitionResult) -> RecognitionResult:
+    """``result`` with the tasks left out without evidence back in their places (by priority):
+    a segment's stack is recognized on fewer samples than a whole motion, and the descriptor
+    replays every task its motion suggests."""
+    if not result.unsupported:
+        return result
+    tasks = sorted(result.found, key=lambda task: task.priority)
+    return replace(result, tasks=tasks, unsupported=[])
 
 
 def _replayable(result: RecognitionResult, dt: float) -> RecognitionResult:

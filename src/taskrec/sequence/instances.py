@@ -30,11 +30,12 @@ SAME_TARGET = {
 
 
 def same_stack(a: RecognitionResult, b: RecognitionResult) -> bool:
-    """True when two recognized stacks have the same moving tasks with the same gains and
-    targets (to :data:`SAME_GAIN` and :data:`SAME_TARGET`): the same stack instance, so that a
-    law break between them is not a switch of the stack."""
-    moving_a = {t.name: t for t in a.moving}
-    moving_b = {t.name: t for t in b.moving}
+    """True when two recognized stacks have the same moving tasks (those left out without
+    evidence included: a segment's evidence is weaker than a whole motion's) with the same
+    gains and targets (to :data:`SAME_GAIN` and :data:`SAME_TARGET`): the same stack instance,
+    so that a law break between them is not a switch of the stack."""
+    moving_a = {t.name: t for t in a.found if t.moving}
+    moving_b = {t.name: t for t in b.found if t.moving}
     if set(moving_a) != set(moving_b):
         return False
     return all(same_instance(ta, moving_b[name]) for name, ta in moving_a.items())

@@ -223,7 +223,7 @@ class Segmenter:
         :meth:`recognize` by default) and the law break of their tasks."""
         stack = stack or self.recognize
         current, following = stack(first, split), stack(split, last)
-        tasks = union_tasks(current.tasks, following.tasks)
+        tasks = union_tasks(current.found, following.found)
         name, p_value = self.law_break(tasks, first, split, last)
         kept = p_value < self.settings.significance and not same_stack(current, following)
         return SwitchTest(kept, name, p_value, current, following)

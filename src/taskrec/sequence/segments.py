@@ -4,7 +4,7 @@ JSON layout (:meth:`SegmentationResult.to_json`, written by :func:`save_segmenta
 
     {"robot": "talos",
      "segments": [{"start", "end", "tasks": [as in the recognition JSON], "contacts",
-                   "remaining_motion", "complete"}, ...],
+                   "remaining_motion", "complete", "verdict", "warnings"}, ...],
      "switches": [{"time", "statistic", "kept", "task", "p_value"}, ...],
      "info": {"samples", "dt", "candidates", "switches", "settings", ...}}
 """
@@ -50,6 +50,8 @@ class Segment:
             "contacts": content["contacts"],
             "remaining_motion": content["remaining_motion"],
             "complete": content["complete"],
+            "verdict": content.get("verdict"),
+            "warnings": content["warnings"],
         }
 
     @property

@@ -76,18 +76,26 @@ def _run_recognize(args: argparse.Namespace) -> int:
 
 
 def print_result(result: RecognitionResult) -> None:
-    """The recognized stack as a table on stdout."""
+    """The recognized stack as a table on stdout, then the verdict and the warnings."""
     contacts = ", ".join(result.contacts) or "none"
     print(f"robot {result.robot}; contacts: {contacts}")
-    print(f"{'prio':>4} {'task':<40} {'kind':<18} {'gain':>7} {'score':>9} {'state':<7} target")
+    print(
+        f"{'prio':>4} {'task':<40} {'kind':<18} {'gain':>7} {'score':>9} {'state':<7} "
+        f"{'evidence':<8} {'conf.':>5} target"
+    )
     for task in result.tasks:
         gain = f"{task.gain:.3f}" if task.gain is not None else "-"
         score = f"{task.score:.2e}" if task.score is not None else "-"
         state = "moving" if task.moving else "hold"
+        confidence = f"{task.confidence:.2f}" if task.confidence is not None else "-"
+        name = " | ".join([task.name, *task.alternatives])
         print(
-            f"{task.priority:>4} {task.name:<40} {task.kind:<18} {gain:>7} {score:>9} "
-            f"{state:<7} {_format_target(task)}"
+            f"{task.priority:>4} {name:<40} {task.kind:<18} {gain:>7} {score:>9} "
+            f"{state:<7} {task.evidence or '-':<8} {confidence:>5} {_format_target(task)}"
         )
+    for task in result.unsupported:
+        score = f"{task.score:.2e}" if task.score is not None else "-"
+        print(f"   - {task.name:<40} {task.kind:<18} {'':>7} {score:>9} left out: no evidence")
     shares = " -> ".join(f"{share:.2e}" for share in result.remaining_motion)
     print(f"remaining motion (share of the motion's energy): {shares}")
     stop = result.stop
@@ -95,11 +103,34 @@ def print_result(result: RecognitionResult) -> None:
         f"stopped: {stop.get('criterion')} (remaining {stop.get('value', 0):.2e}, "
         f"significance threshold {stop.get('threshold', 0):.2e})"
     )
+    print(verdict_line(result))
     if not result.complete:
         print(
-            "warning: part of the motion is explained by no candidate; the stack above is "
-            "incomplete (give more candidates with --candidates)"
+            "warning: part of the motion is explained by no candidate with evidence; the stack "
+            "above is incomplete (give more candidates with --candidates, or accept more "
+            "unexplained motion with --unexplained)"
         )
+    for warning in result.warnings:
+        print(f"warning: {warning.line()}")
+
+
+def verdict_line(result: RecognitionResult) -> str:
+    """The verdict in one line: its state, the share left unexplained against the share
+    accepted, the tasks without evidence, and where in time the unexplained motion is."""
+    verdict = result.verdict
+    if verdict is None:
+        return "verdict: " + ("complete" if result.complete else "incomplete")
+    line = (
+        f"verdict: {verdict.state} ({100 * verdict.unexplained:.2f} % of the motion left "
+        f"unexplained; {100 * verdict.accepted:.2f} % accepted)"
+    )
+    if verdict.unsupported:
+        line += f"; without evidence: {', '.join(verdict.unsupported)}"
+    if verdict.intervals:
+        spans = ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in verdict.intervals[:6])
+        more = f" and {len(verdict.intervals) - 6} more" if len(verdict.intervals) > 6 else ""
+        line += f"; unexplained at {spans}{more}"
+    return line
 
 
 def _format_target(task: RecognizedTask) -> str:
@@ -148,7 +179,8 @@ def _print_summary(args: argparse.Namespace, result: RecognitionResult) -> None:
     if args.quiet:
         return
     seconds = result.info.get("seconds", float("nan"))
-    state = "complete" if result.complete else "INCOMPLETE"
+    state = result.verdict.state if result.verdict is not None else ""
+    state = state or ("complete" if result.complete else "INCOMPLETE")
     print(
         f"recognized {len(result.tasks)} task(s) ({len(result.moving)} moving) from "
         f"{result.info.get('samples', '?')} samples in {seconds:.1f} s, {state}"

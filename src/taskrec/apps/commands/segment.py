@@ -70,7 +70,8 @@ def _run_segment(args: argparse.Namespace) -> int:
 
 
 def _print_segmentation(result: SegmentationResult) -> None:
-    """The segments and their moving tasks as a table on stdout."""
+    """The segments, their moving tasks and verdicts as a table on stdout, with each segment's
+    warnings."""
     print(f"robot {result.robot}: {len(result.segments)} segment(s)")
     print(f"{'start [s]':>9} {'end [s]':>8}  moving tasks (gain 1/s); holds")
     for seg in result.segments:
@@ -78,10 +79,15 @@ def _print_segmentation(result: SegmentationResult) -> None:
             f"{t.name} ({t.gain:.2f})" if t.gain is not None else t.name for t in seg.result.moving
         )
         holds = ", ".join(t.name for t in seg.result.tasks if not t.moving)
+        verdict = seg.result.verdict
+        state = f"  [{verdict.state}, {100 * verdict.unexplained:.1f} % left]" if verdict else ""
         print(
             f"{seg.start:>9.3f} {seg.end:>8.3f}  {moving or '(still)'}"
             + (f"; {holds}" if holds else "")
+            + state
         )
+        for warning in seg.result.warnings:
+            print(f"          warning: {warning.line()}")
     kept = sum(d.kept for d in result.switches)
     merged = len(result.switches) - kept
     print(f"candidate switches: {len(result.switches)}, kept {kept}, merged {merged}")

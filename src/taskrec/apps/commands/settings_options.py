@@ -1,6 +1,6 @@
-"""``--settings FILE`` and the recognition flags users reach for (``--floor``,
-``--significance``, ``--decision-step``, ``--damping``, ``--control-period``), shared by
-recognize, segment, batch and ``recognize --follow``.
+"""``--settings FILE`` and the recognition flags users reach for (``--unexplained``,
+``--floor``, ``--significance``, ``--decision-step``, ``--damping``, ``--control-period``),
+shared by recognize, segment, batch and ``recognize --follow``.
 
 The file holds any fields of :class:`~taskrec.recognition.settings.RecognitionSettings` (YAML or
 JSON, :func:`~taskrec.recognition.settings.load_settings`); each flag given overrides the file's
@@ -21,11 +21,18 @@ if TYPE_CHECKING:
 #: Flag, destination, field of RecognitionSettings (``controller.`` for SolverSettings), help.
 SETTING_FLAGS: tuple[tuple[str, str, str, str], ...] = (
     (
+        "--unexplained",
+        "unexplained",
+        "unexplained",
+        "share of the motion's energy (beyond its noise) you accept left unexplained: "
+        "recognition stops once no more is left, and says 'explained' (default 0.002)",
+    ),
+    (
         "--floor",
         "floor",
         "floor",
-        "ε: share of the motion's energy left unexplained below which recognition stops "
-        "(default 0.002)",
+        "ε: share of the motion's energy kinematics does not model exactly, below which "
+        "motion is insignificant (default 0.002)",
     ),
     (
         "--significance",
