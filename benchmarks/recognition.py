@@ -64,6 +64,7 @@ precision and recall ≥ 0.98, median gain error ≤ 2 %, median target error �
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import statistics
@@ -77,6 +78,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from calibration import calibration_lines
 
 import taskrec
 from taskrec.control.controller import SolverSettings
@@ -185,6 +187,54 @@ def placement_held(entry: dict[str, Any], recognized_holds: set[str]) -> bool:
     return pose in recognized_holds or parts <= recognized_holds
 
 
+def hold_true(task: RecognizedTask, true_holds: Sequence[dict[str, Any]]) -> bool:
+    """True when a recognized hold is a true hold, or part of one or in another convention
+    of one (a frame's placement held: :func:`placement_held`)."""
+    key = recognized_key(task)
+    for entry in true_holds:
+        if entry.get("key", entry_key(entry)) == key:
+            return True
+        placement = (*_PLACEMENT_KINDS, "position", "orientation")
+        same_frame = list(entry.get("frames") or []) == list(task.frames)
+        if same_frame and len(task.frames) == 1 and {entry["kind"], task.kind} <= set(placement):
+            return True
+    return False
+
+
+def task_records(
+    result: RecognitionResult,
+    found_moving: dict[str, RecognizedTask],
+    true_moving: Sequence[str],
+    true_holds: Sequence[dict[str, Any]],
+) -> list[dict[str, Any]]:
+    """Per recognized task (moving ones by key, in the truth's conventions), its evidence
+    numbers, its confidence and whether it is true: a moving task when its key is a true moving
+    task's, a hold when :func:`hold_true`."""
+    records = []
+    for key, task in found_moving.items():
+        records.append(_record(key, task, key in true_moving))
+    for task in result.tasks:
+        if not task.moving:
+            records.append(_record(recognized_key(task), task, hold_true(task, true_holds)))
+    for task in result.unsupported:  # reported too, left out of the stack
+        key = recognized_key(task)
+        true = key in true_moving if task.moving else hold_true(task, true_holds)
+        records.append(_record(key, task, true))
+    return records
+
+
+def _record(key: str, task: RecognizedTask, true: bool) -> dict[str, Any]:
+    return {
+        "key": key,
+        "evidence": task.evidence,
+        "score": task.score if task.moving else None,
+        "noise_score": task.noise_score,
+        "support": task.support,
+        "confidence": task.confidence,
+        "true": true,
+    }
+
+
 # --- target errors -----------------------------------------------------------------------------
 
 
@@ -275,6 +325,10 @@ class Trial:
         damped: True moving tasks the controller damps somewhere (smallest singular value of
             ``J_i P_{i-1}`` below the solver's damping threshold), with that value.
         found_explained: Per recognized moving task, the share of the motion it explained.
+        found_evidence: Per recognized moving task, its evidence (``model``, ``law``, ``none``).
+        verdict: Recognition's verdict (``explained``, ``partial``, ``unexplained``).
+        records: Per recognized task, its evidence numbers and confidence and whether it is
+            true (:func:`task_records`), for the calibration of confidences.
         true_stack: The true stack, one printable line per task, priority order.
         found_stack: The recognized stack, likewise, plus the stop criterion.
     """
@@ -292,6 +346,9 @@ class Trial:
     complete: bool
     damped: dict[str, float] = field(default_factory=dict)
     found_explained: dict[str, float] = field(default_factory=dict)
+    found_evidence: dict[str, str] = field(default_factory=dict)
+    verdict: str = ""
+    records: list[dict[str, Any]] = field(default_factory=list)
     true_stack: list[str] = field(default_factory=list)
     found_stack: list[str] = field(default_factory=list)
 
@@ -406,10 +463,12 @@ def evaluate(
     head_final = _head_final(robot, scenario.motion if motion is None else motion)
     control, log, _ = variant.periods(scenario.dt)
     true_moving, true_holds, holds_found, matched = [], [], [], []
+    true_hold_entries: list[dict[str, Any]] = []
     for entry, truth, hold in zip(scenario.entries, scenario.targets, scenario.holds, strict=True):
         key = entry_key(entry)
         if hold:
             true_holds.append(key)
+            true_hold_entries.append(entry)
             if hold_found(key, entry, found_holds):
                 holds_found.append(key)
             continue
@@ -431,6 +490,9 @@ def evaluate(
         complete=result.complete,
         damped=damped_tasks(scenario, conditioning, _damping_threshold(variant)),
         found_explained={k: t.explained for k, t in found_moving.items()},
+        found_evidence={k: t.evidence or "" for k, t in found_moving.items()},
+        verdict=result.verdict.state if result.verdict is not None else "",
+        records=task_records(result, found_moving, true_moving, true_hold_entries),
         true_stack=describe_truth(scenario),
         found_stack=describe_result(result),
     )
@@ -509,6 +571,7 @@ def evaluate_generated(
     found_moving = decoupled_as_truth(found_moving, true_keys)
     log = float(np.median(np.diff(generated.motion.t)))
     true_moving, true_holds, holds_found, matched, lines = [], [], [], [], []
+    true_hold_entries: list[dict[str, Any]] = []
     for task in generated.truth:
         key = task_key(task.kind, aliased(robot, task), task.joints, task.dims)
         lines.append(f"{key:<44} " + ("hold" if task.hold else _true_law(task)))
@@ -518,6 +581,7 @@ def evaluate_generated(
         elif task.hold:
             true_holds.append(key)
             entry = {"kind": task.kind, "frames": list(aliased(robot, task))}
+            true_hold_entries.append(entry | {"key": key})
             if hold_found(key, entry, found_holds) or placement_held(entry, found_holds):
                 holds_found.append(key)
         else:
@@ -537,6 +601,9 @@ def evaluate_generated(
         seconds=seconds,
         complete=result.complete,
         found_explained={k: t.explained for k, t in found_moving.items()},
+        found_evidence={k: t.evidence or "" for k, t in found_moving.items()},
+        verdict=result.verdict.state if result.verdict is not None else "",
+        records=task_records(result, found_moving, true_moving, true_hold_entries),
         true_stack=lines,
         found_stack=describe_result(result),
     )
@@ -880,6 +947,47 @@ def print_intervals(summaries: Sequence[Summary]) -> None:
         )
 
 
+def markdown_rows(generator: str, trials: Sequence[Trial], scored: int) -> list[str]:
+    """The README table's rows of one generator: per σ, precision and recall with their 95 %
+    intervals, the gain and target errors (median / 90th percentile / worst), and how many
+    motions each verdict got (explained / partial / unexplained)."""
+    rows = []
+    for k, sigma in enumerate(SIGMAS):
+        at = [t for t in trials if t.sigma == sigma]
+        s = summarize(at)
+        p_lo, p_hi = wilson_interval(s.matched, s.found_moving)
+        r_lo, r_hi = wilson_interval(s.matched, s.true_moving)
+        verdicts = "/".join(
+            str(sum(t.verdict == v for t in at)) for v in ("explained", "partial", "unexplained")
+        )
+        name = f"{generator} ({scored})" if k == 0 else generator
+        rows.append(
+            f"| {name} | {sigma:g} | {s.precision:.3f} [{p_lo:.3f}, {p_hi:.3f}] | "
+            f"{s.recall:.3f} [{r_lo:.3f}, {r_hi:.3f}] | "
+            f"{_triple(s.gain_error, s.tails['gain'], 100, '.3g').replace('/', ' / ')} | "
+            f"{_triple(s.position_error, s.tails['position'], 1e3, '.3g').replace('/', ' / ')} | "
+            f"{verdicts} |"
+        )
+    return rows
+
+
+#: The header of :func:`markdown_rows`'s table.
+MARKDOWN_HEADER = [
+    "| generator (motions) | σ [rad] | precision [95 % CI] | recall [95 % CI] | gain error [%] "
+    "| target error [mm] | explained / partial / unexplained |",
+    "|---|---|---|---|---|---|---|",
+]
+
+
+def write_markdown(path: str, generator: str, trials: Sequence[Trial], scored: int) -> None:
+    """Append the generator's rows to the markdown table in ``path`` (its header first when the
+    file is new or empty), for ``benchmarks/readme_tables.py``."""
+    with open(path, "a", encoding="utf-8") as out:
+        if out.tell() == 0:
+            out.write("\n".join(MARKDOWN_HEADER) + "\n")
+        out.write("\n".join(markdown_rows(generator, trials, scored)) + "\n")
+
+
 def _triple(median: float, tail: tuple[float, float], scale: float, spec: str) -> str:
     """``median/p90/max`` scaled by ``scale``, each formatted with ``spec``."""
     return "/".join(format(v * scale, spec) for v in (median, *tail))
@@ -914,6 +1022,38 @@ def print_recall_by_kind(trials: Sequence[Trial]) -> None:
             found.update(m.key.split(":")[0].split("[")[0] for m in t.matched)
         parts = [f"{kind} {found[kind]}/{truth[kind]}" for kind in sorted(truth)]
         print(f"  σ = {sigma:<6g} " + ", ".join(parts))
+
+
+def write_records(path: str, trials: Sequence[Trial], split: str, generator: str) -> None:
+    """Append the trials' task records to ``path`` as JSON lines, with split, generator, σ and
+    scenario."""
+    with open(path, "a", encoding="utf-8") as out:
+        for trial in trials:
+            for record in trial.records:
+                where = {"split": split, "generator": generator, "sigma": trial.sigma}
+                out.write(json.dumps(where | {"index": trial.index} | record) + "\n")
+
+
+def print_verdicts(trials: Sequence[Trial]) -> None:
+    """Per σ: how many motions each verdict got, the precision of the recognized moving tasks
+    by their evidence, and precision and recall counting only the tasks with evidence."""
+    print(f"{'σ [rad]':>8} {'explained':>9} {'partial':>7} {'unexpl.':>7}   precision by evidence")
+    for sigma in SIGMAS:
+        at = [t for t in trials if t.sigma == sigma]
+        states = [sum(t.verdict == s for t in at) for s in ("explained", "partial", "unexplained")]
+        by_kind = []
+        for evidence in ("model", "law", "none"):
+            found = [(t, k) for t in at for k, e in t.found_evidence.items() if e == evidence]
+            true = sum(k in t.true_moving for t, k in found)
+            by_kind.append(f"{evidence} {true}/{len(found)}")
+        supported = [(t, k) for t in at for k, e in t.found_evidence.items() if e != "none"]
+        true = sum(k in t.true_moving for t, k in supported)
+        total = sum(len(t.true_moving) for t in at)
+        with_evidence = f"with evidence: P {true / max(len(supported), 1):.3f} R {true / total:.3f}"
+        print(
+            f"{sigma:8.0e} {states[0]:>9} {states[1]:>7} {states[2]:>7}   "
+            f"{', '.join(by_kind)}; {with_evidence}"
+        )
 
 
 def hints(trial: Trial) -> list[str]:
@@ -1059,6 +1199,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--velocity-limits", action="store_true", help="taskrec: clamp joint velocities too"
     )
     parser.add_argument(
+        "--markdown",
+        help="append the README table's rows of this run to this file "
+        "(benchmarks/readme_tables.py puts them in the README)",
+    )
+    parser.add_argument(
+        "--records",
+        help="append one JSON line per recognized task (evidence, confidence, true) to this file, "
+        "for benchmarks/calibration.py",
+    )
+    parser.add_argument(
         "--keep-limits",
         action="store_true",
         help="keep (and score) draws whose motion reaches a joint limit instead of drawing again",
@@ -1155,6 +1305,14 @@ def report(
             print()
             print_intervals(subset)
             columns.append((f"undamped {count_undamped}", subset))
+    print("\nVerdicts, and the recognized moving tasks by evidence (true / found):")
+    print_verdicts(trials)
+    print("\nCalibration of the confidence (share true among recognized tasks at or above p):")
+    print("\n".join(calibration_lines([r for t in trials for r in t.records])))
+    if args.records:
+        write_records(args.records, trials, args.split, generator)
+    if args.markdown:
+        write_markdown(args.markdown, generator, trials, scored)
     print("\nRecall by kind (true moving tasks found / true):")
     print_recall_by_kind(trials)
     print()
