@@ -33,15 +33,17 @@ from taskrec.recognition.evidence import SCORE_FLOOR
 LOG_RANGE = 6.0
 
 #: Weights of :func:`confidence`: one intercept per evidence class, then per decade of ``fit``,
-#: ``signal`` and ``support`` (module doc).
+#: ``signal`` and ``support`` (module doc). Fitted by ``benchmarks/calibration.py --fit`` on the
+#: 2198 tasks recognized on the dev split (taskrec, pink, placo and TSID at σ = 0, 1e-4 and
+#: 1e-3 rad, and the random joint splines of ``benchmarks/unexplained.py``), then frozen.
 WEIGHTS: dict[str, float] = {
-    "model": 2.0,
-    "law": 1.0,
-    "none": -1.0,
-    "hold": 1.0,
-    "fit": -1.0,
-    "signal": 0.5,
-    "support": 0.5,
+    "model": -1.578,
+    "law": -0.435,
+    "none": -2.417,
+    "hold": 0.162,
+    "fit": -0.702,
+    "signal": 0.185,
+    "support": 1.505,
 }
 
 
