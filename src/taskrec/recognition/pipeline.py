@@ -169,7 +169,7 @@ def recognize(
     gain_periods = (observed.full_rate.period, settings.control_period or observed.full_rate.period)
     tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods)
     unsupported = unsupported_tasks(problem, ordered, dropped, gain_periods)
-    warnings = plausibility_warnings(robot, motion, tasks, gain_periods[1])
+    warnings = plausibility_warnings(robot, motion, [*tasks, *unsupported], gain_periods[1])
     info["seconds"] = time.perf_counter() - started
     return RecognitionResult(
         robot.name,

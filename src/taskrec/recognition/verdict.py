@@ -7,9 +7,9 @@ happens to move in: a *hold* (its feature stays within its noise while the rest 
 task its temporal model explains down to the noise (*model*: the paper's evidence,
 :func:`~taskrec.recognition.evidence.fit_full`), or one that follows the controller's law below
 the tasks before it, or below those the selection tested it under (*law*,
-:mod:`taskrec.recognition.law`). A task pushed without either
-(the paper's last resort, the best-fitted candidate) has evidence *none*: any ``m`` directions
-of an arbitrary motion carry about ``m / n`` of its energy, so explaining a share proves nothing.
+:mod:`taskrec.recognition.law`). A task pushed without either (the paper's last resort, the
+best-fitted candidate) has evidence *none*: any ``m`` directions of an arbitrary motion carry
+about ``m / n`` of its energy, so explaining a share proves nothing.
 A task has **support** when what it alone explains, given the rest of the stack, passes the
 selection's significance test (:func:`support` at least 1): without, the rest explains the
 motion as well, and the task is charged for nothing it explains. The pipeline leaves tasks
