@@ -296,6 +296,9 @@ def test_segment_takes_the_settings_flags(scale_motion: Path, tmp_path: Path) ->
     assert seg.returncode == 0, seg.stderr
     segments = json.loads(out.read_text())["segments"]
     assert segments and all(len(s["tasks"]) < 5 for s in segments)
+    # Each segment's verdict is printed beside its tasks and written with them.
+    states = [s["verdict"]["state"] for s in segments]
+    assert all(f"[{state}, " in seg.stdout for state in states)
 
 
 def test_follow_refuses_a_bad_flag_before_reading_the_stream(
