@@ -9,6 +9,7 @@ import pytest
 
 import taskrec
 from taskrec.control.stackfile import load_stack_file
+from taskrec.recognition.result import RecognizedTask
 from taskrec.sequence.segmenter import Segmenter
 from taskrec.sequence.settings import SegmentationSettings
 
@@ -45,3 +46,29 @@ def test_an_event_is_kept_and_a_point_inside_a_segment_is_not(run) -> None:
     inside = int(np.argmin(np.abs(t - 0.6 * t[first])))
     dropped = segmenter.judge_switch(0, inside, first)
     assert not dropped.kept
+
+
+def test_a_task_undefined_on_the_window_is_left_out_of_the_law_break_test(run) -> None:
+    """A gazed point behind the head (a gaze fitted on another piece of the motion) has no
+    error there: the law-break test skips it instead of stopping the segmentation."""
+    scenario, segmenter = run
+    t = segmenter.motion.t
+    first = int(np.argmin(np.abs(t - scenario.events[0].time)))
+    hand = next(task for task in segmenter.recognize(0, first).found if task.moving)
+    behind = RecognizedTask(
+        name="gaze:head",
+        kind="gaze",
+        frames=["head"],
+        joints=[],
+        dims=[],
+        gain=1.0,
+        target=None,
+        point=[-5.0, 0.0, 1.0],  # behind Talos's head, which faces +x
+        score=1e-3,
+        moving=True,
+        priority=1,
+    )
+    series = segmenter._task_series([behind, hand], 0, first)
+    assert series[0] is None and series[1] is not None
+    name, p_value = segmenter.law_break([behind, hand], 0, first // 2, first)
+    assert name != "gaze:head" and 0.0 <= p_value <= 1.0

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from taskrec.errors import StillMotionError
+from taskrec.errors import StillMotionError, TaskSpecError
 from taskrec.models.base import TemporalModel
 from taskrec.motion import Motion
 from taskrec.recognition.pipeline import MIN_SAMPLES, recognize
@@ -32,7 +32,10 @@ from taskrec.tasks import build_task
 from taskrec.velocity import differences_noise, forward_differences, smoothing_window
 
 if TYPE_CHECKING:
+    import pinocchio as pin
+
     from taskrec.recognition.candidates import CandidateLike
+    from taskrec.tasks.base import Task
 
 #: Encoder noise σ assumed at least [rad]: finer than any encoder (20-bit: 6e-6 rad), so that a
 #: noise-free motion still has a finite noise level.
@@ -147,9 +150,10 @@ class Segmenter:
 
     def _task_series(
         self, tasks: list[RecognizedTask], first: int, last: int
-    ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
         """Per task, over samples ``first .. last`` (shapes ``(n, m)``; the tasks built from
-        their recognized entries): the error averaged over the ``W`` samples before each sample,
+        their recognized entries; None for a task whose error is undefined on some of them, a
+        gazed point behind the head): the error averaged over the ``W`` samples before each sample,
         ``s̄_k = mean(e_{k-W} .. e_{k-1})``; the rate over the ``W`` samples after it,
         ``ṡ_k = (e_{k+W} - e_k) / (W Δt)``; and that rate's predicted noise variance.
 
@@ -161,20 +165,30 @@ class Segmenter:
         robot = self.robot
         data = robot.model.createData()
         robot.compute_kinematics(self.motion.q[first], data)
-        built = [build_task(robot, t.stack_entry(), data) for t in tasks]
+        built = [_built(robot, t, data) for t in tasks]
         n = last - first + 1
-        values = [np.empty((n, task.dim)) for task in built]
-        noises = [np.empty((n, task.dim)) for task in built]
+        values = [np.empty((n, task.dim if task else 0)) for task in built]
+        noises = [np.empty((n, task.dim if task else 0)) for task in built]
         variance = (self.sigma_raw * self.dt) ** 2 / 2.0  # encoder noise σ_q²
+        undefined = {i for i, task in enumerate(built) if task is None}
         for k in range(n):
             robot.compute_kinematics(self.motion.q[first + k], data)
             for i, task in enumerate(built):
-                jacobian = task.jacobian(robot, data)
-                values[i][k] = task.error(robot, data)
+                if task is None or i in undefined:
+                    continue
+                try:
+                    jacobian = task.jacobian(robot, data)
+                    values[i][k] = task.error(robot, data)
+                except TaskSpecError:  # a gazed point behind the head: no law to test there
+                    undefined.add(i)
+                    continue
                 noises[i][k] = jacobian**2 @ variance
         w = max(1, min(self.law_window, (n - 1) // 4))
-        out = []
-        for e, noise in zip(values, noises, strict=True):
+        out: list[tuple[np.ndarray, np.ndarray, np.ndarray] | None] = []
+        for i, (e, noise) in enumerate(zip(values, noises, strict=True)):
+            if i in undefined:
+                out.append(None)
+                continue
             cumulative = np.vstack([np.zeros((1, e.shape[1])), np.cumsum(e, axis=0)])
             rows = np.clip(np.arange(n), w, n - 1 - w)
             before = (cumulative[rows] - cumulative[rows - w]) / w
@@ -192,7 +206,10 @@ class Segmenter:
         tasks = _without_combined(_with_parts(tasks))
         series = self._task_series(tasks, first, last)
         best, best_p, best_f = "", 1.0, -1.0
-        for task, (s, sdot, noise) in zip(tasks, series, strict=True):
+        for task, found in zip(tasks, series, strict=True):
+            if found is None:
+                continue
+            s, sdot, noise = found
             lead = self.settle if first > 0 else 0
             # The windows reach ``W`` samples on each side; and the candidate's place is known
             # to its own window (``half``).
@@ -227,6 +244,15 @@ class Segmenter:
         name, p_value = self.law_break(tasks, first, split, last)
         kept = p_value < self.settings.significance and not same_stack(current, following)
         return SwitchTest(kept, name, p_value, current, following)
+
+
+def _built(robot: Robot, task: RecognizedTask, data: pin.Data) -> Task | None:
+    """The task of a recognized entry at the configuration of ``data``, or None when its error
+    is undefined there (a gazed point behind the head)."""
+    try:
+        return build_task(robot, task.stack_entry(), data)
+    except TaskSpecError:
+        return None
 
 
 def _without_combined(tasks: list[RecognizedTask]) -> list[RecognizedTask]:
