@@ -151,8 +151,7 @@ def _verdict(result: RecognitionResult) -> str:
         if verdict.unsupported:
             said += f" Without evidence: {_e(', '.join(verdict.unsupported))}."
         if verdict.intervals:
-            spans = ", ".join(f"{a:.2f}–{b:.2f} s" for a, b in verdict.intervals[:8])
-            said += f" Unexplained motion at {spans}."
+            said += f" Unexplained motion at {verdict.spans(8, '–')}."
     css = "ok" if state == "explained" else "warn"
     warnings = "".join(f'<p class="warn">Warning: {_e(w.line())}</p>' for w in result.warnings)
     return f'<p class="{css}">{text}{said}</p>{warnings}'

@@ -89,6 +89,13 @@ class Verdict:
     intervals: list[list[float]] = field(default_factory=list)
     unsupported: list[str] = field(default_factory=list)
 
+    def spans(self, limit: int = 6, dash: str = "-") -> str:
+        """Where the unexplained motion is, for a reader: ``"0.50-1.25 s, ..."``, the first
+        ``limit`` intervals and how many more."""
+        shown = ", ".join(f"{a:.2f}{dash}{b:.2f} s" for a, b in self.intervals[:limit])
+        more = len(self.intervals) - limit
+        return shown + (f" and {more} more" if more > 0 else "")
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON form (the result's ``verdict``)."""
         return {

@@ -127,9 +127,7 @@ def verdict_line(result: RecognitionResult) -> str:
     if verdict.unsupported:
         line += f"; without evidence: {', '.join(verdict.unsupported)}"
     if verdict.intervals:
-        spans = ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in verdict.intervals[:6])
-        more = f" and {len(verdict.intervals) - 6} more" if len(verdict.intervals) > 6 else ""
-        line += f"; unexplained at {spans}{more}"
+        line += f"; unexplained at {verdict.spans()}"
     return line
 
 
