@@ -34,3 +34,9 @@ class StackFileError(TaskrecError):
 
 class SettingsError(TaskrecError):
     """Recognition settings (a mapping, a file or a flag) that are malformed or out of range."""
+
+
+class TaskrecWarning(UserWarning):
+    """Something taskrec fixed or noticed in the user's input and went on with (a quaternion
+    order it swapped, joint values beyond their limits): the command line prints it as
+    ``taskrec: warning: ...``."""

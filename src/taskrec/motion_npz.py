@@ -31,18 +31,20 @@ def npz_bytes(t: np.ndarray, q: np.ndarray, robot: str, joints: Sequence[str]) -
     return buf.getvalue()
 
 
-def read_npz(path: Path) -> tuple[np.ndarray, np.ndarray, str, list[str]]:
-    """The arrays ``t`` and ``q``, the robot's name and the joint names of a motion ``.npz``
-    file, checked for their types (the values are checked by :class:`taskrec.motion.Motion`)."""
+def read_npz_arrays(
+    path: Path, required: Sequence[str], optional: Sequence[str] = ()
+) -> dict[str, np.ndarray]:
+    """The arrays ``required`` (all present, else :class:`MotionError`) and those of
+    ``optional`` that are present, read from the ``.npz`` archive ``path`` without pickles."""
     try:
         z = np.load(path, allow_pickle=False)
         if not isinstance(z, np.lib.npyio.NpzFile):
-            raise MotionError(f"{path} holds a single array, not a motion .npz archive")
+            raise MotionError(f"{path} holds a single array, not an .npz archive")
         with z:
-            missing = [k for k in _NPZ_KEYS if k not in z.files]
+            missing = [k for k in required if k not in z.files]
             if missing:
                 raise MotionError(f"{path} lacks the array(s) {', '.join(missing)}")
-            arrays = {k: z[k] for k in _NPZ_KEYS}
+            return {k: z[k] for k in (*required, *optional) if k in z.files}
     except MotionError:
         raise
     except (zipfile.BadZipFile, zlib.error, OSError, ValueError, EOFError) as exc:
@@ -50,6 +52,12 @@ def read_npz(path: Path) -> tuple[np.ndarray, np.ndarray, str, list[str]]:
         raise MotionError(
             f"cannot read {path} (corrupt, truncated or not a motion): {first}"
         ) from None
+
+
+def read_npz(path: Path) -> tuple[np.ndarray, np.ndarray, str, list[str]]:
+    """The arrays ``t`` and ``q``, the robot's name and the joint names of a motion ``.npz``
+    file, checked for their types (the values are checked by :class:`taskrec.motion.Motion`)."""
+    arrays = read_npz_arrays(path, _NPZ_KEYS)
     robot, joints = arrays["robot"], arrays["joint_names"]
     if robot.dtype.kind != "U" or robot.ndim != 0:
         raise MotionError(f"{path}: 'robot' must be a single string")

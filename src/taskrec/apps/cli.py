@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TextIO
 
 from taskrec.apps.commands import (
     batch,
@@ -25,7 +25,7 @@ from taskrec.apps.commands import (
     simulate,
     view,
 )
-from taskrec.errors import TaskrecError
+from taskrec.errors import TaskrecError, TaskrecWarning
 
 if TYPE_CHECKING:
     from taskrec.apps.commands.common import SubParsers
@@ -59,6 +59,34 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``taskrec`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", TaskrecWarning)
+        warnings.showwarning = _show_warning
+        return _run(args)
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """A :class:`~taskrec.errors.TaskrecWarning` as one line ``taskrec: warning: ...`` on
+    stderr; other warnings as Python shows them."""
+    if issubclass(category, TaskrecWarning):
+        print(f"taskrec: warning: {message}", file=sys.stderr)
+    else:
+        import warnings
+
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The subcommand of ``args``, its errors printed as one line (module doc)."""
     try:
         return int(args.func(args))
     except TaskrecError as exc:

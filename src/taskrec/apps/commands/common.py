@@ -48,23 +48,54 @@ def with_indicator(
 
 def motion_and_robot(args: argparse.Namespace) -> tuple[Robot, Motion]:
     """The robot (``--robot``, else the one the motion file names) and the motion, checked."""
-    from taskrec.motion import load_motion
     from taskrec.robots import load_robot
 
     robot = load_robot(args.robot) if args.robot else None
-    motion = load_motion(args.motion, robot)
+    motion = read_motion(args, args.motion, robot)
     return robot or load_robot(motion.robot), motion
 
 
 def result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, Motion]:
     """A saved result, its robot (``--robot``, else the result's) and the ``--motion``."""
-    from taskrec.motion import load_motion
     from taskrec.recognition.result import load_result
     from taskrec.robots import load_robot
 
     result = load_result(args.result)
     robot = load_robot(args.robot or result.robot)
-    return result, robot, load_motion(args.motion, robot)
+    return result, robot, read_motion(args, args.motion, robot)
+
+
+def read_motion(args: argparse.Namespace, path: str, robot: Robot | None) -> Motion:
+    """The motion file ``path`` read with the ``--format``, ``--fps`` and ``--quaternion``
+    options (:func:`add_motion_format_options`) where the command has them."""
+    from taskrec.motion import load_motion
+
+    return load_motion(
+        path,
+        robot,
+        format=getattr(args, "format", None),
+        fps=getattr(args, "fps", None),
+        quaternion=getattr(args, "quaternion", None),
+    )
+
+
+def add_motion_format_options(parser: argparse.ArgumentParser) -> None:
+    """``--format``, ``--fps`` and ``--quaternion``: how to read a motion of another tool."""
+    parser.add_argument(
+        "--format",
+        choices=("taskrec", "mujoco", "retargeted-csv"),
+        help="motion file format (default: from the file: an .npz with 'qpos' is mujoco, a "
+        "CSV without header is retargeted-csv); the foreign formats need --robot",
+    )
+    parser.add_argument(
+        "--fps", type=float, help="sample rate [Hz] of a file that states none (foreign formats)"
+    )
+    parser.add_argument(
+        "--quaternion",
+        choices=("wxyz", "xyzw"),
+        help="root quaternion order of a foreign file (default: mujoco wxyz, retargeted-csv "
+        "xyzw; a wrong order is detected and swapped with a warning)",
+    )
 
 
 def optional_path(text: str | None) -> Path | None:
@@ -81,6 +112,7 @@ def add_recognition_inputs(parser: argparse.ArgumentParser, motion_optional: boo
     else:
         parser.add_argument("motion", help="motion file (.npz or .csv)")
     add_robot_contacts_candidates(parser, "robot name or URDF (default: the one the motion names)")
+    add_motion_format_options(parser)
 
 
 def add_robot_contacts_candidates(parser: argparse.ArgumentParser, robot_help: str) -> None:

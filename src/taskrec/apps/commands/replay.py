@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from taskrec.apps.commands.common import (
+    add_motion_format_options,
     add_overwrite_option,
     add_quiet_option,
     result_inputs,
@@ -47,6 +48,7 @@ def _add_result_inputs(parser: argparse.ArgumentParser) -> None:
     """The saved result and the ``--motion`` it was recognized from."""
     parser.add_argument("result", help="recognition result (.json from taskrec recognize)")
     parser.add_argument("--motion", required=True, help="the motion it was recognized from")
+    add_motion_format_options(parser)
 
 
 def _run_replay(args: argparse.Namespace) -> int:

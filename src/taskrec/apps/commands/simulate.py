@@ -8,7 +8,13 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from taskrec.apps.commands.common import add_overwrite_option, add_quiet_option, optional_path
+from taskrec.apps.commands.common import (
+    add_motion_format_options,
+    add_overwrite_option,
+    add_quiet_option,
+    motion_and_robot,
+    optional_path,
+)
 from taskrec.errors import TaskrecError
 
 if TYPE_CHECKING:
@@ -24,6 +30,7 @@ def add_parsers(sub: SubParsers) -> None:
     info = sub.add_parser("info", help="check a motion file and summarize it")
     info.add_argument("motion", help="motion file (.npz or .csv)")
     info.add_argument("--robot", help="robot to check it against (default: the one it names)")
+    add_motion_format_options(info)
     info.set_defaults(func=run_info)
 
     sim = sub.add_parser("simulate", help="simulate a stack file into a motion file")
@@ -37,11 +44,7 @@ def add_parsers(sub: SubParsers) -> None:
 
 def run_info(args: argparse.Namespace) -> int:
     """``taskrec info``: one line on the motion file (robot, samples, duration, step, nq)."""
-    from taskrec.motion import load_motion
-    from taskrec.robots import load_robot
-
-    robot = load_robot(args.robot) if args.robot else None
-    motion = load_motion(args.motion, robot)
+    _, motion = motion_and_robot(args)
     print(
         f"{args.motion}: robot {motion.robot}, {len(motion)} samples, "
         f"{motion.duration:g} s, dt {motion.dt * 1e3:g} ms, nq {motion.q.shape[1]}"

@@ -9,10 +9,12 @@ from functools import partial
 from typing import TYPE_CHECKING
 
 from taskrec.apps.commands.common import (
+    add_motion_format_options,
     add_overwrite_option,
     add_quiet_option,
     motion_and_robot,
     optional_path,
+    read_motion,
     with_indicator,
 )
 
@@ -34,6 +36,7 @@ def add_parsers(sub: SubParsers) -> None:
         "--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine)"
     )
     view.add_argument("--html", help="write a static replay page (.html) instead of serving")
+    add_motion_format_options(view)
     add_overwrite_option(view, help="replace an existing page")
     add_quiet_option(view)
     view.set_defaults(func=_run_view)
@@ -42,7 +45,6 @@ def add_parsers(sub: SubParsers) -> None:
 def _run_view(args: argparse.Namespace) -> int:
     """``taskrec view``: the static page (``--html``), or the live viewer until Ctrl-C."""
     from taskrec.apps import viewer
-    from taskrec.motion import load_motion
     from taskrec.outputs import check_output
     from taskrec.recognition.result import load_result
 
@@ -50,7 +52,7 @@ def _run_view(args: argparse.Namespace) -> int:
     if html_out is not None:
         check_output(html_out, (".html", ".htm"), args.overwrite)
     robot, motion = motion_and_robot(args)
-    compare = load_motion(args.compare, robot) if args.compare else None
+    compare = read_motion(args, args.compare, robot) if args.compare else None
     markers: list[viewer.Marker] = []
     if args.result:
         markers = viewer.target_markers(robot, load_result(args.result), motion.q[0])
