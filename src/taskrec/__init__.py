@@ -53,7 +53,8 @@ if TYPE_CHECKING:
         TaskrecError,
         TaskSpecError,
     )
-    from taskrec.motion import Motion, load_motion, save_motion
+    from taskrec.importers.load import load_motion
+    from taskrec.motion import Motion, save_motion
     from taskrec.recognition.candidates import default_candidates, load_candidates
     from taskrec.recognition.pipeline import recognize
     from taskrec.recognition.replay import ReplayReport, replay
@@ -90,7 +91,7 @@ _EXPORTS: dict[str, str] = {
     "TaskrecError": "taskrec.errors",
     "TaskSpecError": "taskrec.errors",
     "Motion": "taskrec.motion",
-    "load_motion": "taskrec.motion",
+    "load_motion": "taskrec.importers.load",
     "save_motion": "taskrec.motion",
     "RecognitionSettings": "taskrec.recognition.settings",
     "load_settings": "taskrec.recognition.settings",

@@ -16,14 +16,13 @@ through too).
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from taskrec.errors import MotionError, TaskrecWarning
+from taskrec.errors import MotionError
 from taskrec.motion_csv import column_order, csv_text, few_names, read_csv_file
 from taskrec.motion_npz import npz_bytes, read_npz
 from taskrec.outputs import write_file
@@ -146,32 +145,6 @@ def save_motion(
     else:
         raise MotionError(f"unknown motion file type '{path.suffix}' for {path} (use .npz or .csv)")
     return write_file(path, content, overwrite, MotionError)
-
-
-def load_motion(
-    path: str | Path,
-    robot: Robot | None = None,
-    *,
-    format: str | None = None,
-    fps: float | None = None,
-    quaternion: str | None = None,
-) -> Motion:
-    """Read a motion file and return it checked against the robot, in the model's joint order.
-
-    ``format`` is ``taskrec``, ``mujoco`` or ``retargeted-csv`` (detected from the file when
-    None; see :mod:`taskrec.importers.load`). For taskrec's own files, ``robot`` defaults to the
-    registry robot the file names; pass it for a URDF robot or a CSV without a ``# robot:``
-    line. The other formats need ``robot``, and ``fps`` [Hz] when the file states no rate;
-    ``quaternion`` overrides their root quaternion order. What the reader fixed or noticed (a
-    swapped quaternion order, joints beyond their limits) is issued as a
-    :class:`~taskrec.errors.TaskrecWarning` naming the file.
-    """
-    from taskrec.importers.load import import_motion
-
-    imported = import_motion(path, robot, format=format, fps=fps, quaternion=quaternion)
-    for note in imported.notes:
-        warnings.warn(f"{path}: {note}", TaskrecWarning, stacklevel=2)
-    return imported.motion
 
 
 def read_motion_file(path: str | Path, robot: Robot | None = None) -> Motion:

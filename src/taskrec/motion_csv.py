@@ -7,7 +7,7 @@ A motion CSV (written by :func:`taskrec.motion.save_motion`) starts with ``# rob
 skipped anywhere. The columns after ``t`` may come in any order: they are matched to the model
 by name.
 
-This module is the only reader of that format: :func:`taskrec.motion.load_motion` reads whole
+This module is the only reader of that format: :func:`taskrec.motion.read_motion_file` reads whole
 files through it, and :func:`taskrec.sequence.stream_input.csv_samples` reads a stream of lines
 one at a time through the same functions. Problems raise a one-line
 :class:`~taskrec.errors.MotionError` without a location; the callers add the file or line.

@@ -12,7 +12,7 @@ import pytest
 
 from taskrec.apps.cli import main
 from taskrec.control.examples import example_stack
-from taskrec.motion import load_motion
+from taskrec.importers.load import load_motion
 from taskrec.robots import load_robot
 
 

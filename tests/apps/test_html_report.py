@@ -19,7 +19,7 @@ from _motions import generate_motions
 from taskrec.apps.cli import main
 from taskrec.apps.report import build_report
 from taskrec.apps.report_figures import model_error
-from taskrec.motion import load_motion
+from taskrec.importers.load import load_motion
 from taskrec.recognition.pipeline import recognize
 from taskrec.recognition.result import RecognitionResult, save_result
 from taskrec.robot import Robot

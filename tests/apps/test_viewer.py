@@ -19,7 +19,7 @@ import pytest
 from _motions import generate_motions
 
 from taskrec.apps.cli import main
-from taskrec.motion import load_motion
+from taskrec.importers.load import load_motion
 from taskrec.recognition.pipeline import recognize
 from taskrec.recognition.result import save_result
 from taskrec.robot import Robot

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from taskrec.errors import MotionError
-from taskrec.motion import Motion, load_motion, save_motion
+from taskrec.importers.load import load_motion
+from taskrec.motion import Motion, save_motion
 from taskrec.robot import Robot
 from taskrec.robots import load_robot
 

@@ -13,7 +13,7 @@ from taskrec.human.analysis import ClipAnalysis
 from taskrec.human.execution import ImitationSettings
 from taskrec.human.imitation import format_imitation_summary, imitate, imitate_clip
 from taskrec.human.imitation_result import ImitationResult
-from taskrec.motion import load_motion
+from taskrec.importers.load import load_motion
 from taskrec.robot import Robot
 
 PUNCH = "humanoid3d_punch"

@@ -12,8 +12,8 @@ import pinocchio as pin
 import pytest
 
 from taskrec.errors import MotionError, TaskrecWarning
-from taskrec.importers.load import detect_format, export_motion, import_motion
-from taskrec.motion import Motion, load_motion, save_motion
+from taskrec.importers.load import detect_format, export_motion, import_motion, load_motion
+from taskrec.motion import Motion, save_motion
 from taskrec.robot import Robot
 from taskrec.robots import load_robot
 

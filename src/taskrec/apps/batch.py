@@ -90,7 +90,7 @@ def recognize_file(path: str, options: BatchOptions) -> dict[str, Any]:
 
     Returns ``{"json": result JSON text or None, "error": one-line message or None, "row":
     summary fields}``; input errors are returned, not raised."""
-    from taskrec.motion import load_motion
+    from taskrec.importers.load import load_motion
     from taskrec.recognition.pipeline import recognize
 
     started = time.perf_counter()

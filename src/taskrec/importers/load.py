@@ -17,12 +17,13 @@ limits are noted; far beyond them, refused.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from taskrec.errors import MotionError
+from taskrec.errors import MotionError, TaskrecWarning
 from taskrec.importers import checks, qpos
 from taskrec.importers.files import (
     QposFile,
@@ -90,6 +91,30 @@ def _numeric_first_line(path: Path) -> bool:
     except (OSError, ValueError):
         return False
     return False
+
+
+def load_motion(
+    path: str | Path,
+    robot: Robot | None = None,
+    *,
+    format: str | None = None,
+    fps: float | None = None,
+    quaternion: str | None = None,
+) -> Motion:
+    """Read a motion file and return it checked against the robot, in the model's joint order.
+
+    ``format`` is ``taskrec``, ``mujoco`` or ``retargeted-csv`` (detected from the file when
+    None; see :mod:`taskrec.importers.load`). For taskrec's own files, ``robot`` defaults to the
+    registry robot the file names; pass it for a URDF robot or a CSV without a ``# robot:``
+    line. The other formats need ``robot``, and ``fps`` [Hz] when the file states no rate;
+    ``quaternion`` overrides their root quaternion order. What the reader fixed or noticed (a
+    swapped quaternion order, joints beyond their limits) is issued as a
+    :class:`~taskrec.errors.TaskrecWarning` naming the file.
+    """
+    imported = import_motion(path, robot, format=format, fps=fps, quaternion=quaternion)
+    for note in imported.notes:
+        warnings.warn(f"{path}: {note}", TaskrecWarning, stacklevel=2)
+    return imported.motion
 
 
 def import_motion(

@@ -1,7 +1,7 @@
 """The samples of a motion CSV read as a stream of lines (stdin, a file being written).
 
 The lines are those of a motion CSV file (:mod:`taskrec.motion_csv`), read one at a time and
-through the same functions as :func:`taskrec.motion.load_motion` reads a whole file, so that a
+through the same functions as :func:`taskrec.motion.read_motion_file` reads a whole file, so that a
 sample is yielded as soon as its line arrives.
 """
 

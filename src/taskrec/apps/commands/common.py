@@ -68,7 +68,7 @@ def result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, M
 def read_motion(args: argparse.Namespace, path: str, robot: Robot | None) -> Motion:
     """The motion file ``path`` read with the ``--format``, ``--fps`` and ``--quaternion``
     options (:func:`add_motion_format_options`) where the command has them."""
-    from taskrec.motion import load_motion
+    from taskrec.importers.load import load_motion
 
     return load_motion(
         path,

@@ -36,7 +36,7 @@ def _run_demo(args: argparse.Namespace) -> int:
     from taskrec.apps.commands.simulate import run_scenario
     from taskrec.control.examples import example_stack
     from taskrec.control.stackfile import load_stack_file
-    from taskrec.motion import load_motion
+    from taskrec.importers.load import load_motion
     from taskrec.recognition.pipeline import recognize
     from taskrec.recognition.result import save_result
 
