@@ -9,7 +9,7 @@ from these arrays for all samples at once (:meth:`taskrec.tasks.base.Task.along`
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -123,3 +123,17 @@ def along_motion(
         for fid in ids
     }
     return MotionKinematics(np.asarray(q, dtype=float), paths, com, com_jacobian)
+
+
+def frame_positions(robot: Robot, q: np.ndarray, frame_ids: Sequence[int]) -> np.ndarray:
+    """World positions [m] of the frames ``frame_ids`` at every configuration of ``q``
+    ``(T, nq)``: shape ``(T, len(frame_ids), 3)`` (placements only, no Jacobians)."""
+    model = robot.model
+    data = model.createData()
+    out = np.empty((len(q), len(frame_ids), 3))
+    forward, placed = pin.framesForwardKinematics, data.oMf
+    for k in range(len(q)):
+        forward(model, data, q[k])
+        for i, fid in enumerate(frame_ids):
+            out[k, i] = placed[fid].translation
+    return out

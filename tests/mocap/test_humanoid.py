@@ -137,9 +137,14 @@ def test_the_humanoid_is_z_up_with_aliases_and_a_neutral_posture(humanoid: Robot
     assert set(at) == {
         *("left_hand", "right_hand", "head", "left_foot", "right_foot"),
         *("left_elbow", "right_elbow", "torso", "pelvis"),
+        *("left_toe", "left_heel", "right_toe", "right_heel"),
     }
     assert min(at["left_foot"][2], at["right_foot"][2]) == pytest.approx(0.0, abs=1e-12)
     assert at["left_foot"][1] > 0 > at["right_foot"][1]  # x forward, y left, z up
+    for side in ("left", "right"):  # the sole's back and front edges, on the ground
+        heel, middle, toe = (at[f"{side}_{p}"] for p in ("heel", "foot", "toe"))
+        assert heel[0] + 0.05 < middle[0] < toe[0] - 0.05
+        assert heel[2] == pytest.approx(middle[2], abs=1e-9) == toe[2]
     assert at["left_hand"][1] > 0 > at["right_hand"][1]
     assert 1.4 < at["head"][2] < 1.7
     assert at["head"][2] > at["torso"][2] > at["pelvis"][2] > at["left_hand"][2] > 0.5

@@ -52,6 +52,10 @@ ALIASES: dict[str, str] = {
     "head": "head",
     "left_foot": "left_foot",
     "right_foot": "right_foot",
+    "left_toe": "left_toe",
+    "left_heel": "left_heel",
+    "right_toe": "right_toe",
+    "right_heel": "right_heel",
     "left_elbow": "left_elbow",
     "right_elbow": "right_elbow",
     "torso": "torso",
@@ -326,16 +330,22 @@ def _shape_centre(link: _Link) -> np.ndarray:
     return link.shapes[0].placement.translation.copy() if link.shapes else np.zeros(3)
 
 
-def _sole_centre(link: _Link) -> np.ndarray:
-    """Middle of the bottom face (lowest along the link's y, the URDF's up) of the foot's box."""
+def _sole_point(link: _Link, where: str) -> np.ndarray:
+    """A point (m, link frame) of the bottom face (lowest along the link's y, the URDF's up) of
+    the foot's box: its middle (``sole``), or the middle of its front (``toe``, largest x, the
+    URDF's forward) or back (``heel``) edge."""
     box = next((s for s in link.shapes if s.kind == "box"), None)
     if box is None:
         raise RobotError(f"foot link '{link.name}' has no box collision shape to find its sole")
     corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T * box.size / 2
-    lowest = min((box.placement.rotation @ c)[1] for c in corners)
-    centre = box.placement.translation.copy()
-    centre[1] += lowest
-    return centre
+    turned = corners @ box.placement.rotation.T
+    lowest = turned[:, 1].min()
+    bottom = turned[np.isclose(turned[:, 1], lowest)]
+    if where == "toe":
+        bottom = bottom[np.isclose(bottom[:, 0], bottom[:, 0].max())]
+    elif where == "heel":
+        bottom = bottom[np.isclose(bottom[:, 0], bottom[:, 0].min())]
+    return box.placement.translation + bottom.mean(axis=0)
 
 
 #: Operational frames added to the model: name -> (link, where on the link).
@@ -347,15 +357,19 @@ _OPERATIONAL_FRAMES: dict[str, tuple[str, str]] = {
     "right_hand": ("right_wrist", "shape"),
     "left_foot": ("left_ankle", "sole"),
     "right_foot": ("right_ankle", "sole"),
+    "left_toe": ("left_ankle", "toe"),  # the front and back edges of the sole, where a rolling
+    "left_heel": ("left_ankle", "heel"),  # foot touches the ground
+    "right_toe": ("right_ankle", "toe"),
+    "right_heel": ("right_ankle", "heel"),
 }
 
 
 def _frame_point(link: _Link, where: str) -> np.ndarray:
-    """A point (m, link frame) of :data:`_OPERATIONAL_FRAMES`: origin, shape or sole."""
+    """A point (m, link frame) of :data:`_OPERATIONAL_FRAMES`: origin, shape, or of the sole."""
     if where == "shape":
         return _shape_centre(link)
-    if where == "sole":
-        return _sole_centre(link)
+    if where in ("sole", "toe", "heel"):
+        return _sole_point(link, where)
     return np.zeros(3)
 
 
