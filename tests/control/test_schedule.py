@@ -122,7 +122,11 @@ def test_target_initial_sends_a_task_back_to_its_value_at_the_start() -> None:
         ([{"at": 0.5}], "exactly one of push, remove, set"),
         ([{"at": 0.5, "set": "hand"}], "at least one"),
         ([{"at": 0.5, "set": "hand", "gain": 500}], "gain x dt"),
-        ([{"at": 0.5, "remove": "contact:left_foot"}], "contacts are fixed"),
+        ([{"at": 0.5, "remove": "contact:left_foot"}], "contacts change by lift and land"),
+        ([{"at": 0.5, "lift": "left_hand"}], "no contact 'contact:left_hand' to lift"),
+        ([{"at": 0.5, "land": "left_foot"}], "was not lifted"),
+        ([{"at": 0.5, "lift": "left_foot", "gain": 2}], "lift takes only a name"),
+        ([{"at": 0.5, "lift": ["left_foot"]}], "'lift' must name a task"),
         ([{"at": 0.5, "push": {"name": "hand", "kind": "com", "gain": 1}}], "already has"),
         ([{"at": "soon", "remove": "hand"}], "'at' must be a time"),
         ("not a list", "'events' must be a list"),
@@ -142,3 +146,42 @@ def test_shipped_scheduled_examples_run_without_reaching_a_joint_limit() -> None
         assert sc.events
         motion = sc.simulate()
         assert not approaches_limit(sc.robot, motion), name
+
+
+def test_a_lifted_foot_moves_and_a_landed_one_stays_where_it_landed() -> None:
+    step = {
+        "name": "swing",
+        "kind": "position",
+        "frames": ["left_foot"],
+        "gain": 8.0,
+        "offset": [0.08, 0.0, 0.04],
+    }
+    content = {
+        **BASE,
+        "duration": 1.5,
+        "tasks": [
+            {
+                "name": "balance",
+                "kind": "com",
+                "dims": [0, 1],
+                "gain": 5.0,
+                "target": [-0.01, -0.07],
+            }
+        ],
+        "events": [
+            {"at": 0.6, "lift": "left_foot"},
+            {"at": 0.6, "push": step, "priority": 1},
+            {"at": 1.0, "remove": "swing"},
+            {"at": 1.0, "land": "left_foot"},
+        ],
+    }
+    scenario = scenario_from_dict(content)
+    motion = scenario.simulate(noisy=False)
+    foot = hand_positions(scenario, motion, "left_foot")
+    right = hand_positions(scenario, motion, "right_foot")
+    lift, land = round(0.6 / 0.005), round(1.0 / 0.005)
+    assert np.abs(foot[: lift + 1] - foot[0]).max() < 1e-4  # held until lifted
+    assert np.linalg.norm(foot[land] - foot[0] - [0.08, 0.0, 0.04]) < 0.005  # swung
+    assert np.abs(foot[land + 1 :] - foot[land + 1]).max() < 1e-3  # held where it landed
+    assert np.abs(right - right[0]).max() < 1e-4  # the other foot never moved
+    assert scenario.events[0].to_dict() == {"at": 0.6, "lift": "left_foot"}

@@ -17,6 +17,10 @@ paper: a long motion is a sequence of stack-of-tasks instances)::
 * ``set`` gives a task a new ``target`` (absolute, or ``initial`` for its value at the first
   configuration), ``offset`` (relative to its value at the event instant), ``point`` (gaze) or
   ``gain``; what is not given is kept.
+* ``lift`` takes a contact out of the stack (``lift: left_foot`` removes ``contact:left_foot``):
+  the frame may move, driven by the tasks below. ``land`` puts a contact back at the top, holding
+  the frame where it is at the event instant, with the gain it had (a step: ``lift``, a task
+  that swings the foot, ``land``).
 
 An event acts at the first control step at or after ``at``. Changing the stack changes the
 control law abruptly; as the stack of tasks does, the switch is made continuous (Mansard,
@@ -40,9 +44,10 @@ from taskrec.control.controller import StackOfTasks, solve_hierarchy
 from taskrec.errors import StackFileError, TaskrecError, TaskSpecError
 from taskrec.robot import Robot, position_limits
 from taskrec.tasks import build_task
+from taskrec.tasks.pose import PoseTask
 from taskrec.tasks.spec import task_name
 
-ACTIONS = ("push", "remove", "set")
+ACTIONS = ("push", "remove", "set", "lift", "land")
 _SET_KEYS = {"target", "offset", "point", "gain"}
 _EVENT_KEYS = {"at", "priority", *ACTIONS, *_SET_KEYS}
 #: A transition term below this fraction of its initial size is dropped.
@@ -55,8 +60,8 @@ class Event:
 
     Attributes:
         time: Instant of the change [s] from the start of the motion.
-        action: ``push``, ``remove`` or ``set``.
-        task: Name of the task concerned.
+        action: ``push``, ``remove``, ``set``, ``lift`` or ``land``.
+        task: Name of the task concerned (``lift`` and ``land``: ``contact:<frame>``).
         entry: ``push``: the task entry; ``set``: the keys to change (target, offset, point,
             gain); ``remove``: empty.
         priority: ``push`` only: level below the contacts (1 = top), None for the bottom.
@@ -75,8 +80,10 @@ class Event:
             out["push"] = dict(self.entry)
             if self.priority is not None:
                 out["priority"] = self.priority
-        elif self.action == "remove":
-            out["remove"] = self.task
+        elif self.action in ("remove", "lift", "land"):
+            out[self.action] = (
+                self.task.removeprefix("contact:") if self.action != "remove" else self.task
+            )
         else:
             out["set"] = self.task
             out.update(self.entry)
@@ -129,10 +136,10 @@ def _parse_event(item: Any, duration: float) -> Event:
     name = item[action]
     if not isinstance(name, str):
         raise StackFileError(f"event at {time:g} s: '{action}' must name a task")
-    if action == "remove":
+    if action in ("remove", "lift", "land"):
         if extra:
-            raise StackFileError(f"event at {time:g} s: remove takes only the task's name")
-        return Event(time, "remove", name)
+            raise StackFileError(f"event at {time:g} s: {action} takes only a name")
+        return Event(time, action, f"contact:{name}" if action != "remove" else name)
     if "priority" in extra or not extra:
         raise StackFileError(
             f"event at {time:g} s: set changes target, offset, point or gain (at least one)"
@@ -182,6 +189,7 @@ class Timeline:
         self.stack = StackOfTasks(robot, list(stack.tasks), stack.settings)
         self.entries = {t.name: t.spec() for t in stack.tasks}
         self.events = list(events)
+        self._lifted: dict[str, float] = {}  # contact task name -> its gain while lifted
         self.contacts = 0
         while self.contacts < len(stack.tasks) and stack.tasks[self.contacts].name.startswith(
             "contact:"
@@ -249,8 +257,11 @@ class Timeline:
 
     def apply_event(self, event: Event, data: pin.Data) -> None:
         """Change the stack as ``event`` says; ``data`` holds the current kinematics."""
+        if event.action in ("lift", "land"):
+            self._change_contact(event, data)
+            return
         if event.task.startswith("contact:"):
-            raise TaskSpecError(f"'{event.task}': contacts are fixed for the whole motion")
+            raise TaskSpecError(f"'{event.task}': contacts change by lift and land events")
         if event.action == "remove":
             if event.task not in self.entries:
                 raise TaskSpecError(f"no task named '{event.task}' to remove")
@@ -283,3 +294,26 @@ class Timeline:
         index = next(i for i, t in enumerate(self.stack.tasks) if t.name == event.task)
         self.stack.tasks[index] = task
         self.entries[event.task] = task.spec()
+
+    def _change_contact(self, event: Event, data: pin.Data) -> None:
+        """``lift``: the contact task out of the top; ``land``: back at the top, holding the
+        frame's current placement (``data``) with the gain it had."""
+        names = [t.name for t in self.stack.tasks[: self.contacts]]
+        if event.action == "lift":
+            if event.task not in names:
+                raise TaskSpecError(f"no contact '{event.task}' to lift")
+            task = self.stack.tasks[names.index(event.task)]
+            self._lifted[event.task] = task.gain
+            self.stack.remove(event.task)
+            self.entries.pop(event.task, None)
+            self.contacts -= 1
+            return
+        if event.task not in self._lifted:
+            raise TaskSpecError(f"'{event.task}' was not lifted, so it cannot land")
+        frame = event.task.removeprefix("contact:")
+        gain = self._lifted.pop(event.task)
+        placement = data.oMf[self.robot.frame_id(frame)]
+        task = PoseTask(self.robot, frame, placement, gain, name=event.task)
+        self.stack.insert(self.contacts, task)
+        self.entries[event.task] = task.spec()
+        self.contacts += 1
