@@ -19,7 +19,7 @@ from taskrec.errors import MotionError, StillMotionError, TaskrecError
 from taskrec.kinematics import FramePath
 from taskrec.recognition import projection as proj
 from taskrec.recognition.candidates import Candidate
-from taskrec.recognition.contacts import frame_motion
+from taskrec.recognition.contacts import FrameMotion, frame_motion
 from taskrec.recognition.features import CandidateKinematics, candidate_kinematics
 from taskrec.recognition.observation import Observation
 from taskrec.recognition.problem import UNDAMPED, Problem
@@ -42,6 +42,7 @@ class PriorConstraints:
         kinematics: The candidates' tasks and the kinematics along the decision samples.
         paths: Paths of the contact candidates' and the gaze candidates' frames, by name.
         contact_frames: The contacts' frame names (aliases resolved).
+        contact_motion: How far each contact moved during the motion, by name.
     """
 
     contacts: list[str]
@@ -50,6 +51,7 @@ class PriorConstraints:
     kinematics: CandidateKinematics
     paths: dict[str, FramePath]
     contact_frames: frozenset[str]
+    contact_motion: dict[str, FrameMotion]
 
     def on_contacts(self, robot: Robot, candidate: Candidate) -> bool:
         """True for a candidate whose frames are all contacts (it cannot move)."""
@@ -71,12 +73,13 @@ def constrain(
     path_frames = list(dict.fromkeys([*frame_names, *gaze_frames]))
     prepared = candidate_kinematics(robot, observed.motion, library, path_frames)
     paths = {name: prepared.path(name) for name in path_frames}
-    found = _contacts(contacts, frame_names, paths, observed.velocity)
+    motions = _contact_motions(contacts, frame_names, paths, observed.velocity, settings)
+    found = list(motions)
     samples = len(observed.grid)
     constraints, saturated = prior_constraints(robot, samples, observed.at_limit, found, paths)
     problem = _problem(robot, observed.velocity, constraints, settings)
     contact_set = frozenset(robot.frame_name(f) for f in found)
-    return PriorConstraints(found, saturated, problem, prepared, paths, contact_set)
+    return PriorConstraints(found, saturated, problem, prepared, paths, contact_set, motions)
 
 
 def _contact_frames(robot: Robot, contacts: Sequence[str] | None) -> list[str]:
@@ -96,18 +99,21 @@ def _contact_frames(robot: Robot, contacts: Sequence[str] | None) -> list[str]:
     return names
 
 
-def _contacts(
+def _contact_motions(
     contacts: Sequence[str] | None,
     frames: list[str],
     paths: dict[str, FramePath],
     velocity: JointVelocity,
-) -> list[str]:
-    """The contacts: the given ones, checked to be fixed, or the fixed ones among ``frames``."""
-    found: list[str] = []
+    settings: RecognitionSettings,
+) -> dict[str, FrameMotion]:
+    """The contacts and how far each moved: the given ones, checked to be fixed (up to
+    ``settings.contact_slip``), or the fixed ones among ``frames``."""
+    found: dict[str, FrameMotion] = {}
+    slip = settings.contact_slip if contacts is not None else 0.0
     for name in frames:
-        measured = frame_motion(paths[name], velocity.sigma_q)
+        measured = frame_motion(paths[name], velocity.sigma_q, slip)
         if measured.fixed:
-            found.append(name)
+            found[name] = measured
         elif contacts is not None:
             raise MotionError(
                 f"contact '{name}' moves ({measured.displacement * 1e3:.1f} mm, "

@@ -48,8 +48,12 @@ class FrameMotion:
         return self.displacement <= self.position_limit and self.rotation <= self.angle_limit
 
 
-def frame_motion(path: FramePath, sigma_q: np.ndarray) -> FrameMotion:
-    """Measure a frame's motion along ``path`` given the encoder noise per coordinate."""
+def frame_motion(path: FramePath, sigma_q: np.ndarray, slip: float = 0.0) -> FrameMotion:
+    """Measure a frame's motion along ``path`` given the encoder noise per coordinate.
+
+    ``slip`` [m] widens the position limit for a contact known to slide; such a contact may
+    also turn as it slides (a foot pivots on its toe, or rolls from heel to toe), so its
+    rotation is not bounded."""
     displacement = np.linalg.norm(path.translations - path.translations[0], axis=1)
     relative = np.einsum("ji,tjk->tik", path.rotations[0], path.rotations)
     angles = np.array([np.linalg.norm(pin.log3(r)) for r in relative])
@@ -59,6 +63,6 @@ def frame_motion(path: FramePath, sigma_q: np.ndarray) -> FrameMotion:
     return FrameMotion(
         float(displacement.max()),
         float(angles.max()),
-        NOISE_MULTIPLE * sigma_p + POSITION_TOLERANCE,
-        NOISE_MULTIPLE * sigma_r + ANGLE_TOLERANCE,
+        NOISE_MULTIPLE * sigma_p + POSITION_TOLERANCE + slip,
+        NOISE_MULTIPLE * sigma_r + ANGLE_TOLERANCE if slip == 0.0 else np.inf,
     )

@@ -419,6 +419,10 @@ def _info(
         "smoothing_window": observed.full_rate.window,
         "contacts_given": contacts_given,
         "saturated_joints": prior.saturated,
+        "contact_motion": {
+            name: {"displacement": m.displacement, "rotation": m.rotation}
+            for name, m in prior.contact_motion.items()
+        },
         "candidates": candidates,
         "model": model.name,
     }

@@ -65,6 +65,12 @@ class RecognitionSettings:
             controlled at 1 kHz and logged at 200 Hz decays by ``(1 - λ·1 ms)`` per control
             step, not per sample: its gain is the same continuous rate converted to 1 ms
             (:func:`taskrec.models.exponential.gain_at_period`). The rate is always reported.
+        contact_slip: Slip [m] a given contact may show on top of the drift of a fixed one
+            (:mod:`taskrec.recognition.contacts`; such a contact's rotation is not bounded): a
+            foot that skates, pivots or rolls while it stands is still a contact, and its motion
+            is reported in the result's
+            ``info["contact_motion"]``, not explained by a task. Segmentation sets it to the
+            slip of each phase's detected contacts (:mod:`taskrec.sequence.contact_phases`).
     """
 
     significance: float = 3.0
@@ -77,6 +83,7 @@ class RecognitionSettings:
     decision_step: float = 0.05
     controller: SolverSettings | None = None
     control_period: float | None = None
+    contact_slip: float = 0.0
 
 
 # Range of each float field: (lowest allowed, whether the lowest itself is allowed, highest
@@ -91,6 +98,7 @@ _RECOGNITION_FLOATS: dict[str, _FloatRange] = {
     "resolution": (0.0, True, None),
     "feasibility": (0.0, True, None),
     "decision_step": (0.0, True, None),
+    "contact_slip": (0.0, True, 10.0),
 }
 _SOLVER_FLOATS: dict[str, _FloatRange] = {
     "rank_tolerance": (0.0, True, None),
