@@ -34,7 +34,7 @@ def test_switch_times_are_the_starts_of_all_segments_but_the_first() -> None:
 
 def test_json_layout_and_file(tmp_path) -> None:
     content = json.loads(_result().to_json())
-    assert set(content) == {"robot", "segments", "switches", "info"}
+    assert set(content) == {"robot", "segments", "switches", "info", "contact_timeline"}
     first = content["segments"][0]
     assert set(first) == {
         "start",

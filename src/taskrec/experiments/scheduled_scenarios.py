@@ -21,7 +21,7 @@ counted neither way (a judge cannot ask a recognizer to see or not see a 0.3 mm 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -63,14 +63,15 @@ _DIRECTION_SPREAD = 0.35
 
 @dataclass
 class TrueSegment:
-    """One segment of a drawn motion: ``start``/``end`` [s] and the keys (kind:frame) of the tasks
-    that move, are still, or are ambiguous in it."""
+    """One segment of a drawn motion: ``start``/``end`` [s], the keys (kind:frame) of the tasks
+    that move, are still, or are ambiguous in it, and the frames in contact."""
 
     start: float
     end: float
     moving: list[str]
     still: list[str]
     ambiguous: list[str]
+    contacts: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -110,7 +111,7 @@ def random_scheduled(robot: Robot, rng: np.random.Generator) -> ScheduledScenari
         if contact_drift(errors, len(CONTACTS), scenario.stack) > 1e-3:
             continue
         switches = sorted({e.time for e in scenario.events})
-        segments = _truth(robot, scenario, motion, switches)
+        segments = true_segments(robot, scenario, motion, switches)
         if any(not s.moving for s in segments):
             continue  # a segment where nothing moves cannot show its stack
         return ScheduledScenario(content, scenario, motion, switches, segments, attempt)
@@ -226,10 +227,10 @@ def _draw(rng: np.random.Generator, start: dict[str, np.ndarray]) -> dict[str, A
     }
 
 
-def _truth(
+def true_segments(
     robot: Robot, scenario: Scenario, motion: Motion, switches: list[float]
 ) -> list[TrueSegment]:
-    """The true segments of a scheduled motion (see the module doc)."""
+    """The true segments of a scheduled motion (see the module doc) between ``switches`` [s]."""
     bounds = [0.0, *switches, float(motion.t[-1])]
     timeline = Timeline(robot, scenario.stack, scenario.events, scenario.q0, scenario.transition)
     data = robot.model.createData()
@@ -261,5 +262,7 @@ def _truth(
                 still.append(key)
             else:
                 ambiguous.append(key)
-        segments.append(TrueSegment(start, end, moving, still, ambiguous))
+        held = timeline.stack.tasks[: timeline.contacts]
+        contacts = [t.name.removeprefix("contact:") for t in held]
+        segments.append(TrueSegment(start, end, moving, still, ambiguous, contacts))
     return segments

@@ -44,6 +44,7 @@ from taskrec.recognition.pipeline import MIN_SAMPLES
 from taskrec.recognition.result import RecognitionResult
 from taskrec.recognition.settings import settings_to_dict
 from taskrec.robot import Robot
+from taskrec.sequence.phase_contacts import phase_contacts
 from taskrec.sequence.segmenter import Segmenter
 from taskrec.sequence.segments import (
     Segment,
@@ -89,7 +90,8 @@ def segment(
     motion = motion.check_robot(robot)
     if len(motion) < MIN_SAMPLES:
         raise MotionError(f"too few samples to segment: {len(motion)} (at least {MIN_SAMPLES})")
-    run = Segmenter(robot, motion, contacts, candidates, model, settings)
+    phases = phase_contacts(robot, motion) if contacts is None else None
+    run = Segmenter(robot, motion, contacts, candidates, model, settings, phases=phases)
     peaks, stat = run.statistic()
     cache: dict[tuple[int, int], RecognitionResult] = {}
 
@@ -98,16 +100,21 @@ def segment(
             cache[(a, b)] = run.recognize(a, b)
         return cache[(a, b)]
 
-    alive, decisions = _eliminate(run, peaks.tolist(), stat, stack)
+    gap = max(MIN_SAMPLES, round(settings.min_segment / motion.dt))
+    cuts = phases.cuts(gap, len(motion)) if phases is not None else []
+    tested = [int(c) for c in peaks if all(abs(int(c) - k) >= gap for k in cuts)]
+    alive, decisions = _eliminate(run, tested, stat, stack, cuts)
     segments = [_segment(motion, a, b, stack(a, b)) for a, b in itertools.pairwise(alive)]
     info = {
         "samples": len(motion),
         "dt": motion.dt,
         "candidates": len(peaks),
         "switches": len(segments) - 1,
+        "contact_changes": len(cuts),
         "settings": _settings_json(settings),
     }
-    return SegmentationResult(robot.name, segments, decisions, info, stat)
+    timeline = phases.timeline if phases is not None else None
+    return SegmentationResult(robot.name, segments, decisions, info, stat, timeline)
 
 
 def _eliminate(
@@ -115,17 +122,19 @@ def _eliminate(
     peaks: list[int],
     stat: np.ndarray,
     stack: Callable[[int, int], RecognitionResult],
+    cuts: Sequence[int] = (),
 ) -> tuple[list[int], list[SwitchDecision]]:
     """Backward elimination of the candidate switches ``peaks`` (sample indices; ``stat``: the
-    break statistic's exceedance at every sample): the segment bounds that stand (first and
-    last sample included) and every candidate's decision, in time order.
+    break statistic's exceedance at every sample), around the contact changes ``cuts`` (kept
+    without a test): the segment bounds that stand (first and last sample included) and every
+    decision, in time order.
 
     Weakest candidate first, each tested between its neighbours still standing: spurious
     candidates are weak and go first, so a real switch is tested against real neighbours (not
     against a whole motion that holds other switches of the same task)."""
     t = run.motion.t
-    alive = [0, *peaks, len(run.motion) - 1]
-    decisions: list[SwitchDecision] = []
+    alive = sorted({0, *peaks, *cuts, len(run.motion) - 1})
+    decisions = [SwitchDecision(float(t[k]), float(stat[k]), True, "contacts", 0.0) for k in cuts]
     for split in sorted(peaks, key=lambda c: stat[c]):
         index = alive.index(split)
         test = run.judge_switch(alive[index - 1], split, alive[index + 1], stack)

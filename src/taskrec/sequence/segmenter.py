@@ -21,6 +21,7 @@ from taskrec.recognition.result import POSE_KINDS, RecognitionResult, Recognized
 from taskrec.robot import Robot
 from taskrec.sequence.instances import same_stack, union_tasks
 from taskrec.sequence.law_break import chow_test
+from taskrec.sequence.phase_contacts import PhaseContacts
 from taskrec.sequence.settings import SegmentationSettings
 from taskrec.sequence.switches import (
     MIN_HALF_WINDOW,
@@ -83,10 +84,13 @@ class Segmenter:
         model: TemporalModel | None,
         settings: SegmentationSettings,
         raw: np.ndarray | None = None,
+        phases: PhaseContacts | None = None,
     ) -> None:
         """``raw``: the motion's forward-difference velocities when already known (last row
-        repeated, as :func:`taskrec.velocity.forward_differences` gives them)."""
+        repeated, as :func:`taskrec.velocity.forward_differences` gives them); ``phases``: the
+        contact phases whose contacts each piece is recognized with (instead of ``contacts``)."""
         self.robot = robot
+        self.phases = phases
         self.motion = motion
         self.contacts = contacts
         self.candidates = candidates
@@ -135,17 +139,14 @@ class Segmenter:
             self.motion.robot,
             list(self.motion.joint_names),
         )
+        contacts, settings = self.contacts, self.settings.recognition
+        if self.phases is not None:
+            contacts, slip = self.phases.for_piece(start, last)
+            settings = replace(settings, contact_slip=max(settings.contact_slip, slip))
         try:
-            return recognize(
-                self.robot,
-                piece,
-                self.contacts,
-                self.candidates,
-                self.model,
-                self.settings.recognition,
-            )
+            return recognize(self.robot, piece, contacts, self.candidates, self.model, settings)
         except StillMotionError:
-            contacts = list(self.contacts or [])
+            contacts = list(contacts or [])
             return RecognitionResult(self.robot.name, contacts, [], [], {"criterion": "still"})
 
     def _task_series(

@@ -6,7 +6,9 @@ JSON layout (:meth:`SegmentationResult.to_json`, written by :func:`save_segmenta
      "segments": [{"start", "end", "tasks": [as in the recognition JSON], "contacts",
                    "remaining_motion", "complete", "verdict", "warnings"}, ...],
      "switches": [{"time", "statistic", "kept", "task", "p_value"}, ...],
-     "info": {"samples", "dt", "candidates", "switches", "settings", ...}}
+     "info": {"samples", "dt", "candidates", "switches", "settings", ...},
+     "contact_timeline": null or {"frames", "ground", "tolerance", "phases", "support",
+                                  "steps"}}
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 
 from taskrec.outputs import write_file
 from taskrec.recognition.result import RecognitionResult
+from taskrec.sequence.contact_phases import ContactTimeline
 
 
 @dataclass
@@ -89,8 +92,9 @@ class SegmentationResult:
         switches: Every candidate switch and its fate.
         info: Run details.
         statistic: Exceedance of the joint-velocity break statistic at every sample (above 1:
-            a candidate), shape ``(T,)`` (not in
-            the JSON).
+            a candidate), shape ``(T,)`` (not in the JSON).
+        contacts: The contact phases the segments were cut at and recognized with (None when
+            the contacts were given, or held still throughout).
     """
 
     robot: str
@@ -98,6 +102,7 @@ class SegmentationResult:
     switches: list[SwitchDecision]
     info: dict[str, Any] = field(default_factory=dict)
     statistic: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    contacts: ContactTimeline | None = None
 
     @property
     def switch_times(self) -> list[float]:
@@ -111,6 +116,7 @@ class SegmentationResult:
             "segments": [s.to_dict() for s in self.segments],
             "switches": [vars(s).copy() for s in self.switches],
             "info": dict(self.info),
+            "contact_timeline": None if self.contacts is None else self.contacts.to_dict(),
         }
 
     def to_json(self, indent: int | None = 2) -> str:

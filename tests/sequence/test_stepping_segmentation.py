@@ -1,0 +1,52 @@
+"""Segmentation of a stepping motion: cut where the contacts change, each piece recognized with
+its own contacts, and the contact timeline in the result."""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+
+from taskrec.experiments.scheduled_scenarios import ScheduledScenario
+from taskrec.experiments.stepping_scenarios import random_stepping
+from taskrec.robot import Robot
+from taskrec.robots import load_robot
+from taskrec.sequence.segmentation import segment
+
+
+@pytest.fixture(scope="module")
+def talos() -> Robot:
+    return load_robot("talos")
+
+
+@pytest.fixture(scope="module")
+def stepping(talos: Robot) -> ScheduledScenario:
+    return random_stepping(talos, np.random.default_rng([0, 0]))  # a dev draw
+
+
+def test_the_drawn_steps_hold_their_feet_and_change_contacts(stepping: ScheduledScenario) -> None:
+    contacts = [tuple(s.contacts) for s in stepping.segments]
+    assert contacts[0] == ("left_foot", "right_foot")
+    assert any(len(c) == 1 for c in contacts)  # single support while a foot swings
+    swings = [s for s in stepping.segments if len(s.contacts) == 1]
+    assert all(any(k.startswith("position:") and "foot" in k for k in s.moving) for s in swings)
+
+
+def test_segmentation_cuts_at_the_contact_changes_and_uses_each_phase_contacts(
+    talos: Robot, stepping: ScheduledScenario
+) -> None:
+    result = segment(talos, stepping.motion)
+    truth = stepping.segments
+    changes = [b.start for a, b in itertools.pairwise(truth) if a.contacts != b.contacts]
+    for time in changes:
+        assert min(abs(time - s) for s in result.switch_times) <= 0.05
+    for true in truth:
+        middle = (true.start + true.end) / 2
+        seg = next(s for s in result.segments if s.start <= middle <= s.end)
+        assert sorted(seg.result.contacts) == sorted(true.contacts)
+    timeline = json.loads(result.to_json())["contact_timeline"]
+    assert timeline["tolerance"]["height"] <= 0.01  # a controller's feet: tight thresholds
+    assert len(timeline["steps"]) == sum(1 for s in truth if len(s.contacts) == 1) // 2
+    assert result.info["contact_changes"] == len(changes)
