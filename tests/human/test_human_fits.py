@@ -34,15 +34,18 @@ def test_straight_line_models_below_the_threshold_are_explained_by_the_bound(
     punch: ClipAnalysis,
 ) -> None:
     """The strike curves (the fist goes out and snaps back along x): no straight-line model
-    can reach R² 0.95 on it, and the report says so."""
+    can explain much more than 95 % of it (its window, with the rest around it, has 95.2 % of
+    its variance along its principal axis, where the per-axis model explains 99 %), and the
+    report says why Flash–Hogan stays below R² 0.95."""
     strike = punch.reaching_segments()[0]
     fits = punch.fits[strike]
-    assert fits.line_bound < REACH_R2
+    assert fits.line_bound < 0.96 < fits.fits["jerk_stages"].r2
     for key in ("jerk_stages_direction", "flash_hogan"):
         assert fits.fits[key].r2 <= fits.line_bound + 1e-9
+    assert fits.fits["flash_hogan"].r2 < REACH_R2
     report = clip_report(punch)["segments"][strike]
-    assert set(report["below_reach_r2"]) == {"jerk_stages_direction", "flash_hogan"}
-    assert "not straight" in report["below_reach_r2"]["flash_hogan"]
+    assert "flash_hogan" in report["below_reach_r2"]
+    assert "jerk_stages" not in report["below_reach_r2"]
 
 
 def test_no_model_beats_its_bound_on_any_segment(punch: ClipAnalysis) -> None:
@@ -76,7 +79,9 @@ def test_a_straight_minimum_jerk_reach_is_fitted_with_its_timing() -> None:
     path = np.outer(minimum_jerk_position(tau), [0.3, 0.2, -0.1]) + np.array([0.1, -0.2, 0.3])
     paths = BodyPaths(t, "pelvis", {"right_hand": path}, {})
     fits = fit_movement(paths, Movement("right_hand", 20, 120, 70, 1.0, 0.1, False))
-    assert (fits.window.start, fits.window.stop) == (20, 121)
+    # The window is the movement and a quarter of its length of rest on each side (clipped to
+    # the record): 20 - 25 -> 0 and 120 + 25 -> 139.
+    assert (fits.window.start, fits.window.stop) == (0, 140)
     assert fits.line_bound == pytest.approx(1.0) and fits.monotone_bound == pytest.approx(1.0)
     for key in MODEL_KEYS:
         assert fits.fits[key].r2 > 0.999, key

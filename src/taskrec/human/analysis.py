@@ -5,16 +5,27 @@ looks at the hands *relative to the body* (:mod:`taskrec.human.paths`), cuts the
 movements (:mod:`taskrec.human.movements`), fits the paper's minimum-jerk model to each
 (:mod:`taskrec.human.fits`), and recognizes the tasks of each movement, or of two simultaneous
 ones, separately (:mod:`taskrec.human.episodes`). A movement is a *reaching segment* when its
-hand is the task of its episode.
+hand is the task of its episode. :func:`analyze_clip` takes a motion of the human model,
+:func:`analyze_paths` the paths of a point capture (:func:`taskrec.human.capture.capture_paths`).
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from taskrec.human.episodes import Episode, group_movements, hand_candidate, recognize_episode
-from taskrec.human.fits import MovementFits, fit_movement
+import numpy as np
+
+from taskrec.human.episodes import (
+    Episode,
+    MovementGroup,
+    group_movements,
+    hand_candidate,
+    recognize_episode,
+    recognize_point_episode,
+)
+from taskrec.human.fits import MovementFits, fit_movements
 from taskrec.human.movements import Movement, MovementSettings, MovementThresholds, segment_hands
 from taskrec.human.paths import BodyPaths, body_paths
 from taskrec.motion import Motion
@@ -28,7 +39,7 @@ class ClipAnalysis:
 
     Attributes:
         clip: The clip's name.
-        motion: The clip (times from 0).
+        motion: The clip (times from 0); None for a point capture (no body model).
         paths: Hand paths in the body frame, foot paths in the world.
         segments: The hand movements, by start.
         fits: The fits of each movement (same order).
@@ -39,7 +50,7 @@ class ClipAnalysis:
     """
 
     clip: str
-    motion: Motion
+    motion: Motion | None
     paths: BodyPaths
     segments: list[Movement]
     fits: list[MovementFits]
@@ -47,6 +58,22 @@ class ClipAnalysis:
     segmentation: MovementThresholds
     seconds: float = 0.0
     episode_of: dict[int, int] = field(default_factory=dict)
+
+    @property
+    def samples(self) -> int:
+        """Number of samples of the clip."""
+        return len(self.paths.t)
+
+    @property
+    def dt(self) -> float:
+        """Median sample period [s] (NaN for a single sample)."""
+        t = self.paths.t
+        return float(np.median(np.diff(t))) if len(t) > 1 else float("nan")
+
+    @property
+    def duration(self) -> float:
+        """Time from the first to the last sample [s]."""
+        return float(self.paths.t[-1] - self.paths.t[0])
 
     def is_reaching(self, index: int) -> bool:
         """True when movement ``index``'s hand is the task of its episode."""
@@ -56,6 +83,28 @@ class ClipAnalysis:
     def reaching_segments(self) -> list[int]:
         """Indices of the movements whose hand is their episode's task."""
         return [k for k in range(len(self.segments)) if self.is_reaching(k)]
+
+
+def _analyze(
+    clip: str,
+    motion: Motion | None,
+    paths: BodyPaths,
+    segmentation: MovementSettings | None,
+    recognize_group: Callable[[MovementGroup], Episode],
+) -> ClipAnalysis:
+    """Segment ``paths``' hand movements, fit them and recognize each episode by
+    ``recognize_group``."""
+    started = time.perf_counter()
+    movements, thresholds = segment_hands(paths, segmentation)
+    fits = fit_movements(paths, movements)
+    episodes, episode_of = [], {}
+    for e, group in enumerate(group_movements(movements)):
+        episodes.append(recognize_group(group))
+        episode_of.update({k: e for k in group[2]})
+    analysis = ClipAnalysis(clip, motion, paths, movements, fits, episodes, thresholds)
+    analysis.episode_of = episode_of
+    analysis.seconds = time.perf_counter() - started
+    return analysis
 
 
 def analyze_clip(
@@ -69,13 +118,25 @@ def analyze_clip(
     started = time.perf_counter()
     motion = motion.check_robot(robot)
     paths = body_paths(robot, motion)
-    movements, thresholds = segment_hands(paths, segmentation)
-    fits = [fit_movement(paths, movement) for movement in movements]
-    episodes, episode_of = [], {}
-    for e, group in enumerate(group_movements(movements)):
-        episodes.append(recognize_episode(robot, motion, paths, group, recognition))
-        episode_of.update({k: e for k in group[2]})
-    analysis = ClipAnalysis(clip, motion, paths, movements, fits, episodes, thresholds)
-    analysis.episode_of = episode_of
+
+    def recognize_group(group: MovementGroup) -> Episode:
+        return recognize_episode(robot, motion, paths, group, recognition)
+
+    analysis = _analyze(clip, motion, paths, segmentation, recognize_group)
     analysis.seconds = time.perf_counter() - started
     return analysis
+
+
+def analyze_paths(
+    paths: BodyPaths,
+    clip: str,
+    segmentation: MovementSettings | None = None,
+    recognition: RecognitionSettings | None = None,
+) -> ClipAnalysis:
+    """Segment a point capture's hand movements (in its body frame, :attr:`BodyPaths.frame`),
+    fit them and recognize each episode over its points."""
+
+    def recognize_group(group: MovementGroup) -> Episode:
+        return recognize_point_episode(paths, group, recognition)
+
+    return _analyze(clip, None, paths, segmentation, recognize_group)

@@ -10,7 +10,8 @@ are exactly the free flyer's, which no longer move). The feet that stay within
 :data:`SUPPORT_TOLERANCE` in the world are reported as the support. A human is not a stack of
 six position tasks, so the stack is never complete; the *task* of the episode is the first
 candidate selected (the one the model explains best among those explaining a significant share,
-the paper's rule).
+the paper's rule). A point capture has no body model: its episodes are recognized over its
+mapped points instead (:func:`recognize_point_episode`, :mod:`taskrec.human.point_episodes`).
 """
 
 from __future__ import annotations
@@ -23,11 +24,12 @@ import numpy as np
 from taskrec.errors import TaskrecError
 from taskrec.human.movements import Movement
 from taskrec.human.paths import REFERENCE_FRAME, BodyPaths
+from taskrec.human.point_episodes import PointRecognition, PointTask, recognize_points
 from taskrec.models.jerk_stages import JerkStagesModel
 from taskrec.motion import Motion
 from taskrec.recognition.pipeline import MIN_SAMPLES as MIN_RECOGNITION_SAMPLES
 from taskrec.recognition.pipeline import recognize
-from taskrec.recognition.result import RecognitionResult
+from taskrec.recognition.result import RecognitionResult, RecognizedTask
 from taskrec.recognition.settings import RecognitionSettings
 from taskrec.robot import Robot
 
@@ -85,8 +87,9 @@ class Episode:
         stop: Last sample (inclusive).
         segments: Indices of its movements in the clip's movement list.
         window: The samples recognized (``start..stop`` widened to recognition's minimum).
-        result: Recognition on the body-frame motion of ``window``; None when recognition
-            refused it (``error`` says why).
+        result: Recognition on the body-frame motion of ``window`` (of a point capture: over
+            its points, :class:`~taskrec.human.point_episodes.PointRecognition`); None when
+            recognition refused it (``error`` says why).
         foot_motion: Foot alias -> largest displacement in the world over ``window`` [m].
         error: Recognition's one-line refusal, or None.
     """
@@ -95,7 +98,7 @@ class Episode:
     stop: int
     segments: list[int]
     window: slice
-    result: RecognitionResult | None
+    result: RecognitionResult | PointRecognition | None
     foot_motion: dict[str, float]
     error: str | None = None
 
@@ -106,6 +109,13 @@ class Episode:
             return None
         first = [t for t in self.result.tasks if t.selected == 1]
         return first[0].name if first else None
+
+    def selection(self) -> list[RecognizedTask | PointTask]:
+        """The recognized tasks in selection order (empty when recognition refused)."""
+        if self.result is None:
+            return []
+        tasks: list[RecognizedTask | PointTask] = list(self.result.tasks)
+        return sorted(tasks, key=lambda task: task.selected)
 
     @property
     def support(self) -> list[str]:
@@ -162,6 +172,22 @@ def recognize_episode(
             model=JerkStagesModel(mode="axis"),
             settings=settings,
         )
+    except TaskrecError as exc:
+        return Episode(start, stop, members, window, None, feet, str(exc))
+    return Episode(start, stop, members, window, result, feet)
+
+
+def recognize_point_episode(
+    paths: BodyPaths, group: MovementGroup, settings: RecognitionSettings | None = None
+) -> Episode:
+    """Recognize one episode of a point capture over its mapped points
+    (:func:`~taskrec.human.point_episodes.recognize_points`); a refusal is kept as for
+    :func:`recognize_episode`."""
+    start, stop, members = group
+    window = _recognition_window(start, stop, len(paths.t))
+    feet = _foot_motion(paths, window)
+    try:
+        result = recognize_points(paths, window, settings)
     except TaskrecError as exc:
         return Episode(start, stop, members, window, None, feet, str(exc))
     return Episode(start, stop, members, window, result, feet)

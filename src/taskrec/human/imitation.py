@@ -39,8 +39,14 @@ from taskrec.human.evaluation import (
 from taskrec.human.execution import ROBOT_FEET, ImitationSettings, imitation_stack, run_stack
 from taskrec.human.imitation_result import ImitationResult
 from taskrec.human.paths import HANDS
-from taskrec.human.reference import ImitationPlan, hand_references, plan_imitation
-from taskrec.human.report import clip_name
+from taskrec.human.reference import (
+    ImitationPlan,
+    hand_references,
+    plan_capture_imitation,
+    plan_imitation,
+)
+from taskrec.human.report import clip_name, load_analysis, refuse_mapping
+from taskrec.mocap.point_files import point_format
 from taskrec.motion import Motion, save_motion
 from taskrec.outputs import check_output
 from taskrec.robot import Robot
@@ -112,6 +118,30 @@ def _measure(
     )
 
 
+def _execute(
+    robot: Robot,
+    plan: ImitationPlan,
+    analysis: ClipAnalysis,
+    settings: ImitationSettings,
+    started: float,
+) -> ImitationResult:
+    """Run the plan's references with the robot's stack of tasks and measure the motion."""
+    q0 = robot.posture()
+    references = hand_references(robot, q0, plan, settings.preparation)
+    stack = imitation_stack(robot, q0, plan.hands, settings)
+    duration = settings.preparation + float(plan.t[-1])
+    motion = run_stack(robot, q0, stack, references, duration, settings, plan.workspace)
+    result = _measure(robot, motion, plan, analysis, settings)
+    result.seconds = time.perf_counter() - started
+    return result
+
+
+def _check_robot(robot: Robot) -> None:
+    """Refuse a robot that cannot stand (no free flyer)."""
+    if not robot.has_free_flyer:
+        raise TaskrecError(f"robot '{robot.name}' has no free flyer: it cannot stand on its feet")
+
+
 def imitate(
     clip_motion: Motion,
     human_robot: Robot,
@@ -133,20 +163,32 @@ def imitate(
     started = time.perf_counter()
     settings = settings or ImitationSettings()
     clip_motion = clip_motion.check_robot(human_robot)
-    if not robot.has_free_flyer:
-        raise TaskrecError(f"robot '{robot.name}' has no free flyer: it cannot stand on its feet")
+    _check_robot(robot)
     analysis = analysis or analyze_clip(human_robot, clip_motion, clip)
     plan = plan_imitation(
         analysis, clip_motion, human_robot, robot, settings.reference, settings.max_extension
     )
-    q0 = robot.posture()
-    references = hand_references(robot, q0, plan, settings.preparation)
-    stack = imitation_stack(robot, q0, plan.hands, settings)
-    duration = settings.preparation + float(plan.t[-1])
-    motion = run_stack(robot, q0, stack, references, duration, settings, plan.workspace)
-    result = _measure(robot, motion, plan, analysis, settings)
-    result.seconds = time.perf_counter() - started
-    return result
+    return _execute(robot, plan, analysis, settings, started)
+
+
+def imitate_capture(
+    analysis: ClipAnalysis, robot: Robot, settings: ImitationSettings | None = None
+) -> ImitationResult:
+    """Execute a point capture's recognized hand tasks on ``robot``: :func:`imitate` with the
+    capture's body frame for the human's torso frame
+    (:func:`~taskrec.human.reference.plan_capture_imitation`; both hands and both shoulders
+    mapped).
+
+    Args:
+        analysis: The capture's analysis (:func:`taskrec.human.analysis.analyze_paths`).
+        robot: The robot (frames ``torso``, both hands and feet; a free flyer).
+        settings: Control settings (:class:`~taskrec.human.execution.ImitationSettings`).
+    """
+    started = time.perf_counter()
+    settings = settings or ImitationSettings()
+    _check_robot(robot)
+    plan = plan_capture_imitation(analysis, robot, settings.reference, settings.max_extension)
+    return _execute(robot, plan, analysis, settings, started)
 
 
 # --- the command's entry point ------------------------------------------------------------------
@@ -159,16 +201,17 @@ def imitate_clip(
     plot: Path | None,
     overwrite: bool,
     reference: str = "reach",
+    mapping: str | Path | None = None,
 ) -> dict[str, Any]:
-    """Imitate a DeepMimic clip (name or path) on a robot; write its motion (``.npz`` or
-    ``.csv``) and, when ``plot`` is given, the side-by-side PNG. ``reference`` is
-    :attr:`ImitationSettings.reference <taskrec.human.execution.ImitationSettings.reference>`.
-    Returns the summary (:meth:`ImitationResult.summary
-    <taskrec.human.imitation_result.ImitationResult.summary>` plus the files written); existing
-    files are kept unless ``overwrite`` (:class:`TaskrecError`)."""
+    """Imitate a clip on a robot: a DeepMimic clip (name or path) or a point capture (``.c3d``,
+    ``.bvh``, ``.csv``, ``.npz``, with its ``mapping`` file, :func:`taskrec.human.report.
+    load_analysis`); write its motion (``.npz`` or ``.csv``) and, when ``plot`` is given, the
+    side-by-side PNG. ``reference`` is :attr:`ImitationSettings.reference
+    <taskrec.human.execution.ImitationSettings.reference>`. Returns the summary
+    (:meth:`ImitationResult.summary <taskrec.human.imitation_result.ImitationResult.summary>`
+    plus the files written); existing files are kept unless ``overwrite``
+    (:class:`TaskrecError`)."""
     from taskrec.human.imitation_plot import plot_imitation
-    from taskrec.mocap.deepmimic import load_clip
-    from taskrec.mocap.humanoid import load_humanoid
 
     out = Path(out)
     check_output(out, (".npz", ".csv"), overwrite)
@@ -177,9 +220,16 @@ def imitate_clip(
         check_output(plot, (".png",), overwrite)
     settings = ImitationSettings(reference=reference)
     robot = load_robot(robot_name)
-    human = load_humanoid()
-    motion = load_clip(clip)
-    result = imitate(motion, human, robot, settings=settings, clip=clip_name(clip))
+    human: Robot | None = None
+    if point_format(clip) is not None:
+        result = imitate_capture(load_analysis(clip, mapping), robot, settings)
+    else:
+        from taskrec.mocap.deepmimic import load_clip
+        from taskrec.mocap.humanoid import load_humanoid
+
+        refuse_mapping(clip, mapping)
+        human, motion = load_humanoid(), load_clip(clip)
+        result = imitate(motion, human, robot, settings=settings, clip=clip_name(clip))
     save_motion(result.motion, out, robot=robot, overwrite=overwrite)
     files = [str(out)]
     if plot is not None:

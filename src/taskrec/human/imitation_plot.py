@@ -14,7 +14,7 @@ import numpy as np
 
 from taskrec.human.imitation_result import ImitationResult
 from taskrec.human.mapping import TORSO, in_torso
-from taskrec.human.paths import HANDS
+from taskrec.human.paths import HANDS, BodyPaths
 from taskrec.outputs import figure_png, write_file
 from taskrec.robot import Robot
 
@@ -45,6 +45,27 @@ def skeleton_segments(robot: Robot, q: np.ndarray, frames: tuple[str, ...]) -> l
     return lines
 
 
+def capture_segments(paths: BodyPaths, k: int) -> list[np.ndarray]:
+    """Lines ``(2, 3)`` of a point capture's stick figure at sample ``k``, in its body frame [m]:
+    the body's origin (the pelvis) to the shoulders' middle, shoulder to shoulder, each
+    shoulder to its hand, the shoulders' middle to the head (the parts that are mapped)."""
+    points = {**paths.hands, **paths.points}
+    at = {role: path[k] for role, path in points.items()}
+    lines = []
+    if "right_shoulder" in at and "left_shoulder" in at:
+        middle = 0.5 * (at["right_shoulder"] + at["left_shoulder"])
+        lines.append(np.array([at["right_shoulder"], at["left_shoulder"]]))
+        if paths.frame.startswith("pelvis"):
+            lines.append(np.array([np.zeros(3), middle]))
+        if "head" in at:
+            lines.append(np.array([middle, at["head"]]))
+    for hand in HANDS:
+        shoulder = f"{hand.split('_')[0]}_shoulder"
+        if hand in at and shoulder in at:
+            lines.append(np.array([at[shoulder], at[hand]]))
+    return lines
+
+
 def key_instant(result: ImitationResult) -> int:
     """Clip sample shown by the stick figures: the end of the first reaching segment of the
     highest-priority hand, else the sample where that hand is farthest from its start."""
@@ -56,10 +77,13 @@ def key_instant(result: ImitationResult) -> int:
     return int(np.argmax(np.linalg.norm(path - path[0], axis=1)))
 
 
-def plot_imitation(result: ImitationResult, human_robot: Robot, robot: Robot, path: Path) -> Path:
+def plot_imitation(
+    result: ImitationResult, human_robot: Robot | None, robot: Robot, path: Path
+) -> Path:
     """Human and robot side by side: stick figures at the key instant with the hand paths (front
     view, torso frames: y left, z up), and each hand's coordinates against time; written to the
-    PNG ``path`` (replaced: the caller checked it)."""
+    PNG ``path`` (replaced: the caller checked it). ``human_robot`` is None for a point
+    capture, whose stick figure joins its mapped points (:func:`capture_segments`)."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(13, 9))
@@ -78,15 +102,21 @@ def plot_imitation(result: ImitationResult, human_robot: Robot, robot: Robot, pa
 
 
 def _stick_figures(
-    fig: Figure, grid: GridSpec, result: ImitationResult, human_robot: Robot, robot: Robot
+    fig: Figure, grid: GridSpec, result: ImitationResult, human_robot: Robot | None, robot: Robot
 ) -> None:
     """The top row: the human (left) and the robot (right) at :func:`key_instant`, with the hand
     paths (the robot's beside the scaled human's), front view of the torso frames."""
     k = key_instant(result)
     human_ax, robot_ax = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
-    human_q = result.analysis.motion.q[k]
     motion_k = int(np.argmin(np.abs(result.motion.t - (result.clip_start + result.t[k]))))
-    _stick(human_ax, skeleton_segments(human_robot, human_q, (*HANDS, "head")), "0.4")
+    clip_motion = result.analysis.motion
+    if human_robot is None or clip_motion is None:
+        human_lines = capture_segments(result.analysis.paths, k)
+        human_frame = f"{result.analysis.paths.frame} frame"
+    else:
+        human_lines = skeleton_segments(human_robot, clip_motion.q[k], (*HANDS, "head"))
+        human_frame = "torso frame"
+    _stick(human_ax, human_lines, "0.4")
     _stick(robot_ax, skeleton_segments(robot, result.motion.q[motion_k], HANDS), "0.4")
     for hand in HANDS:
         human_path = result.human_torso[hand]
@@ -105,7 +135,7 @@ def _stick_figures(
             label=f"{hand}: {robot.name} (RMS {result.rms[hand] * 100:.1f} cm)",
         )
     human_ax.set_title(
-        f"human ({result.analysis.clip}) at t = {result.t[k]:.2f} s, torso frame", fontsize=10
+        f"human ({result.analysis.clip}) at t = {result.t[k]:.2f} s, {human_frame}", fontsize=10
     )
     robot_ax.set_title(
         f"{robot.name} at t = {result.t[k]:.2f} s, torso frame (scale {result.scale:.2f})",

@@ -11,6 +11,13 @@ frame is
 ``A`` turning the human torso's axes into the robot torso's (both x forward, z up in their
 neutral postures). The targets are kept in balls around the robot's shoulders
 (:class:`Workspace`): a straight arm is singular.
+
+A point capture has no torso frame nor neutral posture (:func:`capture_arms`): its hands are
+taken in its body frame (:attr:`~taskrec.human.paths.BodyPaths.frame`, the pelvis's heading
+frame when the pelvis is mapped: x forward, z up), its shoulders where their mapped points sit
+on median in that frame, and an arm's reach is the 98th percentile of its shoulder-to-hand
+distance over the capture (the arm's length when it straightens at some time; a capture whose
+arms never straighten gives a shorter reach and a larger scale).
 """
 
 from __future__ import annotations
@@ -21,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskrecError
-from taskrec.human.paths import HANDS
+from taskrec.human.paths import HANDS, BodyPaths
 from taskrec.robot import Robot
 
 #: Frame the hand targets are expressed in, on both bodies.
@@ -88,7 +95,7 @@ class ArmGeometry:
         return float(np.mean(list(self.reaches.values())))
 
 
-def _arm_geometry(robot: Robot, posture: str = "neutral") -> ArmGeometry:
+def arm_geometry(robot: Robot, posture: str = "neutral") -> ArmGeometry:
     """Shoulders and reaches of both arms in ``posture`` (the default posture when the robot has
     no such posture)."""
     q = robot.posture(posture if posture in robot.postures else None)
@@ -125,11 +132,38 @@ class HandMapping:
         return np.asarray(self.robot.shoulders[hand] + self.scale * relative)
 
 
-def hand_mapping(human: Robot, robot: Robot) -> HandMapping:
-    """The mapping from the human's torso frame to the robot's."""
-    human_arms, robot_arms = _arm_geometry(human), _arm_geometry(robot)
+def arms_mapping(human_arms: ArmGeometry, robot_arms: ArmGeometry) -> HandMapping:
+    """The mapping from the human's arms (torso frame) to the robot's."""
     axes = robot_arms.torso_axes.T @ human_arms.torso_axes
     return HandMapping(robot_arms.reach / human_arms.reach, axes, human_arms, robot_arms)
+
+
+def hand_mapping(human: Robot, robot: Robot) -> HandMapping:
+    """The mapping from the human's torso frame to the robot's."""
+    return arms_mapping(arm_geometry(human), arm_geometry(robot))
+
+
+#: Percentile of the shoulder-to-hand distance taken as a captured arm's reach.
+REACH_PERCENTILE = 98.0
+
+
+def capture_arms(paths: BodyPaths, name: str = "capture") -> ArmGeometry:
+    """The arms of a point capture, in its body frame (module doc); both hands and both
+    shoulders must be mapped (:class:`TaskrecError` naming the missing role)."""
+    shoulders, reaches = {}, {}
+    for hand in HANDS:
+        side = hand.split("_")[0]
+        shoulder = paths.points.get(f"{side}_shoulder")
+        if hand not in paths.hands or shoulder is None:
+            missing = hand if hand not in paths.hands else f"{side}_shoulder"
+            raise TaskrecError(
+                f"{name}: imitation needs both hands and both shoulders; map '{missing}' "
+                "(a mapping file, --mapping)"
+            )
+        distance = np.linalg.norm(paths.hands[hand] - shoulder, axis=1)
+        shoulders[hand] = np.median(shoulder, axis=0)
+        reaches[hand] = float(np.percentile(distance, REACH_PERCENTILE))
+    return ArmGeometry(shoulders, reaches, np.eye(3))
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,11 @@ a central difference), a movement
 
 A movement that reaches the first or last sample with the speed still above the threshold is
 *truncated* (the clip cut the movement).
+
+The speeds are those of the hand paths in the body frame (:attr:`~taskrec.human.paths.BodyPaths.
+frame`: the pelvis frame of a motion of the human model, the pelvis's heading frame of a point
+capture whose pelvis is mapped, :mod:`taskrec.human.capture`), so that a walking or turning body's
+hands come back to rest between movements and the movements do not merge.
 """
 
 from __future__ import annotations

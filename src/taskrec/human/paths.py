@@ -9,7 +9,7 @@ the paper's model fits the strike to R² 0.968 against 0.994 in the pelvis frame
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,15 +31,25 @@ class BodyPaths:
 
     Attributes:
         t: Sample times [s] from 0, shape ``(T,)``.
-        frame: The frame the hands are expressed in (alias of the human model).
+        frame: The frame the hands are expressed in: an alias of the human model (``pelvis``),
+            or for a point capture ``pelvis_heading`` (the pelvis's position and yaw removed),
+            ``pelvis_position`` (its position only) or ``world`` (see
+            :mod:`taskrec.human.capture`).
         hands: Hand alias -> origin in ``frame``, shape ``(T, 3)`` [m].
         feet: Foot alias -> origin in the world, shape ``(T, 3)`` [m].
+        points: A point capture's other parts (head, feet, shoulders) in ``frame``, role ->
+            ``(T, 3)`` [m]; empty for a motion of the human model.
+        mapping: A point capture's roles -> the capture points averaged into each.
+        filled: Capture point -> number of its samples filled by interpolation.
     """
 
     t: np.ndarray
     frame: str
     hands: dict[str, np.ndarray]
     feet: dict[str, np.ndarray]
+    points: dict[str, np.ndarray] = field(default_factory=dict)
+    mapping: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    filled: dict[str, int] = field(default_factory=dict)
 
 
 def frame_paths(

@@ -9,7 +9,9 @@ frame by the torso's measured placement relative to the pelvis, with the fit's r
 segment's two ends blended in (a minimum-jerk blend) so that the reference is continuous.
 Between the clip's samples the reference is a cubic spline, preceded by a preparation that
 brings the hand from the robot's posture to the clip's first target (:class:`HandReference`).
-:func:`plan_imitation` gathers a clip's mapped hands and their commanded references.
+:func:`plan_imitation` gathers a clip's mapped hands and their commanded references;
+:func:`plan_capture_imitation` does the same for a point capture, whose body frame stands for
+the torso frame (the fits are in it already).
 """
 
 from __future__ import annotations
@@ -23,7 +25,16 @@ import pinocchio as pin
 from taskrec.human.analysis import ClipAnalysis
 from taskrec.human.episodes import hand_candidate
 from taskrec.human.fits import REACH_R2
-from taskrec.human.mapping import TORSO, HandMapping, Workspace, hand_mapping, robot_workspace
+from taskrec.human.mapping import (
+    TORSO,
+    HandMapping,
+    Workspace,
+    arm_geometry,
+    arms_mapping,
+    capture_arms,
+    hand_mapping,
+    robot_workspace,
+)
 from taskrec.human.paths import HANDS, frame_paths
 from taskrec.models.minimum_jerk import minimum_jerk_position
 from taskrec.motion import Motion
@@ -75,10 +86,15 @@ def blend_residuals(
 
 
 def _reach_reference(
-    analysis: ClipAnalysis, hand: str, torso_path: np.ndarray, pelvis_in_torso: list[pin.SE3]
+    analysis: ClipAnalysis,
+    hand: str,
+    torso_path: np.ndarray,
+    pelvis_in_torso: list[pin.SE3] | None,
 ) -> np.ndarray:
     """The hand's torso-frame path ``(T, 3)`` with its reaching segments that the paper's model
-    fits to :data:`~taskrec.human.REACH_R2` replaced by their fits (module doc)."""
+    fits to :data:`~taskrec.human.REACH_R2` replaced by their fits (module doc); the fits are
+    carried by ``pelvis_in_torso`` (None: the fits' frame is the torso frame, as for a point
+    capture)."""
     reference = torso_path.copy()
     for k in analysis.reaching_segments():
         fits = analysis.fits[k]
@@ -86,7 +102,11 @@ def _reach_reference(
             continue
         window = fits.window
         fitted = fits.fits["jerk_stages"].fitted
-        carried = np.array([m.act(p) for m, p in zip(pelvis_in_torso[window], fitted, strict=True)])
+        carried = (
+            fitted
+            if pelvis_in_torso is None
+            else np.array([m.act(p) for m, p in zip(pelvis_in_torso[window], fitted, strict=True)])
+        )
         measured = torso_path[window]
         bridge = blend_residuals(
             analysis.paths.t[window], measured[0] - carried[0], measured[-1] - carried[-1]
@@ -143,6 +163,30 @@ class ImitationPlan:
     commanded: dict[str, np.ndarray]
 
 
+def _plan(
+    analysis: ClipAnalysis,
+    human_torso: dict[str, np.ndarray],
+    mapping: HandMapping,
+    carried: list[pin.SE3] | None,
+    reference: str,
+    max_extension: float,
+) -> ImitationPlan:
+    """The plan of :func:`plan_imitation` from the human's hand paths in its torso frame
+    (hand -> ``(K, 3)`` [m]), the mapping, and the pelvis in the torso frame at every sample
+    (None when the fits are in the torso frame already)."""
+    hands = mapped_hands(analysis)
+    workspace = robot_workspace(mapping, max_extension)
+    scaled, commanded = {}, {}
+    for hand in HANDS:
+        scaled[hand] = mapping.apply(hand, human_torso[hand])
+        source = human_torso[hand]
+        if reference == "reach" and hand in hands:
+            source = _reach_reference(analysis, hand, human_torso[hand], carried)
+        commanded[hand] = workspace.clamp(hand, mapping.apply(hand, source))
+    t = analysis.paths.t
+    return ImitationPlan(t, hands, mapping, workspace, human_torso, scaled, commanded)
+
+
 def plan_imitation(
     analysis: ClipAnalysis,
     clip_motion: Motion,
@@ -155,20 +199,21 @@ def plan_imitation(
     reaches of the mapped hands when ``reference`` is ``"reach"``, the measured paths otherwise;
     targets within ``max_extension`` of each arm's reach (:class:`~taskrec.human.mapping.
     Workspace`)."""
-    hands = mapped_hands(analysis)
     mapping = hand_mapping(human_robot, robot)
-    workspace = robot_workspace(mapping, max_extension)
-    t = clip_motion.t - clip_motion.t[0]
     human_torso = frame_paths(human_robot, clip_motion, HANDS, TORSO)
     carried = _pelvis_to_torso(human_robot, clip_motion)
-    scaled, commanded = {}, {}
-    for hand in HANDS:
-        scaled[hand] = mapping.apply(hand, human_torso[hand])
-        source = human_torso[hand]
-        if reference == "reach" and hand in hands:
-            source = _reach_reference(analysis, hand, human_torso[hand], carried)
-        commanded[hand] = workspace.clamp(hand, mapping.apply(hand, source))
-    return ImitationPlan(t, hands, mapping, workspace, human_torso, scaled, commanded)
+    return _plan(analysis, human_torso, mapping, carried, reference, max_extension)
+
+
+def plan_capture_imitation(
+    analysis: ClipAnalysis, robot: Robot, reference: str, max_extension: float
+) -> ImitationPlan:
+    """:func:`plan_imitation` for a point capture: its hands in its body frame, which stands for
+    the torso frame (:func:`~taskrec.human.mapping.capture_arms`)."""
+    human_arms = capture_arms(analysis.paths, analysis.clip)
+    mapping = arms_mapping(human_arms, arm_geometry(robot))
+    human_torso = {hand: analysis.paths.hands[hand] for hand in HANDS}
+    return _plan(analysis, human_torso, mapping, None, reference, max_extension)
 
 
 def hand_references(

@@ -6,6 +6,9 @@
   :class:`~taskrec.motion.Motion` objects of that humanoid.
 * :mod:`taskrec.mocap.markers`: C3D marker files (with ezc3d) and BVH skeletons, as named 3-D
   points over time (:class:`~taskrec.mocap.markers.MarkerTrajectories`, metres).
+* :mod:`taskrec.mocap.point_files`: plain point trajectories in CSV and npz files, and
+  :func:`~taskrec.mocap.point_files.read_points`, which reads any of the four formats by its
+  extension, in metres, z up.
 
 pybullet and ezc3d are optional (``pip install 'taskrec[mocap]'``); they are imported only when a
 clip, the humanoid or a C3D file is loaded, and their absence is reported as a one-line
@@ -22,6 +25,7 @@ if TYPE_CHECKING:
     from taskrec.mocap.deepmimic import available_clips, load_clip
     from taskrec.mocap.humanoid import ROBOT_NAME, load_humanoid
     from taskrec.mocap.markers import Y_UP_TO_Z_UP, BvhClip, MarkerTrajectories, read_bvh, read_c3d
+    from taskrec.mocap.point_files import read_point_csv, read_point_npz, read_points
 
 #: Public name -> the module that defines it (imported on first use).
 _EXPORTS: dict[str, str] = {
@@ -34,6 +38,9 @@ _EXPORTS: dict[str, str] = {
     "MarkerTrajectories": "taskrec.mocap.markers",
     "read_bvh": "taskrec.mocap.markers",
     "read_c3d": "taskrec.mocap.markers",
+    "read_point_csv": "taskrec.mocap.point_files",
+    "read_point_npz": "taskrec.mocap.point_files",
+    "read_points": "taskrec.mocap.point_files",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -31,7 +31,7 @@ UNITS_IN_METRES: dict[str, float] = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.00
 _INSTALL_HINT = "pip install 'taskrec[mocap]'"
 
 
-def _metres_per_unit(unit: str, where: str) -> float:
+def metres_per_unit(unit: str, where: str) -> float:
     """Metres in one ``unit`` (``mm``, ``cm``, ...); :class:`MotionError` for an unknown unit."""
     key = unit.strip().lower()
     if key not in UNITS_IN_METRES:
@@ -158,7 +158,7 @@ def read_c3d(path: str | Path, markers: list[str] | None = None) -> MarkerTrajec
     if len(labels) < points.shape[1]:
         labels += [f"point{i}" for i in range(len(labels), points.shape[1])]
     units = _c3d_parameter(c3d, "POINT", "UNITS") or ["mm"]  # the C3D default
-    scale = _metres_per_unit(str(units[0]), f"C3D file {path} (POINT:UNITS)")
+    scale = metres_per_unit(str(units[0]), f"C3D file {path} (POINT:UNITS)")
     header = c3d["header"]["points"]
     rate = float(header["frame_rate"])
     if not np.isfinite(rate) or rate <= 0:
@@ -408,7 +408,7 @@ def read_bvh(path: str | Path, units: str = "cm") -> BvhClip:
     path = Path(path)
     if not path.is_file():
         raise MotionError(f"BVH file not found: {path}")
-    scale = _metres_per_unit(units, f"BVH file {path}")
+    scale = metres_per_unit(units, f"BVH file {path}")
     try:
         lines = path.read_text(encoding="utf-8-sig").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
