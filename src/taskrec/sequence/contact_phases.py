@@ -39,6 +39,7 @@ never refused for it; the tolerance used is in the timeline.
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
@@ -230,7 +231,9 @@ def detect_contacts(
     heights = np.concatenate([f.height for f in signals]) if signals else np.zeros(1)
     ground = float(np.quantile(heights, GROUND_QUANTILE)) if names else 0.0
     tolerance = tolerance or tolerance_for(motion.t, signals, ground)
-    min_samples = max(1, round(tolerance.min_duration / motion.dt)) if len(motion) > 1 else 1
+    # A run of n samples lasts n·dt: the fewest samples that last min_duration (to 1 %).
+    steps = tolerance.min_duration / motion.dt - 0.01 if len(motion) > 1 else 1.0
+    min_samples = max(1, math.ceil(steps))
     flags = np.zeros((len(motion), len(names)), dtype=bool)
     for i, frame in enumerate(signals):
         state = _hysteresis(frame.height - ground, frame.speed, tolerance)
