@@ -15,7 +15,8 @@ lowered, and landed), segments each with the contacts left to detection (contact
 ``--split dev`` (seed series 0) is for looking and tuning; ``--split test`` (series 1 000 000)
 is only reported.
 
-``python benchmarks/stepping.py [--split dev|test] [--count N] [--jobs 2] [--failures]``
+``python benchmarks/stepping.py [--split dev|test] [--count N] [--jobs 2] [--failures]
+[--markdown FILE]``
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from calibration import wilson
@@ -117,8 +119,9 @@ def run_one(task: tuple[int, int]) -> list[Trial]:
     return trials
 
 
-def report(trials: Sequence[Trial], sigma: float) -> tuple[float, float, float, float]:
-    """Print one noise level's line; returns found share, precision, recall, contacts share."""
+def report(trials: Sequence[Trial], sigma: float, rows: list[str]) -> tuple[float, float, float]:
+    """Print one noise level's line and append its Markdown row to ``rows``; returns the found
+    share, precision and recall."""
     switches = sum(t.switches for t in trials)
     found = switches - sum(t.missed for t in trials)
     errors = [abs(e) for t in trials for e in t.timing]
@@ -134,7 +137,13 @@ def report(trials: Sequence[Trial], sigma: float) -> tuple[float, float, float, 
         f"{1e3 * max(errors) if errors else float('nan'):<6.1f} {precision:>9.3f} {recall:>7.3f} "
         f"{right / max(phases, 1):>9.3f} {np.mean([t.seconds for t in trials]):>9.2f}"
     )
-    return found / max(switches, 1), precision, recall, right / max(phases, 1)
+    timing = f"{1e3 * np.median(errors):.0f} / {1e3 * max(errors):.0f} ms" if errors else "-"
+    rows.append(
+        f"| {sigma:g} | {found}/{switches} [{low:.2f}, {high:.2f}] | "
+        f"{sum(t.spurious for t in trials)} | {timing} | {precision:.3f} / {recall:.3f} | "
+        f"{right}/{phases} | {np.mean([t.seconds for t in trials]):.1f} |"
+    )
+    return found / max(switches, 1), precision, recall
 
 
 def main() -> int:
@@ -143,6 +152,7 @@ def main() -> int:
     parser.add_argument("--count", type=int, help="motions (default: dev 10, test 30)")
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     parser.add_argument("--failures", action="store_true", help="print each mismatch")
+    parser.add_argument("--markdown", help="also write the table as Markdown to this file")
     args = parser.parse_args()
     count = args.count or (10 if args.split == "dev" else 30)
     started = time.perf_counter()
@@ -155,14 +165,23 @@ def main() -> int:
         f"{'timing med/max [ms]':>16} {'precision':>9} {'recall':>7} {'contacts':>9} "
         f"{'s/motion':>9}"
     )
-    targets = []
+    targets, rows = (
+        [],
+        [
+            "| σ [rad] | switches within ±50 ms [95% CI] | spurious | timing median / max "
+            "| phase stacks precision / recall | phases with the true contacts | s per motion |",
+            "|---|---|---|---|---|---|---|",
+        ],
+    )
     for level, sigma in enumerate(SIGMAS):
-        found, precision, recall, _ = report([r[level] for r in runs], sigma)
+        found, precision, recall = report([r[level] for r in runs], sigma, rows)
         targets += [
             (f"σ={sigma:g}: switches within ±50 ms ≥ 0.95", found >= 0.95),
             (f"σ={sigma:g}: phase stacks precision ≥ 0.95", precision >= 0.95),
             (f"σ={sigma:g}: phase stacks recall ≥ 0.95", recall >= 0.95),
         ]
+    if args.markdown:
+        Path(args.markdown).write_text("\n".join(rows) + "\n", encoding="utf-8")
     print("\nTargets:")
     for name, met in targets:
         print(f"  {'PASS' if met else 'FAIL'}  {name}")

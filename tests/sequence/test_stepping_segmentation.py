@@ -50,3 +50,20 @@ def test_segmentation_cuts_at_the_contact_changes_and_uses_each_phase_contacts(
     assert timeline["tolerance"]["height"] <= 0.01  # a controller's feet: tight thresholds
     assert len(timeline["steps"]) == sum(1 for s in truth if len(s.contacts) == 1) // 2
     assert result.info["contact_changes"] == len(changes)
+
+
+def test_the_command_line_prints_the_contact_timeline_and_each_segment_contacts(
+    talos: Robot, stepping: ScheduledScenario, tmp_path, capsys
+) -> None:
+    from taskrec.apps.cli import main
+    from taskrec.motion import save_motion
+
+    path = save_motion(stepping.motion, tmp_path / "steps.npz", robot=talos)
+    assert main(["segment", str(path), "--quiet"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    timeline = next(line for line in out if line.startswith("contacts changed"))
+    steps = sum(1 for s in stepping.segments if len(s.contacts) == 1) // 2
+    assert f"{steps} step(s)" in timeline and "single" in timeline and "double" in timeline
+    rows = [line for line in out if " | " in line and not line.startswith("start")]
+    assert any(row.split()[2] in ("left_foot", "right_foot") for row in rows)  # one foot
+    assert rows[0].split()[2] == "left_foot,right_foot"

@@ -232,8 +232,8 @@ def detect_contacts(
     ground = float(np.quantile(heights, GROUND_QUANTILE)) if names else 0.0
     tolerance = tolerance or tolerance_for(motion.t, signals, ground)
     # A run of n samples lasts n·dt: the fewest samples that last min_duration (to 1 %).
-    steps = tolerance.min_duration / motion.dt - 0.01 if len(motion) > 1 else 1.0
-    min_samples = max(1, math.ceil(steps))
+    span = tolerance.min_duration / motion.dt - 0.01 if len(motion) > 1 else 1.0
+    min_samples = max(1, math.ceil(span))
     flags = np.zeros((len(motion), len(names)), dtype=bool)
     for i, frame in enumerate(signals):
         state = _hysteresis(frame.height - ground, frame.speed, tolerance)

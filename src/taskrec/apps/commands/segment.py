@@ -73,7 +73,8 @@ def _print_segmentation(result: SegmentationResult) -> None:
     """The segments, their moving tasks and verdicts as a table on stdout, with each segment's
     warnings."""
     print(f"robot {result.robot}: {len(result.segments)} segment(s)")
-    print(f"{'start [s]':>9} {'end [s]':>8}  moving tasks (gain 1/s); holds")
+    _print_contacts(result)
+    print(f"{'start [s]':>9} {'end [s]':>8}  contacts | moving tasks (gain 1/s); holds")
     for seg in result.segments:
         moving = ", ".join(
             f"{t.name} ({t.gain:.2f})" if t.gain is not None else t.name for t in seg.result.moving
@@ -81,8 +82,9 @@ def _print_segmentation(result: SegmentationResult) -> None:
         holds = ", ".join(t.name for t in seg.result.tasks if not t.moving)
         verdict = seg.result.verdict
         state = f"  [{verdict.state}, {100 * verdict.unexplained:.1f} % left]" if verdict else ""
+        contacts = ",".join(seg.result.contacts) or "none"
         print(
-            f"{seg.start:>9.3f} {seg.end:>8.3f}  {moving or '(still)'}"
+            f"{seg.start:>9.3f} {seg.end:>8.3f}  {contacts} | {moving or '(still)'}"
             + (f"; {holds}" if holds else "")
             + state
         )
@@ -91,6 +93,27 @@ def _print_segmentation(result: SegmentationResult) -> None:
     kept = sum(d.kept for d in result.switches)
     merged = len(result.switches) - kept
     print(f"candidate switches: {len(result.switches)}, kept {kept}, merged {merged}")
+
+
+def _print_contacts(result: SegmentationResult) -> None:
+    """One line on the contact timeline the segments were cut at (none when the contacts were
+    given or held still): its support phases, steps and the thresholds used."""
+    timeline = result.contacts
+    if timeline is None:
+        return
+    tol = timeline.tolerance
+    phases = ", ".join(f"{s.kind} {s.start:.2f}-{s.end:.2f}" for s in timeline.support)
+    print(
+        f"contacts changed {len(timeline.support) - 1} time(s), {len(timeline.steps)} step(s) "
+        f"(near the ground within {tol.height * 1e3:.0f} mm, slower than {tol.speed:.2f} m/s): "
+        f"{phases}"
+    )
+    for phase in timeline.phases:
+        if phase.slip > 0.02:
+            print(
+                f"          note: {phase.frame} slips {phase.slip * 1e3:.0f} mm while it stands "
+                f"({phase.start:.2f}-{phase.end:.2f} s, {phase.speed * 1e2:.1f} cm/s)"
+            )
 
 
 def _segmentation_settings(args: argparse.Namespace) -> SegmentationSettings | None:
