@@ -67,3 +67,18 @@ def test_the_command_line_prints_the_contact_timeline_and_each_segment_contacts(
     rows = [line for line in out if " | " in line and not line.startswith("start")]
     assert any(row.split()[2] in ("left_foot", "right_foot") for row in rows)  # one foot
     assert rows[0].split()[2] == "left_foot,right_foot"
+
+
+def test_the_frames_whose_phases_cut_are_chosen(talos: Robot, stepping: ScheduledScenario) -> None:
+    from taskrec.apps.cli import build_parser
+    from taskrec.apps.commands.segment import _segmentation_settings
+    from taskrec.sequence.phase_contacts import phase_contacts
+
+    right = phase_contacts(talos, stepping.motion, ["right_foot"])
+    assert right is not None and right.timeline.frames == ("right_foot",)
+    steps = [s for s in stepping.segments if s.contacts == ["left_foot"]]  # right foot swings
+    assert len(right.timeline.steps) == len(steps) // 2
+    args = build_parser().parse_args(["segment", "m.npz", "--contact-frames", "right_foot"])
+    settings = _segmentation_settings(args)
+    assert settings is not None and settings.contact_frames == ("right_foot",)
+    assert _segmentation_settings(build_parser().parse_args(["segment", "m.npz"])) is None

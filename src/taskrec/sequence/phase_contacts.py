@@ -15,6 +15,7 @@ contacts (:mod:`taskrec.recognition.contacts`), as before.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,14 +65,17 @@ class PhaseContacts:
 
 
 def phase_contacts(
-    robot: Robot, motion: Motion, tolerance: ContactTolerance | None = None
+    robot: Robot,
+    motion: Motion,
+    frames: Sequence[str] | None = None,
+    tolerance: ContactTolerance | None = None,
 ) -> PhaseContacts | None:
-    """The feet's contact phases of ``motion`` (module doc), or None when the robot has no
-    free-flying base or no feet, or when the set of contacts never changes and every foot in
-    contact stays fixed (recognition's own check then applies)."""
+    """The contact phases of ``frames`` (default: the feet) along ``motion`` (module doc), or
+    None when the robot has no free-flying base or no such frames, or when the set of contacts
+    never changes and every frame in contact stays fixed (recognition's own check applies)."""
     if not robot.has_free_flyer:
         return None
-    timeline = detect_contacts(robot, motion, tolerance=tolerance)
+    timeline = detect_contacts(robot, motion, frames, tolerance)
     if not timeline.frames:
         return None
     ids = [robot.frame_id(f) for f in timeline.frames]

@@ -90,7 +90,8 @@ def segment(
     motion = motion.check_robot(robot)
     if len(motion) < MIN_SAMPLES:
         raise MotionError(f"too few samples to segment: {len(motion)} (at least {MIN_SAMPLES})")
-    phases = phase_contacts(robot, motion) if contacts is None else None
+    frames = settings.contact_frames
+    phases = phase_contacts(robot, motion, frames) if contacts is None else None
     run = Segmenter(robot, motion, contacts, candidates, model, settings, phases=phases)
     peaks, stat = run.statistic()
     cache: dict[tuple[int, int], RecognitionResult] = {}

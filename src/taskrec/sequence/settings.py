@@ -31,6 +31,9 @@ class SegmentationSettings:
             velocity smoothing's, which the noise sets, up to this; at σ = 1e-3 rad a hand's
             rate over 0.05 s varies less than three times its noise, over 0.1 s it does not).
         precision: Relative precision of the control law in noise-free data.
+        contact_frames: Frames whose contact phases cut the motion when no contacts are given
+            (:mod:`taskrec.sequence.phase_contacts`); None: the feet. Hands that rest on the
+            ground (crawling, getting up) are added here.
         recognition: Settings of each segment's recognition.
     """
 
@@ -42,6 +45,7 @@ class SegmentationSettings:
     significance: float = 1e-6
     law_window: float = 0.1
     precision: float = LAW_PRECISION
+    contact_frames: tuple[str, ...] | None = None
     recognition: RecognitionSettings = field(default_factory=RecognitionSettings)
 
 

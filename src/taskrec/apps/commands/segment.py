@@ -4,6 +4,7 @@ segments printed as a table and optionally written as JSON and as a timeline fig
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -33,6 +34,11 @@ def add_parsers(sub: SubParsers) -> None:
     add_recognition_inputs(seg)
     seg.add_argument("--json", help="write the segments as JSON to this file")
     seg.add_argument("--plot", help="write the timeline figure to this PNG file")
+    seg.add_argument(
+        "--contact-frames",
+        help="comma-separated frames whose contact phases cut the motion when --contacts is "
+        "not given (default: the feet; add hands that rest on the ground)",
+    )
     add_overwrite_option(seg)
     add_quiet_option(seg, help="no progress indicator")
     add_settings_options(seg)
@@ -117,14 +123,16 @@ def _print_contacts(result: SegmentationResult) -> None:
 
 
 def _segmentation_settings(args: argparse.Namespace) -> SegmentationSettings | None:
-    """The segmentation's settings with the recognition settings the options ask for (None:
-    the defaults, as without the options)."""
+    """The segmentation's settings with the recognition settings and contact frames the options
+    ask for (None: the defaults, as without the options)."""
     recognition = settings_from_args(args)
-    if recognition is None:
+    frames = contacts_argument(args.contact_frames) if args.contact_frames else None
+    if recognition is None and frames is None:
         return None
     from taskrec.sequence.settings import SegmentationSettings
 
-    return SegmentationSettings(recognition=recognition)
+    settings = SegmentationSettings(contact_frames=tuple(frames) if frames is not None else None)
+    return settings if recognition is None else replace(settings, recognition=recognition)
 
 
 def _plot(robot: Robot, motion: Motion, result: SegmentationResult, out: Path, title: str) -> None:
