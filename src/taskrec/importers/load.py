@@ -5,7 +5,9 @@ Formats (:data:`FORMATS`), chosen from the file when not given (:func:`detect_fo
 - ``taskrec``: taskrec's own ``.npz`` / ``.csv`` (:mod:`taskrec.motion`);
 - ``mujoco``: MuJoCo-order qpos (quaternion ``w, x, y, z``), ``.npz`` with ``qpos`` and ``fps``,
   or a header-less ``.csv``;
-- ``retargeted-csv``: a header-less ``.csv`` of ``x, y, z, qx, qy, qz, qw``, then the joints.
+- ``retargeted-csv``: a header-less ``.csv`` of ``x, y, z, qx, qy, qz, qw``, then the joints;
+- ``bvh``: a BVH skeleton and clip, as a motion of the robot built from the skeleton
+  (:mod:`taskrec.mocap.bvh_model`; lengths in centimetres, as most exporters write them).
 
 The foreign formats do not name their robot, and a CSV may not state its rate: the caller gives
 ``robot`` and, when the file has no ``fps``, ``fps``. Sample ``k`` is at ``t = k / fps``. The
@@ -37,7 +39,7 @@ from taskrec.motion import Motion, read_motion_file, save_motion
 from taskrec.outputs import write_file
 from taskrec.robot import Robot
 
-FORMATS = ("taskrec", "mujoco", "retargeted-csv")
+FORMATS = ("taskrec", "mujoco", "retargeted-csv", "bvh")
 
 #: The quaternion order each foreign format states by default.
 DEFAULT_ORDER = {"mujoco": "wxyz", "retargeted-csv": "xyzw"}
@@ -53,12 +55,14 @@ class ImportedMotion:
         quaternion: The root quaternion order used (None for the taskrec format).
         notes: What the reader fixed or noticed, one line each (a swapped quaternion order,
             joints beyond their limits).
+        robot: The robot the file itself defines (a BVH skeleton), None for the others.
     """
 
     motion: Motion
     format: str
     quaternion: str | None
     notes: tuple[str, ...]
+    robot: Robot | None = None
 
 
 def detect_format(path: Path) -> str:
@@ -77,7 +81,11 @@ def detect_format(path: Path) -> str:
         return "mujoco" if "qpos.npy" in names else "taskrec"
     if suffix == ".csv":
         return "retargeted-csv" if _numeric_first_line(path) else "taskrec"
-    raise MotionError(f"unknown motion file type '{path.suffix}' for {path} (use .npz or .csv)")
+    if suffix == ".bvh":
+        return "bvh"
+    raise MotionError(
+        f"unknown motion file type '{path.suffix}' for {path} (use .npz, .csv or .bvh)"
+    )
 
 
 def _numeric_first_line(path: Path) -> bool:
@@ -136,6 +144,8 @@ def import_motion(
     kind = detect_format(path) if format is None else _check_format(format)
     if kind == "taskrec":
         return ImportedMotion(read_motion_file(path, robot), kind, None, ())
+    if kind == "bvh":
+        return _bvh(path, robot)
     if robot is None:
         raise MotionError(
             f"{path}: a {kind} file does not name its robot; pass the robot (--robot)"
@@ -146,6 +156,17 @@ def import_motion(
         content = read_numeric_csv(path)
     order = qpos.check_order(quaternion or DEFAULT_ORDER[kind])
     return _fitted(path, robot, content, kind, order, _rate(path, content, fps))
+
+
+def _bvh(path: Path, robot: Robot | None) -> ImportedMotion:
+    """A BVH file's motion, of the robot its skeleton defines (``robot``, if given, must be
+    that one: its name is the file's, ``bvh:<stem>``)."""
+    from taskrec.mocap.bvh_model import load_bvh_motion
+
+    own, motion = load_bvh_motion(path)
+    if robot is not None and robot.name != own.name:
+        raise MotionError(f"{path}: a BVH file is a motion of its own skeleton, not '{robot.name}'")
+    return ImportedMotion(motion, "bvh", None, (), own)
 
 
 def _check_format(format: str) -> str:

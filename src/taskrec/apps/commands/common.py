@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, TypeAlias, TypeVar
 from taskrec.errors import TaskrecError
 
 if TYPE_CHECKING:
+    from taskrec.importers.load import ImportedMotion
     from taskrec.motion import Motion
     from taskrec.recognition.result import RecognitionResult
     from taskrec.robot import Robot
@@ -51,8 +52,8 @@ def motion_and_robot(args: argparse.Namespace) -> tuple[Robot, Motion]:
     from taskrec.robots import load_robot
 
     robot = load_robot(args.robot) if args.robot else None
-    motion = read_motion(args, args.motion, robot)
-    return robot or load_robot(motion.robot), motion
+    imported = import_input(args, args.motion, robot)
+    return robot or imported.robot or load_robot(imported.motion.robot), imported.motion
 
 
 def result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, Motion]:
@@ -68,24 +69,38 @@ def result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, M
 def read_motion(args: argparse.Namespace, path: str, robot: Robot | None) -> Motion:
     """The motion file ``path`` read with the ``--format``, ``--fps`` and ``--quaternion``
     options (:func:`add_motion_format_options`) where the command has them."""
-    from taskrec.importers.load import load_motion
+    return import_input(args, path, robot).motion
 
-    return load_motion(
+
+def import_input(args: argparse.Namespace, path: str, robot: Robot | None) -> ImportedMotion:
+    """The motion file ``path`` as :func:`read_motion` reads it, with what the reader noted
+    (issued as :class:`~taskrec.errors.TaskrecWarning`, which the command line prints as
+    ``taskrec: warning:`` lines) and the robot a BVH file defines."""
+    import warnings
+
+    from taskrec.errors import TaskrecWarning
+    from taskrec.importers.load import import_motion
+
+    imported = import_motion(
         path,
         robot,
         format=getattr(args, "format", None),
         fps=getattr(args, "fps", None),
         quaternion=getattr(args, "quaternion", None),
     )
+    for note in imported.notes:
+        warnings.warn(f"{path}: {note}", TaskrecWarning, stacklevel=2)
+    return imported
 
 
 def add_motion_format_options(parser: argparse.ArgumentParser) -> None:
     """``--format``, ``--fps`` and ``--quaternion``: how to read a motion of another tool."""
     parser.add_argument(
         "--format",
-        choices=("taskrec", "mujoco", "retargeted-csv"),
+        choices=("taskrec", "mujoco", "retargeted-csv", "bvh"),
         help="motion file format (default: from the file: an .npz with 'qpos' is mujoco, a "
-        "CSV without header is retargeted-csv); the foreign formats need --robot",
+        "CSV without header is retargeted-csv, a .bvh is bvh); mujoco and retargeted-csv "
+        "need --robot, a BVH skeleton is its own robot",
     )
     parser.add_argument(
         "--fps", type=float, help="sample rate [Hz] of a file that states none (foreign formats)"
@@ -110,7 +125,7 @@ def add_recognition_inputs(parser: argparse.ArgumentParser, motion_optional: boo
             "motion", nargs="?", help="motion file (.npz or .csv; with --follow: CSV, '-' stdin)"
         )
     else:
-        parser.add_argument("motion", help="motion file (.npz or .csv)")
+        parser.add_argument("motion", help="motion file (.npz, .csv or .bvh)")
     add_robot_contacts_candidates(parser, "robot name or URDF (default: the one the motion names)")
     add_motion_format_options(parser)
 
