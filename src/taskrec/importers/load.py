@@ -11,10 +11,11 @@ Formats (:data:`FORMATS`), chosen from the file when not given (:func:`detect_fo
 
 The foreign formats do not name their robot, and a CSV may not state its rate: the caller gives
 ``robot`` and, when the file has no ``fps``, ``fps``. Sample ``k`` is at ``t = k / fps``. The
-root quaternion's order is checked on the motion (:func:`taskrec.importers.checks.posture_problem`):
+root quaternion's order is checked on the motion (:func:`taskrec.importers.checks.posture_check`):
 when the stated order makes the robot lie down or float, and the other order does not, the other
-is used and a note says so; when neither fits, the file is refused. Joint values beyond their
-limits are noted; far beyond them, refused.
+is used and a note says so; when the robot stands in neither, the stated order is kept with a
+note, unless both leave it floating far above the ground, which is refused. Joint values beyond
+their limits are noted; far beyond them, refused.
 """
 
 from __future__ import annotations
@@ -196,24 +197,43 @@ def _fitted(
     except MotionError as exc:
         raise MotionError(f"{path}: {exc}") from None
     notes = _limit_notes(path, robot, q)  # first: joints misread make any posture look wrong
-    problem = checks.posture_problem(robot, q)
-    if problem is not None:
-        other = qpos.other_order(order)
-        q_other = qpos.to_configurations(robot, content.rows, other, content.joints)
-        other_problem = checks.posture_problem(robot, q_other)
-        if other_problem is not None:
-            raise MotionError(
-                f"{path}: root quaternion: read as {order}, {problem}; as {other}, "
-                f"{other_problem}; check the column layout"
-            )
-        notes.append(f"root quaternion read as {other}, not {order}: as {order}, {problem}")
-        q, order = q_other, other
+    try:
+        order, q, note = _checked_order(robot, content, order, q)
+    except MotionError as exc:
+        raise MotionError(f"{path}: {exc}") from None
+    notes += [note] if note else []
     t = np.arange(len(q)) / fps
     try:
         motion = Motion(t, q, robot.name, robot.joint_names).check_robot(robot)
     except MotionError as exc:
         raise MotionError(f"{path}: {exc}") from None
     return ImportedMotion(motion, kind, order, tuple(notes))
+
+
+def _checked_order(
+    robot: Robot, content: QposFile, order: str, q: np.ndarray
+) -> tuple[str, np.ndarray, str]:
+    """The root quaternion order to read ``content`` in, the configurations in that order (``q``
+    when it is the stated ``order``), and a note ('' when none); :class:`MotionError` when
+    neither order puts the feet on the ground (:mod:`taskrec.importers.checks`)."""
+    stated = checks.posture_check(robot, q)
+    if stated.plausible:
+        return order, q, ""
+    other = qpos.other_order(order)
+    q_other = qpos.to_configurations(robot, content.rows, other, content.joints)
+    swapped = checks.posture_check(robot, q_other)
+    if swapped.plausible:
+        return other, q_other, f"root quaternion read as {other}, not {order}: {stated.problem}"
+    if min(abs(stated.height), abs(swapped.height)) <= checks.FLOATING:
+        note = (
+            f"root quaternion order {order} kept unchecked: the robot stands in neither order "
+            f"({order}: {stated.problem}; {other}: {swapped.problem or 'not upright'})"
+        )
+        return order, q, note
+    raise MotionError(
+        f"root quaternion: read as {order}, {stated.problem}; as {other}, {swapped.problem}; "
+        "check the column layout"
+    )
 
 
 def _limit_notes(path: Path, robot: Robot, q: np.ndarray) -> list[str]:
