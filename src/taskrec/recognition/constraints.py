@@ -117,7 +117,8 @@ def _contact_motions(
         elif contacts is not None:
             raise MotionError(
                 f"contact '{name}' moves ({measured.displacement * 1e3:.1f} mm, "
-                f"{measured.rotation:.3f} rad) during the motion; a contact must stay fixed"
+                f"{measured.rotation:.3f} rad) during the motion; a contact must stay fixed "
+                "(segment a motion whose contacts change: taskrec segment)"
             )
     return found
 
