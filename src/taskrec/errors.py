@@ -36,6 +36,16 @@ class SettingsError(TaskrecError):
     """Recognition settings (a mapping, a file or a flag) that are malformed or out of range."""
 
 
+class CandidateError(TaskSpecError):
+    """A candidate list or candidate file (YAML/JSON) that is malformed or names what the robot
+    does not have."""
+
+
+class ResultError(TaskrecError):
+    """A recognition result or a segmentation (in memory or a JSON file) that is malformed: a
+    missing field, or one of the wrong type or shape."""
+
+
 class TaskrecWarning(UserWarning):
     """Something taskrec fixed or noticed in the user's input and went on with (a quaternion
     order it swapped, joint values beyond their limits): the command line prints it as

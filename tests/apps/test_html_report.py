@@ -154,7 +154,7 @@ def test_report_cli_and_recognize_report(
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["report", "{d}/missing.json", "--motion", "{m}", "--out", "{t}/a.html"], "No such file"),
+        (["report", "{d}/missing.json", "--motion", "{m}", "--out", "{t}/a.html"], "not found"),
         (["report", "{d}/m.json", "--motion", "{t}/none.npz", "--out", "{t}/a.html"], "none.npz"),
         (["report", "{d}/m.json", "--motion", "{m}", "--out", "{t}/a.png"], "must end in .html"),
         (

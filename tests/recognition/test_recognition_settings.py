@@ -112,11 +112,11 @@ def test_load_yaml_and_json(tmp_path: Path) -> None:
 
 
 def test_load_errors_name_the_file(tmp_path: Path) -> None:
-    with pytest.raises(SettingsError, match=r"missing\.yaml: cannot read"):
+    with pytest.raises(SettingsError, match=r"missing\.yaml: file not found"):
         load_settings(tmp_path / "missing.yaml")
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    with pytest.raises(SettingsError, match=r"bad\.json: not valid"):
+    with pytest.raises(SettingsError, match=r"bad\.json: invalid JSON at line 1"):
         load_settings(bad)
     wrong = tmp_path / "wrong.yaml"
     wrong.write_text("floor: [1, 2]\n")

@@ -170,5 +170,5 @@ def test_the_file_kind_is_told_by_content(segmented, tmp_path: Path) -> None:
     content = json.loads(segmentation.to_json())
     content["segments"][0]["tasks"][0]["colour"] = "red"
     broken.write_text(json.dumps(content))
-    with pytest.raises(TaskrecError, match=r"segments\[0\]: bad task entry"):
+    with pytest.raises(TaskrecError, match=r"segments\[0\]\.tasks\[0\]: unknown key 'colour'"):
         load_replay_source(broken)

@@ -46,10 +46,13 @@ from taskrec.robot import Robot, position_limits
 from taskrec.tasks import build_task
 from taskrec.tasks.pose import PoseTask
 from taskrec.tasks.spec import task_name
+from taskrec.text_files import quoted
 
 ACTIONS = ("push", "remove", "set", "lift", "land")
 _SET_KEYS = {"target", "offset", "point", "gain"}
 _EVENT_KEYS = {"at", "priority", *ACTIONS, *_SET_KEYS}
+#: Longest task name an event may give [characters].
+_MAX_NAME = 200
 #: A transition term below this fraction of its initial size is dropped.
 _TRANSITION_END = 1e-9
 
@@ -102,24 +105,16 @@ def parse_events(content: Any, duration: float) -> list[Event]:
 
 def _parse_event(item: Any, duration: float) -> Event:
     if not isinstance(item, dict):
-        raise StackFileError(f"an event must be a mapping, got {item!r}")
+        raise StackFileError(f"an event must be a mapping, got {quoted(item)}")
     unknown = set(item) - _EVENT_KEYS
     if unknown:
-        raise StackFileError(
-            f"event {item!r}: unknown key(s) {', '.join(sorted(map(str, unknown)))}"
-        )
+        keys = ", ".join(sorted(quoted(str(k), 40).strip("'") for k in unknown))
+        raise StackFileError(f"event {quoted(item)}: unknown key(s) {keys}")
     actions = [a for a in ACTIONS if a in item]
     if len(actions) != 1:
-        raise StackFileError(f"event {item!r}: give exactly one of push, remove, set")
+        raise StackFileError(f"event {quoted(item)}: give exactly one of {', '.join(ACTIONS)}")
     action = actions[0]
-    try:
-        time = float(item.get("at"))  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise StackFileError(f"event {item!r}: 'at' must be a time in seconds") from None
-    if not math.isfinite(time) or time <= 0 or time >= duration:
-        raise StackFileError(
-            f"event {item!r}: 'at' = {time:g} s must lie inside the motion (0, {duration:g})"
-        )
+    time = _event_time(item, duration)
     extra = set(item) & (_SET_KEYS | {"priority"})
     if action == "push":
         entry = item["push"]
@@ -134,7 +129,7 @@ def _parse_event(item: Any, duration: float) -> Event:
             raise StackFileError(f"event at {time:g} s: 'priority' must be an integer >= 1")
         return Event(time, "push", task_name(entry), dict(entry), priority)
     name = item[action]
-    if not isinstance(name, str):
+    if not isinstance(name, str) or not name or len(name) > _MAX_NAME:
         raise StackFileError(f"event at {time:g} s: '{action}' must name a task")
     if action in ("remove", "lift", "land"):
         if extra:
@@ -147,6 +142,24 @@ def _parse_event(item: Any, duration: float) -> Event:
     if "target" in item and "offset" in item:
         raise StackFileError(f"event at {time:g} s: give either 'target' or 'offset', not both")
     return Event(time, "set", name, {k: item[k] for k in _SET_KEYS if k in item})
+
+
+def _event_time(item: dict[str, Any], duration: float) -> float:
+    """The ``at`` of an event [s]: a number (not a boolean) inside the motion."""
+    value = item.get("at")
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        time = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError, OverflowError):
+        raise StackFileError(
+            f"event {quoted(item)}: 'at' must be a time in seconds, got {quoted(value)}"
+        ) from None
+    if not math.isfinite(time) or time <= 0 or time >= duration:
+        raise StackFileError(
+            f"event {quoted(item)}: 'at' = {time:g} s must lie inside the motion (0, {duration:g})"
+        )
+    return time
 
 
 def check_events(

@@ -18,11 +18,20 @@ encoder noise, the contacts (frames kept fixed, as top-priority pose tasks), and
       - {at: 2.0, set: position:right_hand, target: initial}
 
 Task entries are described in :mod:`taskrec.tasks.spec`, events in :mod:`taskrec.schedule`.
+
+The file is read safely (:mod:`taskrec.text_files`: regular files of at most 2 MiB of YAML or
+64 MiB of JSON, UTF-8, no YAML aliases, no duplicate keys) and every value is checked where it
+enters, with a one-line :class:`~taskrec.errors.StackFileError` naming the file and the field:
+numbers are numbers (``duration: true`` is refused), ``dt`` is at least :data:`MIN_DT` (1 µs),
+the ``duration`` at most :data:`MAX_DURATION` (600 s) and ``duration / dt`` at most
+:data:`MAX_STACK_STEPS` (600 000) steps (``max_duration`` and ``max_steps`` of
+:func:`load_stack_file` lift them), targets and offsets are flat lists of finite numbers within
+±1000 (m, rad; :data:`taskrec.tasks.spec.MAX_VALUE`), and every gain keeps ``gain x dt < 1``.
 """
 
 from __future__ import annotations
 
-import json
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,7 +39,6 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-import yaml
 
 from taskrec.control.controller import StackOfTasks
 from taskrec.control.schedule import Event, check_events, parse_events
@@ -40,6 +48,7 @@ from taskrec.motion import Motion
 from taskrec.robot import Robot
 from taskrec.robots import load_robot
 from taskrec.tasks import PoseTask, build_task
+from taskrec.text_files import is_number, load_data, quoted
 
 _TOP_KEYS = {
     "robot",
@@ -61,6 +70,16 @@ DEFAULT_CONTACT_GAIN = 50.0
 #: Time constant [s] of the continuous switch at a scheduled event (``transition``): 95 % of the
 #: velocity jump a bare switch would make is gone after 3τ = 60 ms.
 DEFAULT_TRANSITION = 0.02
+#: Smallest control period a stack file may give [s] (1 µs; a smaller one only overflows).
+MIN_DT = 1e-6
+#: Longest motion a stack file may ask for [s] unless the caller lifts it (``max_duration``):
+#: at the default 5 ms period, 120 000 steps, a few minutes of simulation.
+MAX_DURATION = 600.0
+#: Most control steps a stack file may ask for unless the caller lifts it (``max_steps``):
+#: 600 s at 1 kHz.
+MAX_STACK_STEPS = 600_000
+#: Longest robot, frame or contact name accepted [characters].
+_MAX_NAME = 200
 
 
 @dataclass
@@ -107,70 +126,54 @@ class Scenario:
         )
 
 
-def load_stack_file(path: str | Path) -> Scenario:
-    """Read and check a stack file (``.yaml``, ``.yml`` or ``.json``)."""
+def load_stack_file(
+    path: str | Path, max_duration: float = MAX_DURATION, max_steps: int = MAX_STACK_STEPS
+) -> Scenario:
+    """Read and check a stack file (``.json``: JSON; ``.yaml``, ``.yml`` or any other suffix:
+    YAML), read as :mod:`taskrec.text_files` says; ``max_duration`` [s] and ``max_steps`` bound
+    the simulation it may ask for (:func:`scenario_from_dict`).
+
+    Raises:
+        StackFileError: One line starting with the file's name and naming the field.
+    """
     path = Path(path)
-    if not path.is_file():
-        raise StackFileError(f"stack file not found: {path}")
+    content = load_data(path, StackFileError)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StackFileError(f"{path}: cannot read the file ({exc})") from None
-    try:
-        content = _parse(path, text)
-    except RecursionError:
-        raise StackFileError(f"{path}: nested too deeply to be a stack file") from None
-    try:
-        return scenario_from_dict(content, base_dir=path.parent)
+        return scenario_from_dict(content, path.parent, max_duration, max_steps)
     except TaskrecError as exc:
         raise StackFileError(f"{path}: {exc}") from None
 
 
-def _parse(path: Path, text: str) -> Any:
-    if path.suffix.lower() == ".json":
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise StackFileError(f"{path}: invalid JSON at line {exc.lineno}: {exc.msg}") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or "syntax error"
-        raise StackFileError(f"{path}: invalid YAML{where}: {problem}") from None
-
-
-def scenario_from_dict(content: Any, base_dir: Path | None = None) -> Scenario:
+def scenario_from_dict(
+    content: Any,
+    base_dir: Path | None = None,
+    max_duration: float = MAX_DURATION,
+    max_steps: int = MAX_STACK_STEPS,
+) -> Scenario:
     """Build a scenario from the parsed content of a stack file; a relative URDF path given as
-    ``robot`` is taken relative to ``base_dir`` (the stack file's folder)."""
+    ``robot`` is taken relative to ``base_dir`` (the stack file's folder). Every value is
+    checked here: numbers are numbers (not booleans), ``dt`` at least :data:`MIN_DT`, the
+    ``duration`` at most ``max_duration`` [s] and ``duration / dt`` at most ``max_steps``
+    steps, targets finite and within :data:`taskrec.tasks.spec.MAX_VALUE`, ``gain x dt < 1``."""
     if not isinstance(content, dict):
         raise StackFileError("a stack file must be a mapping with at least 'duration' and 'tasks'")
     unknown = set(content) - _TOP_KEYS
     if unknown:
-        raise StackFileError(f"unknown key(s): {', '.join(sorted(map(str, unknown)))}")
-    robot_name = content.get("robot", "talos")
-    if not isinstance(robot_name, str):
-        raise StackFileError(f"'robot' must be a robot name or a .urdf path, got {robot_name!r}")
-    if robot_name.lower().endswith(".urdf") and base_dir is not None:
-        robot_name = str(base_dir / robot_name)
-    robot = load_robot(robot_name)
-    q0 = robot.posture(content.get("posture"))
-    dt = _positive(content.get("dt", 0.005), "dt")
-    if "duration" not in content:
-        raise StackFileError("missing 'duration' (s)")
-    duration = _positive(content["duration"], "duration")
-    if duration < dt:
-        raise StackFileError(f"duration {duration} s is shorter than one step dt = {dt} s")
+        keys = ", ".join(sorted(quoted(str(k), 40).strip("'") for k in unknown))
+        raise StackFileError(f"unknown key(s): {keys}")
+    robot = load_robot(_robot_name(content.get("robot", "talos"), base_dir))
+    posture = content.get("posture")
+    if posture is not None and not isinstance(posture, str):
+        raise StackFileError(f"'posture' must be given by name, got {quoted(posture)}")
+    q0 = robot.posture(posture)
+    dt, duration = _timing(content, max_duration, max_steps)
     noise = _noise(content.get("noise"))
 
     data0 = robot.compute_kinematics(q0, robot.model.createData())
     stack = StackOfTasks(robot)
-    contacts = content.get("contacts", []) or []
-    if not isinstance(contacts, list) or not all(isinstance(c, str) for c in contacts):
-        raise StackFileError("'contacts' must be a list of frame names")
+    contacts = _contacts(content.get("contacts"))
     default_gain = min(DEFAULT_CONTACT_GAIN, 0.5 / dt)  # keeps gain x dt <= 0.5 at coarse dt
-    contact_gain = _positive(content.get("contact_gain", default_gain), "contact_gain")
+    contact_gain = _number(content.get("contact_gain", default_gain), "'contact_gain'", 0.0)
     for task in contact_tasks(robot, data0, contacts, contact_gain):
         stack.push(task)
 
@@ -186,12 +189,52 @@ def scenario_from_dict(content: Any, base_dir: Path | None = None) -> Scenario:
         gain = event.entry.get("gain")
         if gain is not None and float(gain) * dt >= 1.0:
             raise StackFileError(
-                f"event at {event.time:g} s: gain x dt = {gain} x {dt:g} s >= 1, the discrete "
-                f"loop would overshoot; use a gain below {1 / dt:g} 1/s"
+                f"event at {event.time:g} s: gain x dt = {float(gain):g} x {dt:g} s >= 1, the "
+                f"discrete loop would overshoot; use a gain below {1 / dt:g} 1/s"
             )
-    transition = content.get("transition", DEFAULT_TRANSITION)
-    transition = 0.0 if transition == 0 else _positive(transition, "transition")
-    return Scenario(robot, q0, dt, duration, stack, list(contacts), noise, events, transition)
+    transition = _number(content.get("transition", DEFAULT_TRANSITION), "'transition'", 0.0, True)
+    return Scenario(robot, q0, dt, duration, stack, contacts, noise, events, transition)
+
+
+def _robot_name(value: Any, base_dir: Path | None) -> str:
+    """The ``robot`` of a stack file: a name, or a URDF path (relative to ``base_dir``)."""
+    if not isinstance(value, str) or not value or len(value) > _MAX_NAME:
+        raise StackFileError(f"'robot' must be a robot name or a .urdf path, got {quoted(value)}")
+    if value.lower().endswith(".urdf") and base_dir is not None:
+        return str(base_dir / value)
+    return value
+
+
+def _timing(content: dict[str, Any], max_duration: float, max_steps: int) -> tuple[float, float]:
+    """The ``dt`` and ``duration`` [s] of a stack file, checked against the bounds."""
+    dt = _number(content.get("dt", 0.005), "'dt'", MIN_DT, True)
+    if "duration" not in content:
+        raise StackFileError("missing 'duration' (s)")
+    duration = _number(content["duration"], "'duration'", 0.0)
+    if duration > max_duration:
+        raise StackFileError(
+            f"'duration' = {duration:g} s is more than the {max_duration:g} s a stack file may "
+            "simulate (split the scenario, or pass max_duration to load_stack_file)"
+        )
+    if duration < dt:
+        raise StackFileError(f"duration {duration:g} s is shorter than one step dt = {dt:g} s")
+    if duration / dt > max_steps:
+        raise StackFileError(
+            f"duration {duration:g} s / dt {dt:g} s = {duration / dt:.0f} steps is more than the "
+            f"{max_steps} a stack file may simulate (a larger dt, or pass max_steps)"
+        )
+    return dt, duration
+
+
+def _contacts(value: Any) -> list[str]:
+    """The ``contacts`` of a stack file: a list of frame names (none when absent)."""
+    if value is None:
+        return []
+    if not isinstance(value, list) or not all(
+        isinstance(c, str) and 0 < len(c) <= _MAX_NAME for c in value
+    ):
+        raise StackFileError(f"'contacts' must be a list of frame names, got {quoted(value)}")
+    return list(value)
 
 
 def contact_tasks(
@@ -204,17 +247,31 @@ def contact_tasks(
     ]
 
 
-def _positive(value: Any, name: str) -> float:
+def _number(value: Any, name: str, low: float, inclusive: bool = False) -> float:
+    """The number ``value`` of the field ``name`` (as messages name it: ``'dt'``): finite and
+    above ``low`` (or equal to it when ``inclusive``). Numeric strings are accepted, as YAML
+    1.1 reads ``1e-3`` (an exponent without a dot) as a string; booleans are refused."""
+    number: float | None = None
     try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise StackFileError(f"'{name}' must be a number, got {value!r}") from None
-    if not np.isfinite(number) or number <= 0:
-        raise StackFileError(f"'{name}' must be a positive number, got {value!r}")
+        if isinstance(value, str) or is_number(value):
+            number = float(value)
+    except ValueError:
+        number = None
+    except OverflowError:  # an integer beyond the range of floats
+        number = math.inf
+    if number is None:
+        raise StackFileError(f"{name} must be a number, got {quoted(value)}")
+    if not math.isfinite(number) or number < low or (number == low and not inclusive):
+        if inclusive:
+            what = f"a finite number >= {low:g}"
+        else:
+            what = f"a finite number > {low:g}" if low else "a positive number"
+        raise StackFileError(f"{name} must be {what}, got {quoted(value)}")
     return number
 
 
 def _noise(value: Any) -> EncoderNoise | None:
+    """The ``noise`` mapping of a stack file, as encoder noise (None when absent)."""
     if value is None:
         return None
     if not isinstance(value, dict) or not set(value) <= _NOISE_KEYS:
@@ -222,12 +279,17 @@ def _noise(value: Any) -> EncoderNoise | None:
             "'noise' must be a mapping with keys joints, free_flyer, seed, correlation, "
             "quantization"
         )
-    try:
-        joints = float(value.get("joints", 0.0))
-        free_flyer = float(value.get("free_flyer", 0.0))
-        correlation = float(value.get("correlation", 0.0))
-        quantization = float(value.get("quantization", 0.0))
-        seed = value.get("seed")
-    except (TypeError, ValueError):
-        raise StackFileError(f"'noise' values must be numbers, got {value!r}") from None
-    return EncoderNoise(joints, free_flyer, seed, correlation, quantization)
+    numbers = {
+        key: _number(value.get(key, 0.0), f"noise '{key}'", 0.0, True)
+        for key in ("joints", "free_flyer", "correlation", "quantization")
+    }
+    seed = value.get("seed")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise StackFileError(f"noise 'seed' must be a non-negative integer, got {quoted(seed)}")
+    return EncoderNoise(
+        numbers["joints"],
+        numbers["free_flyer"],
+        seed,
+        numbers["correlation"],
+        numbers["quantization"],
+    )

@@ -6,7 +6,7 @@ its two markers, the pelvis at the centre of the four iliac-spine markers). ``pe
 ``pelvis_right`` are two points across the pelvis, left and right: they give its heading (yaw).
 The shoulders are needed by ``taskrec imitate`` only.
 
-A mapping file is YAML (read with ``yaml.safe_load``)::
+A mapping file is YAML (read safely, :mod:`taskrec.text_files`: no aliases, no duplicate keys)::
 
     right_hand: [RWRA, RWRB]     # averaged
     left_hand: [LWRA, LWRB]
@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from taskrec.errors import MotionError
+from taskrec.text_files import load_yaml, quoted
 
 #: The body parts a mapping may name.
 ROLES = (
@@ -51,6 +52,8 @@ ROLES = (
 OPTIONS = ("units", "up", "max_gap")
 #: Longest gap [s] of a point filled by interpolation unless the mapping says otherwise.
 MAX_GAP = 0.1
+#: Largest ``max_gap`` a mapping file may give [s] (about 115 days: no capture is longer).
+MAX_TIME = 1e7
 
 #: Role -> alternatives, each a list of points averaged: Plug-in Gait markers, then SMPL joints,
 #: then BVH joints (CMU, LAFAN and Mixamo names; CMU's ASF names last).
@@ -105,7 +108,7 @@ def _points(value: Any, where: str, role: str) -> tuple[str, ...] | None:
     ):
         raise MotionError(
             f"{where}: field '{role}' must be a point name or a list of names, "
-            f"got {str(value)[:60]!r}"
+            f"got {quoted(value, 60)}"
         )
     return tuple(n.strip() for n in names)
 
@@ -119,36 +122,38 @@ def _options(content: dict[str, Any], where: str) -> dict[str, Any]:
                 raise MotionError(f"{where}: field '{key}' must be a string")
             out[key] = content[key]
     if content.get("up") is not None and content["up"].strip().lower() not in ("y", "z"):
-        raise MotionError(f"{where}: field 'up' must be 'y' or 'z', got {content['up'][:20]!r}")
+        got = quoted(content["up"], 20)
+        raise MotionError(f"{where}: field 'up' must be 'y' or 'z', got {got}")
     if content.get("max_gap") is not None:
         gap = content["max_gap"]
-        if isinstance(gap, bool) or not isinstance(gap, int | float) or not gap >= 0:
-            raise MotionError(f"{where}: field 'max_gap' must be a time >= 0 [s]")
+        if isinstance(gap, bool) or not isinstance(gap, int | float) or not 0 <= gap <= MAX_TIME:
+            raise MotionError(
+                f"{where}: field 'max_gap' must be a time >= 0 [s] (at most {MAX_TIME:g})"
+            )
         out["max_gap"] = float(gap)
     return out
 
 
 def load_point_mapping(path: str | Path) -> PointMapping:
-    """Read a mapping file (YAML, the module doc's fields); any other content is refused with a
-    one-line :class:`~taskrec.errors.MotionError` naming the file and the field."""
-    import yaml
-
+    """Read a mapping file (YAML, the module doc's fields, read as :mod:`taskrec.text_files`
+    says); any other content is refused with a one-line :class:`~taskrec.errors.MotionError`
+    naming the file and the field."""
     path = Path(path)
     where = f"mapping file {path}"
-    if not path.is_file():
+    if not path.exists():
         raise MotionError(f"{where} not found")
     try:
-        content = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:80]
-        raise MotionError(f"cannot read {where}: {first}") from None
+        content = load_yaml(path, MotionError)
+    except MotionError as exc:
+        raise MotionError(f"cannot read {where}: {str(exc).removeprefix(f'{path}: ')}") from None
     if not isinstance(content, dict):
         kind = "empty" if content is None else type(content).__name__
         raise MotionError(f"{where}: must be a mapping of role: point(s), got {kind}")
     for key in content:
         if key not in ROLES and key not in OPTIONS:
             raise MotionError(
-                f"{where}: unknown field {str(key)[:40]!r} (known: {', '.join(ROLES + OPTIONS)})"
+                f"{where}: unknown field {quoted(str(key), 40)} (known: "
+                f"{', '.join(ROLES + OPTIONS)})"
             )
     roles = {key: _points(value, where, key) for key, value in content.items() if key in ROLES}
     return PointMapping(roles, source=str(path), **_options(content, where))

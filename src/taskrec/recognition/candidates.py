@@ -4,7 +4,10 @@ A candidate is a task without gain or target (:class:`Candidate`: ``kind``, ``fr
 ``joints``, ``dims``), exactly what a stack-file entry says about what the task acts on
 (:mod:`taskrec.tasks.spec`); recognition finds the gain and the target. A candidate file (YAML or
 JSON) is a list of such entries; mappings are parsed into :class:`Candidate` once, here
-(:func:`check_candidates`), and recognition works on the dataclass.
+(:func:`check_candidates`), and recognition works on the dataclass. A file is read as
+:mod:`taskrec.text_files` says, and every field of every entry is checked for its type (a
+``kind`` that is a known name, ``frames`` and ``joints`` lists of names, ``dims`` integers):
+a bad one is a one-line :class:`~taskrec.errors.CandidateError` naming the file and the field.
 
 The default library of a humanoid (:func:`default_candidates`): both hands (position,
 orientation, pose, TSID's decoupled pose, and the translation rows of their local SE(3) error,
@@ -20,19 +23,18 @@ Candidates on contact frames are dropped by recognition (a contact does not move
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from taskrec.errors import TaskrecError, TaskSpecError
+from taskrec.errors import CandidateError, TaskrecError
 from taskrec.robot import Robot
 from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
-from taskrec.tasks.spec import TASK_KINDS, task_name
+from taskrec.tasks.spec import MAX_NAME, TASK_KINDS, task_name
+from taskrec.text_files import load_data, quoted
 
 _CANDIDATE_KEYS = {"name", "kind", "frames", "joints", "dims"}
 
@@ -58,10 +60,10 @@ class Candidate:
     dims: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in TASK_KINDS:
+        if not isinstance(self.kind, str) or self.kind not in TASK_KINDS:
             known = ", ".join(TASK_KINDS)
-            raise TaskSpecError(
-                f"candidate '{self.name}': unknown kind {self.kind!r} (known: {known})"
+            raise CandidateError(
+                f"candidate {quoted(self.name)}: unknown kind {quoted(self.kind)} (known: {known})"
             )
 
     def to_dict(self) -> dict[str, Any]:
@@ -100,61 +102,90 @@ def _candidate_name(entry: Mapping[str, Any]) -> str:
 
 
 def _names(entry: Mapping[str, Any], key: str) -> tuple[str, ...]:
-    """The ``frames`` or ``joints`` of an entry (a single frame may be given as a string)."""
+    """The ``frames`` or ``joints`` of an entry (a single frame may be given as a string), each
+    a name of at most :data:`~taskrec.tasks.spec.MAX_NAME` characters."""
     value = entry.get(key)
     if value is None:
         return ()
     if isinstance(value, str) and key == "frames":
-        return (value,)
+        value = [value]
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    kind = entry.get("kind")
     if isinstance(value, str) or not isinstance(value, Sequence):
-        kind = entry.get("kind")
-        raise TaskSpecError(
-            f"candidate of kind '{kind}': {key} must be a list of names, not {value!r}"
+        raise CandidateError(
+            f"candidate of kind '{kind}': {key} must be a list of names, not {quoted(value)}"
         )
+    for name in value:
+        if not isinstance(name, str) or not name or len(name) > MAX_NAME:
+            raise CandidateError(
+                f"candidate of kind '{kind}': {key} must be a list of names, not {quoted(value)}"
+            )
     return tuple(value)
 
 
 def _dims(entry: Mapping[str, Any]) -> tuple[int, ...] | None:
-    """The ``dims`` of an entry, or None when absent (validated against the kind later, when
-    the candidate's task is built, :func:`taskrec.tasks.base.check_dims`)."""
+    """The ``dims`` of an entry, or None when absent: indices 0 to 5 (which of them the kind
+    allows is checked when the candidate's task is built, :func:`taskrec.tasks.base.check_dims`)."""
     dims = entry.get("dims")
     if dims is None:
         return None
-    if isinstance(dims, str | bytes) or not isinstance(dims, Sequence | np.ndarray):
+    if isinstance(dims, np.ndarray):
+        dims = dims.tolist()
+    if (
+        isinstance(dims, str | bytes)
+        or not isinstance(dims, Sequence)
+        or not all(isinstance(d, int | np.integer) and not isinstance(d, bool) for d in dims)
+        or not all(0 <= d <= 5 for d in dims)
+    ):
         kind = entry.get("kind")
-        raise TaskSpecError(
+        raise CandidateError(
             f"candidate of kind '{kind}': dims must be a list of axis indices 0, 1, 2 "
-            "(rows 0..5 of log6 for a frame)"
+            f"(rows 0..5 of log6 for a frame), not {quoted(dims)}"
         )
-    return tuple(dims)
+    return tuple(int(d) for d in dims)
 
 
 def as_candidate(entry: CandidateLike) -> Candidate:
-    """``entry`` as a :class:`Candidate` (a mapping is parsed: known kind and keys, frames given
-    as one string become a list); the robot is not consulted (:func:`check_candidates` does)."""
+    """``entry`` as a :class:`Candidate` (a mapping is parsed: known kind and keys, names that
+    are strings, integer ``dims``; frames given as one string become a list); the robot is not
+    consulted (:func:`check_candidates` does).
+
+    Raises:
+        CandidateError: A field of the wrong type or value, naming it.
+    """
     if isinstance(entry, Candidate):
         return entry
     if not isinstance(entry, Mapping):
-        raise TaskSpecError(f"a candidate must be a mapping, got {entry!r}")
+        raise CandidateError(f"a candidate must be a mapping, got {quoted(entry)}")
     kind = entry.get("kind")
-    if kind not in TASK_KINDS:
+    if not isinstance(kind, str) or kind not in TASK_KINDS:
         known = ", ".join(TASK_KINDS)
-        raise TaskSpecError(f"candidate {entry!r}: unknown kind {kind!r} (known: {known})")
+        raise CandidateError(
+            f"candidate {quoted(entry)}: unknown kind {quoted(kind)} (known: {known})"
+        )
     extra = set(entry) - _CANDIDATE_KEYS
     if extra:
-        keys = ", ".join(sorted(map(str, extra)))
-        raise TaskSpecError(
-            f"candidate '{task_name(entry)}': unexpected key(s) {keys} (a candidate has "
+        keys = ", ".join(sorted(quoted(str(k), 40).strip("'") for k in extra))
+        raise CandidateError(
+            f"candidate {quoted(task_name(entry))}: unexpected key(s) {keys} (a candidate has "
             "kind, frames or joints, and dims; recognition finds gain and target)"
         )
-    frames = _names(entry, "frames")
-    named = {**entry, "frames": list(frames)} if "frames" in entry else entry
+    name = entry.get("name")
+    if name is not None and (not isinstance(name, str) or len(name) > MAX_NAME):
+        raise CandidateError(
+            f"candidate of kind '{kind}': name must be a string, not {quoted(name)}"
+        )
+    frames, joints, dims = _names(entry, "frames"), _names(entry, "joints"), _dims(entry)
+    parsed: dict[str, Any] = {"kind": kind, "name": name}
+    if "frames" in entry:
+        parsed["frames"] = list(frames)  # a single frame given as a string is named as a list
+    if "joints" in entry:
+        parsed["joints"] = list(joints)
+    if dims is not None:
+        parsed["dims"] = list(dims)
     return Candidate(
-        kind=str(kind),
-        name=_candidate_name(named),  # a single frame given as a string is named as a list
-        frames=frames,
-        joints=_names(entry, "joints"),
-        dims=_dims(entry),
+        kind=kind, name=_candidate_name(parsed), frames=frames, joints=joints, dims=dims
     )
 
 
@@ -162,10 +193,14 @@ def check_candidates(robot: Robot, entries: Any) -> list[Candidate]:
     """Validate a candidate list (:class:`Candidate` objects or their mappings) against
     ``robot``.
 
-    Raises :class:`TaskSpecError` naming the first bad entry (unknown kind, key, frame or joint,
-    a gain or target given, duplicated names)."""
+    Raises :class:`~taskrec.errors.CandidateError` naming the first bad entry (unknown kind or
+    key, a field of the wrong type, a gain or target given, duplicated names), or
+    :class:`~taskrec.errors.RobotError` for a frame or joint the robot does not have."""
     if not isinstance(entries, list | tuple) or not entries:
-        raise TaskSpecError("candidates must be a non-empty list of {kind, frames|joints, dims}")
+        raise CandidateError(
+            f"candidates must be a non-empty list of {{kind, frames|joints, dims}}, got "
+            f"{quoted(entries)}"
+        )
     out: list[Candidate] = []
     seen: set[str] = set()
     for entry in entries:
@@ -175,27 +210,28 @@ def check_candidates(robot: Robot, entries: Any) -> list[Candidate]:
         for joint in candidate.joints:
             robot.joint_id(joint)
         if candidate.name in seen:
-            raise TaskSpecError(f"candidate '{candidate.name}' is listed twice")
+            raise CandidateError(f"candidate {quoted(candidate.name)} is listed twice")
         seen.add(candidate.name)
         out.append(candidate)
     return out
 
 
 def load_candidates(path: str | Path, robot: Robot) -> list[Candidate]:
-    """Read and validate a candidate file (YAML or JSON list)."""
+    """Read and validate a candidate file: a YAML or JSON (``.json`` suffix) list of candidate
+    entries, read as :mod:`taskrec.text_files` says.
+
+    Raises:
+        CandidateError: One line starting with the file's name (unreadable, not UTF-8, invalid
+            YAML/JSON, or a bad entry, naming its field).
+    """
     path = Path(path)
-    text = path.read_text(encoding="utf-8-sig")
-    if not text.strip():
-        raise TaskrecError(f"{path}: the candidate file is empty")
-    try:
-        content = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
-    except (json.JSONDecodeError, yaml.YAMLError) as exc:
-        first = str(exc).strip().splitlines()[0]
-        raise TaskrecError(f"{path}: not a valid candidate file ({first})") from None
+    content = load_data(path, CandidateError)
+    if content is None:
+        raise CandidateError(f"{path}: the candidate file is empty")
     try:
         return check_candidates(robot, content)
     except TaskrecError as exc:
-        raise TaskSpecError(f"{path}: {exc}") from None
+        raise CandidateError(f"{path}: {exc}") from None
 
 
 def default_candidates(robot: Robot) -> list[Candidate]:

@@ -41,21 +41,41 @@ continuous law is ``Kp = rate²``, ``Kd = 2 ζ rate``, whatever the control peri
 ``verdict`` says how far the stack can be trusted (:mod:`taskrec.recognition.verdict`;
 ``complete`` is true when it is ``explained``), and ``warnings`` what no robot could have run
 (:mod:`taskrec.recognition.plausibility`).
+
+A result read back (:func:`load_result`, :func:`result_from_dict`) is checked in every field
+it has: types, shapes (a target in the form of its kind), finite gains, targets and points
+within the bound of stack files; a bad one is a one-line :class:`~taskrec.errors.ResultError`
+naming the field (``tasks[2].gain: must be a number, not 'fast'``). The file itself is read as
+:mod:`taskrec.text_files` says (a regular file of at most 64 MiB, UTF-8 JSON, no duplicate keys).
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from taskrec.errors import TaskrecError
+from taskrec.errors import ResultError, SettingsError, TaskrecError
 from taskrec.outputs import write_file
 from taskrec.recognition.settings import (
     RecognitionSettings,
     settings_from_dict,
     settings_to_dict,
+)
+from taskrec.tasks.spec import MAX_VALUE, TASK_KINDS
+from taskrec.text_files import (
+    bool_field,
+    integer_field,
+    list_field,
+    load_json,
+    mapping_field,
+    number_field,
+    numbers_field,
+    optional_number_field,
+    quoted,
+    string_field,
+    strings_field,
 )
 
 #: Kinds whose target is a whole placement ``{translation, rotation}`` (``log6`` or TSID's
@@ -259,62 +279,259 @@ class RecognitionResult:
 
     @classmethod
     def from_dict(cls, content: Any) -> RecognitionResult:
-        """Rebuild a result from :meth:`to_dict` output, or raise a clear error (a result
-        without ``settings`` gets None)."""
-        if not isinstance(content, dict) or not {"robot", "contacts", "tasks"} <= set(content):
-            raise TaskrecError("not a recognition result (needs robot, contacts and tasks)")
-        try:
-            tasks = [RecognizedTask(**entry) for entry in content["tasks"]]
-            unsupported = [RecognizedTask(**entry) for entry in content.get("unsupported", [])]
-        except TypeError as exc:
-            raise TaskrecError(f"not a recognition result: bad task entry ({exc})") from None
-        return cls(
-            robot=str(content["robot"]),
-            contacts=[str(c) for c in content["contacts"]],
-            tasks=tasks,
-            remaining_motion=list(content.get("remaining_motion", [])),
-            stop=dict(content.get("stop", {})),
-            complete=bool(content.get("complete", True)),
-            info=dict(content.get("info", {})),
-            settings=_settings(content.get("settings")),
-            verdict=_verdict(content.get("verdict")),
-            warnings=_warnings(content.get("warnings", [])),
-            unsupported=unsupported,
-        )
+        """Rebuild a result from :meth:`to_dict` output, every field checked
+        (:func:`result_from_dict`); a result without ``settings`` gets None.
+
+        Raises:
+            ResultError: One line naming the first bad field (``tasks[2].gain: ...``).
+        """
+        return result_from_dict(content)
 
 
-def _warnings(data: Any) -> list[ResultWarning]:
-    """The warnings of a result's list."""
-    try:
-        return [
-            ResultWarning(
-                str(w["kind"]), None if w["task"] is None else str(w["task"]), str(w["message"])
-            )
-            for w in data
-        ]
-    except (KeyError, TypeError) as exc:
-        raise TaskrecError(f"not a recognition result: bad warning ({exc})") from None
+#: Fields every task entry of a result has (the others have defaults).
+_TASK_REQUIRED = (
+    "name",
+    "kind",
+    "frames",
+    "joints",
+    "dims",
+    "gain",
+    "target",
+    "point",
+    "score",
+    "moving",
+    "priority",
+)
+#: Optional numbers of a task entry (diagnostics: NaN and infinities are kept as written).
+_TASK_NUMBERS = (
+    "score",
+    "rate",
+    "stiffness",
+    "damping",
+    "damping_ratio",
+    "confidence",
+    "noise_score",
+    "support",
+)
+_TASK_FIELDS = {f.name for f in fields(RecognizedTask)}
+_POSE_LIKE = (*POSE_KINDS, "frame")
 
 
-def _verdict(data: Any) -> Verdict | None:
-    """The verdict of a result's mapping, or None when it records none."""
+def result_from_dict(content: Any, where: str = "") -> RecognitionResult:
+    """A :class:`RecognitionResult` from its mapping (:meth:`RecognitionResult.to_dict`), every
+    field checked for its type and shape; ``where`` prefixes the field names in messages
+    (``segments[0].`` for a segment of a segmentation).
+
+    Raises:
+        ResultError: One line naming the first bad field and quoting its value.
+    """
+    if not isinstance(content, dict) or not {"robot", "contacts", "tasks"} <= set(content):
+        raise ResultError("not a recognition result (needs robot, contacts and tasks)")
+    robot = string_field(content["robot"], f"{where}robot", ResultError)
+    contacts = strings_field(content["contacts"], f"{where}contacts", ResultError)
+    tasks = _tasks(content["tasks"], f"{where}tasks")
+    remaining = list_field(
+        content.get("remaining_motion", []), f"{where}remaining_motion", ResultError
+    )
+    shares = [
+        number_field(v, f"{where}remaining_motion[{i}]", ResultError, finite=False)
+        for i, v in enumerate(remaining)
+    ]
+    settings = content.get("settings")
+    return RecognitionResult(
+        robot=robot,
+        contacts=contacts,
+        tasks=tasks,
+        remaining_motion=shares,
+        stop=_stop(content.get("stop", {}), f"{where}stop"),
+        complete=bool_field(content.get("complete", True), f"{where}complete", ResultError),
+        info=_info(content.get("info", {}), f"{where}info"),
+        settings=_recorded_settings(settings, f"{where}settings"),
+        verdict=_verdict(content.get("verdict"), f"{where}verdict"),
+        warnings=_warnings(content.get("warnings", []), f"{where}warnings"),
+        unsupported=_tasks(content.get("unsupported", []), f"{where}unsupported"),
+    )
+
+
+def _recorded_settings(data: Any, field: str) -> RecognitionSettings | None:
+    """The settings a result records (None when it records none)."""
     if data is None:
         return None
     try:
-        return Verdict(
-            state=str(data["state"]),
-            unexplained=float(data["unexplained"]),
-            accepted=float(data["accepted"]),
-            intervals=[[float(a), float(b)] for a, b in data.get("intervals", [])],
-            unsupported=[str(name) for name in data.get("unsupported", [])],
+        return settings_from_dict(data, field)
+    except SettingsError as exc:
+        raise ResultError(str(exc)) from None
+
+
+def _tasks(data: Any, field: str) -> list[RecognizedTask]:
+    """The task entries of the list ``data`` (``tasks`` or ``unsupported``)."""
+    items = list_field(data, field, ResultError)
+    return [_task(entry, f"{field}[{i}]") for i, entry in enumerate(items)]
+
+
+def _task(data: Any, field: str) -> RecognizedTask:
+    """One task entry, every field checked (see the module doc for their meaning)."""
+    entry = mapping_field(data, field, ResultError)
+    unknown = sorted(set(entry) - _TASK_FIELDS)
+    if unknown:
+        raise ResultError(f"{field}: unknown key {quoted(unknown[0])}")
+    missing = [key for key in _TASK_REQUIRED if key not in entry]
+    if missing:
+        raise ResultError(f"{field}.{missing[0]}: missing")
+    values: dict[str, Any] = {
+        key: optional_number_field(entry[key], f"{field}.{key}", ResultError, finite=False)
+        for key in _TASK_NUMBERS
+        if key in entry
+    }
+    kind = string_field(entry["kind"], f"{field}.kind", ResultError)
+    if kind not in TASK_KINDS:
+        raise ResultError(f"{field}.kind: unknown kind {quoted(kind)}")
+    dims = [
+        integer_field(d, f"{field}.dims[{i}]", ResultError, 0)
+        for i, d in enumerate(list_field(entry["dims"], f"{field}.dims", ResultError))
+    ]
+    if any(d > 5 for d in dims):
+        raise ResultError(f"{field}.dims: indices must be 0 to 5, not {quoted(dims)}")
+    joints = strings_field(entry["joints"], f"{field}.joints", ResultError)
+    size = len(joints) if kind == "posture" else (len(dims) or 3) if kind != "gaze" else None
+    point = entry["point"]
+    values |= {
+        "name": string_field(entry["name"], f"{field}.name", ResultError),
+        "kind": kind,
+        "frames": strings_field(entry["frames"], f"{field}.frames", ResultError),
+        "joints": joints,
+        "dims": dims,
+        "gain": optional_number_field(entry["gain"], f"{field}.gain", ResultError),
+        "target": _target(entry["target"], kind, size, f"{field}.target"),
+        "point": None if point is None else _numbers(point, f"{field}.point", 3),
+        "moving": bool_field(entry["moving"], f"{field}.moving", ResultError),
+        "priority": integer_field(entry["priority"], f"{field}.priority", ResultError, 0),
+    }
+    return RecognizedTask(**values, **_task_extras(entry, field))
+
+
+def _task_extras(entry: dict[str, Any], field: str) -> dict[str, Any]:
+    """The bookkeeping fields of a task entry that have defaults, checked when given."""
+    out: dict[str, Any] = {}
+    if "explained" in entry:
+        out["explained"] = number_field(
+            entry["explained"], f"{field}.explained", ResultError, finite=False
         )
-    except (KeyError, TypeError, ValueError) as exc:
-        raise TaskrecError(f"not a recognition result: bad verdict ({exc})") from None
+    if "selected" in entry:
+        out["selected"] = integer_field(entry["selected"], f"{field}.selected", ResultError, 0)
+    if "estimate" in entry:
+        out["estimate"] = string_field(entry["estimate"], f"{field}.estimate", ResultError)
+    if entry.get("evidence") is not None:
+        out["evidence"] = string_field(entry["evidence"], f"{field}.evidence", ResultError)
+    if "alternatives" in entry:
+        out["alternatives"] = strings_field(
+            entry["alternatives"], f"{field}.alternatives", ResultError
+        )
+    return out
 
 
-def _settings(data: Any) -> RecognitionSettings | None:
-    """The recorded settings of a result's mapping, or None when it records none."""
-    return None if data is None else settings_from_dict(data, "settings")
+def _numbers(value: Any, field: str, size: int | None) -> list[float]:
+    """A flat list of finite numbers (``size`` of them when given) within the bound of stack
+    files (:data:`taskrec.tasks.spec.MAX_VALUE`)."""
+    return numbers_field(value, field, ResultError, size, MAX_VALUE)
+
+
+def _rotation(value: Any, field: str) -> list[list[float]]:
+    """A 3x3 matrix: a list of 3 rows of 3 finite numbers."""
+    rows = list_field(value, field, ResultError)
+    if len(rows) != 3:
+        raise ResultError(f"{field}: must be a 3x3 matrix (3 rows), not {quoted(value)}")
+    return [_numbers(row, f"{field}[{i}]", 3) for i, row in enumerate(rows)]
+
+
+def _target(value: Any, kind: str, size: int | None, field: str) -> Any:
+    """A task's target in the form of its kind (module doc), or None."""
+    if value is None:
+        return None
+    if kind in _POSE_LIKE:
+        target = mapping_field(value, field, ResultError)
+        if set(target) != {"translation", "rotation"}:
+            raise ResultError(f"{field}: must be {{translation: [3], rotation: 3x3}}")
+        return {
+            "translation": _numbers(target["translation"], f"{field}.translation", 3),
+            "rotation": _rotation(target["rotation"], f"{field}.rotation"),
+        }
+    if kind == "orientation":
+        return _rotation(value, field)
+    return _numbers(value, field, size)
+
+
+def _stop(data: Any, field: str) -> dict[str, Any]:
+    """The ``stop`` mapping: ``criterion`` a string, ``value`` and ``threshold`` numbers."""
+    stop = dict(mapping_field(data, field, ResultError))
+    if stop.get("criterion") is not None:
+        string_field(stop["criterion"], f"{field}.criterion", ResultError)
+    for key in ("value", "threshold"):
+        if stop.get(key) is not None:
+            number_field(stop[key], f"{field}.{key}", ResultError, finite=False)
+    if "regularizer" in stop:
+        mapping_field(stop["regularizer"], f"{field}.regularizer", ResultError)
+    return stop
+
+
+def _info(data: Any, field: str) -> dict[str, Any]:
+    """The ``info`` mapping (string keys); the numbers the command line prints are checked."""
+    info = dict(mapping_field(data, field, ResultError))
+    for key in ("seconds", "dt"):
+        if info.get(key) is not None:
+            number_field(info[key], f"{field}.{key}", ResultError, finite=False)
+    for key in ("samples", "decision_samples"):
+        if info.get(key) is not None:
+            integer_field(info[key], f"{field}.{key}", ResultError, 0)
+    return info
+
+
+def _warnings(data: Any, field: str) -> list[ResultWarning]:
+    """The warnings of a result's list: each ``kind``, ``task`` (or null) and ``message``."""
+    out = []
+    for i, item in enumerate(list_field(data, field, ResultError)):
+        where = f"{field}[{i}]"
+        entry = mapping_field(item, where, ResultError)
+        for key in ("kind", "task", "message"):
+            if key not in entry:
+                raise ResultError(f"{where}.{key}: missing")
+        task = entry["task"]
+        out.append(
+            ResultWarning(
+                string_field(entry["kind"], f"{where}.kind", ResultError),
+                None if task is None else string_field(task, f"{where}.task", ResultError),
+                string_field(entry["message"], f"{where}.message", ResultError),
+            )
+        )
+    return out
+
+
+def _verdict(data: Any, field: str) -> Verdict | None:
+    """The verdict of a result's mapping, or None when it records none."""
+    if data is None:
+        return None
+    entry = mapping_field(data, field, ResultError)
+    for key in ("state", "unexplained", "accepted"):
+        if key not in entry:
+            raise ResultError(f"{field}.{key}: missing")
+    state = string_field(entry["state"], f"{field}.state", ResultError)
+    if state not in (EXPLAINED, PARTIAL, UNEXPLAINED):
+        raise ResultError(
+            f"{field}.state: must be {EXPLAINED}, {PARTIAL} or {UNEXPLAINED}, not {quoted(state)}"
+        )
+    intervals = list_field(entry.get("intervals", []), f"{field}.intervals", ResultError)
+    return Verdict(
+        state=state,
+        unexplained=number_field(entry["unexplained"], f"{field}.unexplained", ResultError),
+        accepted=number_field(entry["accepted"], f"{field}.accepted", ResultError),
+        intervals=[
+            numbers_field(span, f"{field}.intervals[{i}]", ResultError, 2)
+            for i, span in enumerate(intervals)
+        ],
+        unsupported=strings_field(
+            entry.get("unsupported", []), f"{field}.unsupported", ResultError
+        ),
+    )
 
 
 def save_result(result: RecognitionResult, path: str | Path, overwrite: bool = False) -> Path:
@@ -325,16 +542,15 @@ def save_result(result: RecognitionResult, path: str | Path, overwrite: bool = F
 
 
 def load_result(path: str | Path) -> RecognitionResult:
-    """Read a result written by :func:`save_result`."""
+    """Read a result written by :func:`save_result` (JSON, read as :mod:`taskrec.text_files`
+    says), every field checked (:func:`result_from_dict`).
+
+    Raises:
+        ResultError: One line starting with the file's name and naming the bad field.
+    """
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
-    if not text.strip():
-        raise TaskrecError(f"{path}: the result file is empty")
-    try:
-        content = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise TaskrecError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    content = load_json(path, ResultError)
     try:
         return RecognitionResult.from_dict(content)
     except TaskrecError as exc:
-        raise TaskrecError(f"{path}: {exc}") from None
+        raise ResultError(f"{path}: {exc}") from None

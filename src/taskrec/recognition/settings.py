@@ -15,13 +15,13 @@ motion)::
       damping: 0.1
 
 :func:`settings_from_dict` checks every field once, at this edge, and raises
-:class:`SettingsError` with a one-line message naming the file and the field.
+:class:`SettingsError` with a one-line message naming the file and the field; the file itself
+is read as :mod:`taskrec.text_files` says (no YAML aliases, no duplicate keys, UTF-8).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -30,6 +30,7 @@ from typing import Any
 
 from taskrec.control.controller import SolverSettings
 from taskrec.errors import SettingsError
+from taskrec.text_files import is_number, load_data, quoted
 
 
 @dataclass(frozen=True)
@@ -106,6 +107,8 @@ _SOLVER_FLOATS: dict[str, _FloatRange] = {
     "damping_threshold": (0.0, False, None),
 }
 _SOLVER_BOOLS = ("joint_limits", "velocity_limits")
+#: Widest Savitzky–Golay window a settings mapping may give [samples].
+_MAX_WINDOW = 1_000_001
 
 
 def settings_to_dict(settings: RecognitionSettings) -> dict[str, Any]:
@@ -128,7 +131,9 @@ def settings_from_dict(data: Mapping[str, Any], source: str) -> RecognitionSetti
             range (e.g. a negative floor, an even window).
     """
     if not isinstance(data, Mapping):
-        raise SettingsError(f"{source}: recognition settings must be a mapping of fields")
+        raise SettingsError(
+            f"{source}: recognition settings must be a mapping of fields, not {quoted(data)}"
+        )
     known = set(_RECOGNITION_FLOATS) | {"window", "controller", "control_period"}
     _refuse_unknown(data, known, source, "")
     values: dict[str, Any] = {
@@ -149,23 +154,13 @@ def settings_from_dict(data: Mapping[str, Any], source: str) -> RecognitionSetti
 
 def load_settings(path: str | Path) -> RecognitionSettings:
     """Recognition settings read from a YAML (``.yaml``/``.yml``) or JSON file (any other
-    suffix is read as YAML, of which JSON is a subset); see :func:`settings_from_dict`.
+    suffix is read as YAML, of which JSON is a subset), read as :mod:`taskrec.text_files` says;
+    see :func:`settings_from_dict`. An empty YAML file gives the default settings.
 
     Raises:
         SettingsError: Unreadable or unparsable file, or invalid settings.
     """
-    import yaml
-
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SettingsError(f"{path}: cannot read settings file ({exc.strerror})") from exc
-    try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
-    except (ValueError, yaml.YAMLError) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise SettingsError(f"{path}: not valid YAML/JSON ({first})") from exc
+    data = load_data(path, SettingsError)
     if data is None:
         data = {}
     return settings_from_dict(data, str(path))
@@ -185,7 +180,8 @@ def _solver_from_dict(data: Any, source: str) -> SolverSettings:
         if name in data:
             if not isinstance(data[name], bool):
                 raise SettingsError(
-                    f"{source}: field 'controller.{name}' must be true or false, not {data[name]!r}"
+                    f"{source}: field 'controller.{name}' must be true or false, not "
+                    f"{quoted(data[name])}"
                 )
             values[name] = data[name]
     return SolverSettings(**values)
@@ -195,8 +191,9 @@ def _refuse_unknown(data: Mapping[str, Any], known: set[str], source: str, prefi
     """Raise :class:`SettingsError` naming the first key of ``data`` not in ``known``."""
     for key in data:
         if key not in known:
+            name = quoted(f"{prefix}{key}", 60)
             raise SettingsError(
-                f"{source}: unknown field '{prefix}{key}' (known: {', '.join(sorted(known))})"
+                f"{source}: unknown field {name} (known: {', '.join(sorted(known))})"
             )
 
 
@@ -207,23 +204,21 @@ def _float_field(value: Any, source: str, name: str, bounds: _FloatRange) -> flo
     exponent without a dot (``2e-3``) as a string; booleans are refused."""
     number = _as_number(value)
     if number is None:
-        raise SettingsError(f"{source}: field '{name}' must be a number, not {value!r}")
+        raise SettingsError(f"{source}: field '{name}' must be a number, not {quoted(value)}")
     low, low_allowed, high = bounds
     below = number < low or (number == low and not low_allowed)
     if not math.isfinite(number) or below or (high is not None and number >= high):
         lower = f">= {low:g}" if low_allowed else f"> {low:g}"
         upper = "" if high is None else f" and < {high:g}"
         raise SettingsError(
-            f"{source}: field '{name}' must be finite, {lower}{upper}, not {number!r}"
+            f"{source}: field '{name}' must be finite, {lower}{upper}, not {quoted(number)}"
         )
     return number
 
 
 def _as_number(value: Any) -> float | None:
     """``value`` as a float when it is an int, a float or a numeric string, else None."""
-    if isinstance(value, bool):
-        return None
-    if not isinstance(value, (int, float, str)):
+    if not (is_number(value) or isinstance(value, str)):
         return None
     try:
         return float(value)
@@ -232,12 +227,18 @@ def _as_number(value: Any) -> float | None:
 
 
 def _window_field(value: Any, source: str) -> int | None:
-    """The Savitzky–Golay window: None (chosen from the noise) or an odd positive int."""
+    """The Savitzky–Golay window: None (chosen from the noise) or an odd positive int of at
+    most :data:`_MAX_WINDOW` samples."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1 or value % 2 == 0:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int)
+        or not 1 <= value <= _MAX_WINDOW
+        or value % 2 == 0
+    ):
         raise SettingsError(
-            f"{source}: field 'window' must be null or an odd positive number of samples, "
-            f"not {value!r}"
+            f"{source}: field 'window' must be null or an odd positive number of samples "
+            f"(at most {_MAX_WINDOW}), not {quoted(value)}"
         )
     return value

@@ -5,35 +5,43 @@ A segmentation file is the JSON :func:`taskrec.sequence.segments.save_segmentati
 (each ``start``, ``end``, ``tasks``, ``contacts``, ...) and ``info`` (``dt``, ``settings``). A
 recognition result (``taskrec recognize --json``) has ``robot``, ``contacts`` and ``tasks``
 instead. :func:`load_replay_source` reads either, by what the file holds, not by its name.
+
+Both are read as :mod:`taskrec.text_files` says and checked in every field (each segment's
+stack as a result is, :func:`taskrec.recognition.result.result_from_dict`; the sample period
+at least :data:`MIN_PERIOD`, times within :data:`MAX_TIME`): a bad file is a one-line
+:class:`~taskrec.errors.ResultError` naming the file and the field (``segments[1].end: ...``).
 """
 
 from __future__ import annotations
 
-import json
-import math
 from pathlib import Path
 from typing import Any
 
-from taskrec.errors import TaskrecError
-from taskrec.recognition.result import RecognitionResult
+from taskrec.errors import ResultError, SettingsError, TaskrecError
+from taskrec.recognition.result import RecognitionResult, result_from_dict
+from taskrec.recognition.settings import RecognitionSettings, settings_from_dict
 from taskrec.sequence.segments import Segment, SegmentationResult
+from taskrec.text_files import is_number, load_json
 
-_NOT_A_RESULT = "not a recognition result: "
+#: Smallest sample period a segmentation may record [s] (as stack files' smallest ``dt``).
+MIN_PERIOD = 1e-6
+#: Largest segment time accepted [s] (about 115 days): sample indices stay small integers.
+MAX_TIME = 1e7
 
 
 def load_replay_source(path: str | Path) -> RecognitionResult | SegmentationResult:
     """The recognition result or the segmentation the JSON file ``path`` holds; anything else
     is refused with one line naming the file (and the field, for a malformed one)."""
     path = Path(path)
-    content = _read_json(path)
+    content = load_json(path, ResultError)
     try:
         if isinstance(content, dict) and "segments" in content:
             return segmentation_from_dict(content)
         if isinstance(content, dict) and {"contacts", "tasks"} <= set(content):
             return RecognitionResult.from_dict(content)
     except TaskrecError as exc:
-        raise TaskrecError(f"{path}: {exc}") from None
-    raise TaskrecError(
+        raise ResultError(f"{path}: {exc}") from None
+    raise ResultError(
         f"{path}: neither a recognition result (robot, contacts, tasks: taskrec recognize "
         "--json) nor a segmentation (robot, segments: taskrec segment --json)"
     )
@@ -42,45 +50,38 @@ def load_replay_source(path: str | Path) -> RecognitionResult | SegmentationResu
 def load_segmentation(path: str | Path) -> SegmentationResult:
     """The segmentation the JSON file ``path`` holds (errors name the file and the field)."""
     path = Path(path)
-    content = _read_json(path)
+    content = load_json(path, ResultError)
     try:
         return segmentation_from_dict(content)
     except TaskrecError as exc:
-        raise TaskrecError(f"{path}: {exc}") from None
-
-
-def _read_json(path: Path) -> Any:
-    """The JSON content of ``path``, refusing a missing, empty or malformed file."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise TaskrecError(f"cannot read {path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise TaskrecError(f"{path}: not a text file (JSON expected)") from None
-    if not text.strip():
-        raise TaskrecError(f"{path}: the file is empty")
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise TaskrecError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        raise ResultError(f"{path}: {exc}") from None
 
 
 def segmentation_from_dict(content: Any) -> SegmentationResult:
     """Rebuild a segmentation from :meth:`SegmentationResult.to_dict` output. Each segment's
     sample indices are its times over ``info.dt`` from the first segment's start; its stack
     gets the recognition settings of ``info.settings`` (for the control period of its gains).
-    The candidate switches and the break statistic are not read back."""
+    The candidate switches and the break statistic are not read back.
+
+    Raises:
+        ResultError: One line naming the first bad field (``segments[1].end: ...``).
+    """
     if not isinstance(content, dict) or not isinstance(content.get("robot"), str):
-        raise TaskrecError("robot: missing (the robot's name)")
+        raise ResultError("robot: missing (the robot's name)")
     segments = content.get("segments")
     if not isinstance(segments, list) or not segments:
-        raise TaskrecError("segments: must be a non-empty list of segments")
+        raise ResultError("segments: must be a non-empty list of segments")
     info: dict[str, Any] = content["info"] if isinstance(content.get("info"), dict) else {}
     dt = info.get("dt")
-    if isinstance(dt, bool) or not isinstance(dt, int | float) or not dt > 0:
-        raise TaskrecError("info.dt: missing or not a positive sample period [s]")
+    if not is_number(dt) or not MIN_PERIOD <= dt <= MAX_TIME:
+        raise ResultError(f"info.dt: missing or not a sample period of at least {MIN_PERIOD:g} s")
     settings = info.get("settings")
     recognition = settings.get("recognition") if isinstance(settings, dict) else None
+    if recognition is not None:
+        try:
+            recognition = settings_from_dict(recognition, "info.settings.recognition")
+        except SettingsError as exc:
+            raise ResultError(str(exc)) from None
     origin = _time(segments[0], 0, "start")
     read = [
         _segment(item, i, content["robot"], recognition, origin, float(dt))
@@ -89,17 +90,25 @@ def segmentation_from_dict(content: Any) -> SegmentationResult:
     return SegmentationResult(content["robot"], read, [], dict(info))
 
 
-def _segment(item: Any, index: int, robot: str, settings: Any, origin: float, dt: float) -> Segment:
-    """Segment ``index`` of the file (numbered from 0 in the messages, as in the list)."""
+def _segment(
+    item: Any,
+    index: int,
+    robot: str,
+    settings: RecognitionSettings | None,
+    origin: float,
+    dt: float,
+) -> Segment:
+    """Segment ``index`` of the file (numbered from 0 in the messages, as in the list), its
+    stack given ``settings``."""
     where = f"segments[{index}]"
     if not isinstance(item, dict):
-        raise TaskrecError(f"{where}: must be a mapping (start, end, tasks, contacts)")
+        raise ResultError(f"{where}: must be a mapping (start, end, tasks, contacts)")
     start, end = _time(item, index, "start"), _time(item, index, "end")
     if end <= start:
-        raise TaskrecError(f"{where}.end: {end:g} s is not after its start {start:g} s")
+        raise ResultError(f"{where}.end: {end:g} s is not after its start {start:g} s")
     for key in ("tasks", "contacts"):
         if not isinstance(item.get(key), list):
-            raise TaskrecError(f"{where}.{key}: missing or not a list")
+            raise ResultError(f"{where}.{key}: missing or not a list")
     content = {
         "robot": robot,
         "contacts": item["contacts"],
@@ -109,19 +118,17 @@ def _segment(item: Any, index: int, robot: str, settings: Any, origin: float, dt
         "complete": item.get("complete", True),
         "verdict": item.get("verdict"),
         "warnings": item.get("warnings") or [],
-        "settings": settings,
     }
-    try:
-        result = RecognitionResult.from_dict(content)
-    except TaskrecError as exc:
-        raise TaskrecError(f"{where}: {str(exc).removeprefix(_NOT_A_RESULT)}") from None
+    result = result_from_dict(content, f"{where}.")
+    result.settings = settings
     first, last = round((start - origin) / dt), round((end - origin) / dt)
     return Segment(start, end, result, first, last)
 
 
 def _time(item: Any, index: int, key: str) -> float:
-    """The time [s] ``item[key]`` of segment ``index``, checked to be a finite number."""
+    """The time [s] ``item[key]`` of segment ``index``, checked to be a finite number of
+    magnitude at most :data:`MAX_TIME`."""
     value = item.get(key) if isinstance(item, dict) else None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise TaskrecError(f"segments[{index}].{key}: missing or not a time in seconds")
+    if not is_number(value) or not abs(value) <= MAX_TIME:  # also refuses NaN
+        raise ResultError(f"segments[{index}].{key}: missing or not a time in seconds")
     return float(value)
