@@ -4,6 +4,7 @@ file checked and summarized."""
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -37,6 +38,12 @@ def add_parsers(sub: SubParsers) -> None:
     sim.add_argument("stack", help="stack file (.yaml, .yml or .json)")
     sim.add_argument("--out", required=True, help="motion file to write (.npz or .csv)")
     sim.add_argument("--plot", help="also write a PNG of the task errors")
+    sim.add_argument(
+        "--max-duration",
+        type=float,
+        help="longest simulation accepted [s] (default 600; its steps are capped at 1000 per "
+        "second of it, at least the default 600 000)",
+    )
     add_overwrite_option(sim)
     add_quiet_option(sim, help="no progress bar")
     sim.set_defaults(func=_run_simulate)
@@ -54,9 +61,17 @@ def run_info(args: argparse.Namespace) -> int:
 
 def _run_simulate(args: argparse.Namespace) -> int:
     """``taskrec simulate``: the stack file simulated into ``--out`` (and ``--plot``)."""
-    from taskrec.control.stackfile import load_stack_file
+    from taskrec.control.stackfile import MAX_STACK_STEPS, load_stack_file
 
-    scenario = load_stack_file(args.stack)
+    if args.max_duration is None:
+        scenario = load_stack_file(args.stack)
+    else:
+        if not (math.isfinite(args.max_duration) and args.max_duration > 0):
+            raise TaskrecError(
+                f"--max-duration must be a finite time > 0 s, not {args.max_duration:g}"
+            )
+        steps = max(MAX_STACK_STEPS, int(1000 * args.max_duration))
+        scenario = load_stack_file(args.stack, args.max_duration, steps)
     run_scenario(scenario, Path(args.out), optional_path(args.plot), args.overwrite, args.quiet)
     return 0
 
