@@ -214,7 +214,8 @@ def _timing(content: dict[str, Any], max_duration: float, max_steps: int) -> tup
     if duration > max_duration:
         raise StackFileError(
             f"'duration' = {duration:g} s is more than the {max_duration:g} s a stack file may "
-            "simulate (split the scenario, or pass max_duration to load_stack_file)"
+            "simulate (split the scenario, or lift the bound: taskrec simulate --max-duration, "
+            "load_stack_file(max_duration=...))"
         )
     if duration < dt:
         raise StackFileError(f"duration {duration:g} s is shorter than one step dt = {dt:g} s")
