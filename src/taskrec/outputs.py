@@ -29,13 +29,16 @@ def write_file(
 ) -> Path:
     """Write ``content`` to ``path`` atomically: into a temporary file beside it, then moved in
     place. Without ``overwrite`` an existing file (even one that appeared meanwhile: a hard link
-    never replaces) is refused with ``error``."""
+    never replaces) is refused with ``error``. A failure is ``error`` naming ``path`` (never the
+    temporary file), and the temporary file is removed."""
     path = Path(path)
     if path.exists() and not overwrite:
         raise error(f"{path} exists; pass overwrite=True")
     tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    created = False
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        created = True
         with os.fdopen(fd, "wb") as fh:
             fh.write(content)
         if overwrite:
@@ -50,8 +53,18 @@ def write_file(
     except OSError as exc:
         raise error(f"cannot write {path}: {exc.strerror or exc}") from None
     finally:
-        tmp.unlink(missing_ok=True)
+        if created:
+            _remove(tmp)
     return path
+
+
+def _remove(path: Path) -> None:
+    """Remove ``path`` if it is there; a failure to is not reported (the write's own outcome
+    is what the caller hears about)."""
+    try:
+        path.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 def figure_png(fig: Any, dpi: int) -> bytes:

@@ -9,20 +9,40 @@ Conventions (Pinocchio's): configurations ``q`` have ``nq`` entries, with the fr
 as ``x, y, z, qx, qy, qz, qw`` (metres, unit quaternion); velocities and Jacobian columns live in
 the model's tangent space (``nv`` entries, the free-flyer twist in the root's local frame).
 The world frame is z-up; for the named humanoids the reference postures put the lower sole at z = 0.
+
+The URDF and SRDF parsers (urdfdom, in C++) print their complaints on the process's stderr
+(file descriptor 2), not through Python. While they run that descriptor points into a temporary
+file (:func:`quiet_parse`): when the parse fails, the first line they printed is the reason
+in the one-line :class:`~taskrec.errors.RobotError`; when it succeeds despite complaints, that line
+becomes a :class:`~taskrec.errors.TaskrecWarning`. Nothing reaches the terminal directly.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib.metadata
+import os
+import sys
+import tempfile
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 import pinocchio as pin
 
-from taskrec.errors import RobotError
+from taskrec.errors import RobotError, TaskrecWarning
 from taskrec.robot import Robot
+
+_T = TypeVar("_T")
+
+#: Bytes of a parser's captured output read back (the rest is dropped).
+CAPTURE_LIMIT = 64 * 1024
+#: Characters of a parser's message quoted in an error or a warning.
+MESSAGE_LIMIT = 200
 
 
 @dataclass(frozen=True)
@@ -245,22 +265,105 @@ def _load_named(name: str) -> Robot:
 
 
 def _build_model(urdf: Path, free_flyer: bool) -> pin.Model:
-    try:
+    def build() -> pin.Model:
         if free_flyer:
             return pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
         return pin.buildModelFromUrdf(str(urdf))
-    except (RuntimeError, ValueError) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise RobotError(f"cannot build a model from {urdf}: {first}") from None
+
+    return quiet_parse(build, f"cannot build a model from {urdf}", f"URDF parser on {urdf}")
+
+
+def quiet_parse(parse: Callable[[], _T], failure: str, noted: str) -> _T:
+    """``parse()`` with what it prints on file descriptor 2 captured (module doc).
+
+    Raises :class:`RobotError` ``"<failure>: <reason>"`` when it raises ``RuntimeError`` or
+    ``ValueError`` (the reason: the parser's first printed message, else the exception's first
+    line); when it succeeds but printed something, warns ``"<noted>: <message>"``."""
+    error: Exception | None = None
+    with tempfile.TemporaryFile() as sink:
+        saved: dict[str, int] = {}
+        try:
+            _point_stderr_at(sink.fileno(), saved)
+            try:
+                value = parse()
+            except (RuntimeError, ValueError) as exc:
+                error = exc
+        finally:
+            # Twice: Python runs a signal's handler (Ctrl-C, SIGTERM) when a function starts,
+            # so a signal that came during the parse interrupts the first call at its start.
+            try:
+                _restore_stderr(saved)
+            finally:
+                _restore_stderr(saved)
+        sink.seek(0)
+        printed = sink.read(CAPTURE_LIMIT).decode("utf-8", "replace").splitlines()
+    message = parser_message(printed)
+    if error is not None:
+        text = str(error).strip()
+        reason = message or (text.splitlines()[0] if text else type(error).__name__)
+        raise RobotError(f"{failure}: {reason[:MESSAGE_LIMIT]}") from None
+    if message:
+        warnings.warn(TaskrecWarning(f"{noted}: {message}"), stacklevel=3)
+    return value
+
+
+def parser_message(lines: list[str]) -> str:
+    """The first meaningful line of a C++ parser's output: its ``Error:``/``Warning:`` prefix
+    and the ``at line ... in file.cpp`` lines left out; at most :data:`MESSAGE_LIMIT`
+    characters; "" when there is none."""
+    for raw in lines:
+        line = raw.strip()
+        if not line or line.startswith("at line "):
+            continue
+        for prefix in ("Error:", "Warning:", "Warn:", "Info:", "Debug:"):
+            if line.startswith(prefix):
+                line = line[len(prefix) :].strip()
+        if line:
+            return line[:MESSAGE_LIMIT]
+    return ""
+
+
+def _point_stderr_at(fd: int, saved: dict[str, int]) -> None:
+    """Point file descriptor 2 (where C and C++ libraries print) at ``fd``, a copy of the
+    previous one kept as ``saved["fd"]`` (first, so that :func:`_restore_stderr` finds it
+    whenever this is interrupted); nothing when there is no descriptor 2."""
+    with contextlib.suppress(OSError, ValueError):
+        sys.stderr.flush()
+    try:
+        saved["fd"] = os.dup(2)
+    except OSError:
+        return
+    os.dup2(fd, 2)
+
+
+def _restore_stderr(saved: dict[str, int]) -> None:
+    """Point file descriptor 2 back at ``saved["fd"]`` and close that copy; safe to call again
+    (after the first call has done it, or was interrupted anywhere)."""
+    if "fd" not in saved:
+        return
+    _flush_c_streams()
+    os.dup2(saved["fd"], 2)
+    os.close(saved.pop("fd"))
+
+
+def _flush_c_streams() -> None:
+    """Flush the C library's buffered streams (``fflush(NULL)``), where it can be reached."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError, TypeError):
+        pass
 
 
 def _srdf_postures(model: pin.Model, srdf: Path) -> dict[str, np.ndarray]:
     if not srdf.is_file():
         raise RobotError(f"SRDF file not found: {srdf}")
-    try:
-        pin.loadReferenceConfigurations(model, str(srdf), False)
-    except (RuntimeError, ValueError) as exc:
-        raise RobotError(f"cannot read postures from {srdf}: {exc}") from None
+    quiet_parse(
+        lambda: pin.loadReferenceConfigurations(model, str(srdf), False),
+        f"cannot read postures from {srdf}",
+        f"SRDF parser on {srdf}",
+    )
     return {entry.key(): np.array(entry.data()) for entry in model.referenceConfigurations}
 
 

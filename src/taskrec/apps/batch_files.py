@@ -1,6 +1,6 @@
 """The files of a batch run: the motion files named by a folder or a glob, the result file
-name of each, the results a previous run left (reused) and its temporaries (removed)
-(:mod:`taskrec.apps.batch`)."""
+name of each, the results a previous run left (reused, or moved aside when they are not
+results) and its temporaries (removed) (:mod:`taskrec.apps.batch`)."""
 
 from __future__ import annotations
 
@@ -18,6 +18,8 @@ from taskrec.errors import TaskrecError
 #: Motion file suffixes a folder is searched for.
 MOTION_SUFFIXES = (".npz", ".csv")
 _TMP = re.compile(r"^\..+\.[0-9a-f]{8}\.tmp$")
+#: Names tried when moving a file aside (``.bad``, ``.2.bad``, ...).
+_ASIDE_TRIES = 1000
 
 
 def find_inputs(spec: str | Path) -> list[Path]:
@@ -48,14 +50,41 @@ def result_names(inputs: Sequence[Path]) -> list[str]:
 
 
 def reuse_result(path: Path) -> dict[str, Any] | None:
-    """Summary fields of an existing result file, or None when it is not a readable result."""
+    """Summary fields of an existing result file, or None when it is not a readable result: not
+    a regular file, not UTF-8 JSON, or JSON of another shape than a recognition result's
+    (:meth:`~taskrec.recognition.result.RecognitionResult.from_dict` refuses it)."""
+    from taskrec.recognition.result import RecognitionResult
+
     try:
+        if not path.is_file():
+            return None
         content = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(content, dict) or "tasks" not in content:
-        return None
-    return result_fields(content)
+        RecognitionResult.from_dict(content)
+        return result_fields(content)
+    except (OSError, ValueError, TypeError, KeyError, AttributeError, RecursionError):
+        return None  # ValueError covers TaskrecError, UnicodeDecodeError and JSONDecodeError
+
+
+def move_aside(path: Path) -> Path:
+    """Rename ``path`` to ``<name>.bad`` beside it (``<name>.2.bad``, ``<name>.3.bad``, ...
+    when that is taken: an earlier one is never replaced); returns the new path."""
+    for k in range(1, _ASIDE_TRIES + 1):
+        target = path.with_name(f"{path.name}.bad" if k == 1 else f"{path.name}.{k}.bad")
+        if target.exists() or target.is_symlink():
+            continue
+        try:
+            try:
+                os.link(path, target, follow_symlinks=False)  # never replaces
+            except FileExistsError:
+                continue
+            except OSError:  # a folder, or a file system without hard links
+                os.rename(path, target)
+            else:
+                path.unlink()
+        except OSError as exc:
+            raise TaskrecError(f"cannot move {path} aside: {exc.strerror or exc}") from None
+        return target
+    raise TaskrecError(f"cannot move {path} aside: {_ASIDE_TRIES} earlier copies are there")
 
 
 def clean_temporaries(out_dir: Path) -> None:

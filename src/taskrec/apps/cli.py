@@ -1,7 +1,12 @@
 """The ``taskrec`` command line.
 
 Every error caused by the input is printed as one line ``taskrec: error: ...`` on stderr with exit
-code 2; no traceback. Output files are never overwritten unless ``--overwrite`` is given.
+code 2; no traceback, and nothing else on stderr before it: NumPy's floating-point warnings
+(overflow, invalid value, ...) are not shown, taskrec's own warnings are one line each
+(``taskrec: warning: ...``), and what C++ parsers print is caught where they run
+(:mod:`taskrec.robots`). Output files are never overwritten unless ``--overwrite`` is given.
+SIGTERM stops a command as Ctrl-C does: its ``finally`` clauses run (temporary files removed,
+servers and worker processes stopped) and it exits with code 143.
 
 The subcommands live in :mod:`taskrec.apps.commands`, one module per command group. This module
 and those import only the standard library at import time, so ``taskrec --help`` answers at
@@ -11,8 +16,12 @@ once; each command imports NumPy, Pinocchio and the pipeline when it runs.
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
+from types import FrameType
 from typing import TYPE_CHECKING, TextIO
 
 from taskrec.apps.commands import (
@@ -56,13 +65,95 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Seconds a command has to unwind after SIGTERM before the signal's default action ends it.
+TERMINATE_GRACE = 3.0
+#: Seconds between two tries to stop a command that SIGTERM found importing a module.
+IMPORT_RETRY = 0.05
+#: Exit code after SIGTERM (128 + 15).
+TERMINATED = 143
+
+
+class _Terminated(BaseException):
+    """Raised in the main thread on SIGTERM, so that the command unwinds as on Ctrl-C (a
+    ``BaseException``: no ``except Exception`` swallows it)."""
+
+
+class _TerminateHandler:
+    """The SIGTERM handler of a command's run (module doc).
+
+    SIGTERM raises :class:`_Terminated` and restores the default action, so that a second one
+    ends the process at once. Found in the middle of an import, it is not raised there (some
+    libraries catch everything while they are imported, and a half-imported module is left
+    behind) but tried again every :data:`IMPORT_RETRY` s. Should the exception still be
+    swallowed, the default action ends the process :data:`TERMINATE_GRACE` s later."""
+
+    def __init__(self) -> None:
+        self.received: float | None = None
+        self.timers: list[threading.Timer] = []
+
+    def __call__(self, signum: int, frame: FrameType | None) -> None:
+        """Handle SIGTERM (class doc)."""
+        import time
+
+        now = time.monotonic()
+        if self.received is None:
+            self.received = now
+        if _importing(frame) and now - self.received < TERMINATE_GRACE:
+            self._send_later(IMPORT_RETRY)  # once the import is done
+            return
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        self._send_later(TERMINATE_GRACE)  # in case the exception is swallowed
+        raise _Terminated
+
+    def _send_later(self, seconds: float) -> None:
+        """SIGTERM to this process in ``seconds``, unless :meth:`cancel` is called before."""
+        timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGTERM))
+        timer.daemon = True
+        timer.start()
+        self.timers.append(timer)
+
+    def cancel(self) -> None:
+        """Cancel the SIGTERMs still to be sent (the command is over)."""
+        for timer in self.timers:
+            timer.cancel()
+
+
+def _importing(frame: FrameType | None) -> bool:
+    """Whether ``frame`` or a caller of it runs Python's import machinery."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``taskrec`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
+    if threading.current_thread() is not threading.main_thread():
+        return run_command(args)  # signal handlers can only be set in the main thread
+    handler = _TerminateHandler()
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        code = run_command(args)
+    finally:
+        handler.cancel()
+        signal.signal(signal.SIGTERM, previous)
+    if handler.received is not None and code != TERMINATED:  # done before SIGTERM could stop it
+        print("taskrec: terminated", file=sys.stderr)
+        return TERMINATED
+    return code
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Run the parsed command ``args`` (its ``func``) with the warning filters of the command
+    line (module doc): NumPy's ``RuntimeWarning`` s ignored, each
+    :class:`~taskrec.errors.TaskrecWarning` shown once per occurrence as one line."""
     import warnings
 
     with warnings.catch_warnings():
-        warnings.simplefilter("always", TaskrecWarning)
+        warnings.filterwarnings("ignore", category=RuntimeWarning)
+        warnings.simplefilter("always", TaskrecWarning)  # first in the list: takes precedence
         warnings.showwarning = _show_warning
         return _run(args)
 
@@ -109,6 +200,9 @@ def _run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("taskrec: interrupted", file=sys.stderr)
         return 130
+    except _Terminated:
+        print("taskrec: terminated", file=sys.stderr)
+        return TERMINATED
 
 
 def _quiet_broken_pipe() -> int:

@@ -5,7 +5,8 @@
   another host is asked for), with play/pause, a time slider, a speed slider, an optional second
   robot (a replay, drawn translucent blue) and markers at the recognized targets.
 * :func:`export_static_html` writes one self-contained HTML page (meshcat's ``static_html``: the
-  meshes, the animation and the three.js viewer inlined) that plays the motion offline.
+  meshes, the animation and the three.js viewer inlined) that plays the motion offline. It is
+  built in this process: no meshcat server is started and no port is opened.
 
 The meshes are the robot's URDF visuals (example-robot-data ships them). Both viewers are in the
 optional extra ``viewer`` (``pip install 'taskrec[viewer]'``); without it the functions here raise

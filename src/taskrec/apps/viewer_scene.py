@@ -13,7 +13,7 @@ import pinocchio as pin
 from taskrec.errors import TaskrecError
 from taskrec.recognition.result import POSE_KINDS, RecognitionResult
 from taskrec.robot import Robot
-from taskrec.robots import robots_directory
+from taskrec.robots import quiet_parse, robots_directory
 
 #: A colour: red, green, blue, opacity in [0, 1].
 Rgba = tuple[float, float, float, float]
@@ -66,12 +66,13 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
         dirs.insert(0, str(robots_directory().parent.parent))  # package://example-robot-data/...
     except TaskrecError:
         pass
-    try:
-        return pin.buildGeomFromUrdf(
+    return quiet_parse(  # what the mesh loaders print is caught, as for the URDF parser
+        lambda: pin.buildGeomFromUrdf(
             robot.model, str(urdf), pin.GeometryType.VISUAL, package_dirs=dirs
-        )
-    except ValueError as exc:
-        raise TaskrecError(f"cannot load the meshes of '{robot.name}': {exc}") from None
+        ),
+        f"cannot load the meshes of '{robot.name}'",
+        f"loading the meshes of '{robot.name}'",
+    )
 
 
 def target_markers(robot: Robot, result: RecognitionResult, q0: np.ndarray) -> list[Marker]:

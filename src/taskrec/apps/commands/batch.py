@@ -28,7 +28,13 @@ def add_parsers(sub: SubParsers) -> None:
     batch.add_argument("inputs", help="folder of .npz/.csv motions, or a glob ('data/**/*.npz')")
     batch.add_argument("--out", required=True, help="results folder: one JSON per input, summary")
     batch.add_argument(
-        "--jobs", type=int, default=1, help="local worker processes (default 1; -1: all cores)"
+        "--jobs",
+        type=int,
+        default=1,
+        help="local worker processes (default 1; -1: all cores; at most one per core)",
+    )
+    batch.add_argument(
+        "--force-jobs", action="store_true", help="start --jobs workers even beyond the cores"
     )
     batch.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster's scheduler")
     add_robot_contacts_candidates(batch, "robot name or URDF (default: the one each motion names)")
@@ -64,6 +70,7 @@ def _run_batch_command(args: argparse.Namespace) -> int:
             dask_address=args.dask,
             overwrite=args.overwrite,
             progress=bar.callback(),
+            force_jobs=args.force_jobs,
         )
     for row in summary.failed:
         print(f"taskrec: failed: {row['file']}: {row['error']}", file=sys.stderr)
