@@ -26,7 +26,7 @@ from taskrec.errors import MotionError
 from taskrec.motion_csv import column_order, csv_text, few_names, read_csv_file
 from taskrec.motion_npz import npz_bytes, read_npz
 from taskrec.outputs import write_file
-from taskrec.robot import Robot
+from taskrec.robot import Robot, position_limits
 from taskrec.robots import available_robots, load_robot
 
 
@@ -120,12 +120,36 @@ class Motion:
                 ]
             )
             motion = Motion(self.t, self.q[:, perm], self.robot, robot.joint_names)
+        _refuse_gross_excess(robot, motion)
         for k, row in enumerate(motion.q):
             if not pin.isNormalized(robot.model, row, 1e-6):
                 raise MotionError(
                     f"quaternion not of unit norm at sample {k} (t = {motion.t[k]:g} s)"
                 )
         return motion
+
+
+#: Excess [rad or m] over a joint's position limit that no motion of the robot has: the file
+#: holds degrees, another joint order or another robot.
+GROSS_EXCESS = np.pi
+
+
+def _refuse_gross_excess(robot: Robot, motion: Motion) -> None:
+    """:class:`MotionError` when a bounded joint goes beyond a limit by more than
+    :data:`GROSS_EXCESS` (a joint a little beyond is a plausibility warning of recognition)."""
+    lo, hi = position_limits(robot.model)
+    bounded = np.isfinite(lo)
+    if not bounded.any():
+        return
+    excess = np.maximum(lo[bounded] - motion.q[:, bounded], motion.q[:, bounded] - hi[bounded])
+    k, column = np.unravel_index(int(np.argmax(excess)), excess.shape)
+    if excess[k, column] > GROSS_EXCESS:
+        index = int(np.flatnonzero(bounded)[column])
+        name = robot.configuration_names()[index]
+        raise MotionError(
+            f"joint '{name}' is at {motion.q[k, index]:.4g}, {excess[k, column]:.3g} beyond its "
+            f"limit, at sample {k}: degrees, another joint order or another robot?"
+        )
 
 
 def save_motion(

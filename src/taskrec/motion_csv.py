@@ -23,7 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from taskrec.errors import MotionError
+from taskrec.motion_npz import MAX_MOTION_BYTES
 from taskrec.robot import Robot
+from taskrec.text_files import read_text
 
 
 @dataclass(frozen=True)
@@ -149,10 +151,7 @@ def _bad_row(rows: list[str], width: int) -> str:
 def read_csv_file(path: Path) -> tuple[Preamble, list[str], np.ndarray]:
     """The comment lines, the header's column names and the numbers (shape ``(T, columns)``)
     of a motion CSV file; errors name the file."""
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()  # -sig: drop a BOM
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MotionError(f"cannot read {path}: {exc}") from None
+    lines = read_text(path, MotionError, MAX_MOTION_BYTES).splitlines()  # regular files only
     it = iter(lines)
     preamble = read_preamble(it)
     if preamble.line is None:

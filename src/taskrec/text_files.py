@@ -121,6 +121,15 @@ def _status(path: Path, error: ErrorType) -> os.stat_result:
         raise error(f"{quoted(str(path))}: not a valid file name") from None
 
 
+def check_regular_file(
+    path: str | Path, error: ErrorType = TaskrecError, limit: int = MAX_TEXT_BYTES
+) -> None:
+    """Refuse (as ``error``) a path that is missing, not a regular file (a FIFO, a device, a
+    folder) or larger than ``limit`` bytes, without opening it."""
+    path = Path(path)
+    _check_status(path, _status(path, error), error, limit)
+
+
 def read_bytes(
     path: str | Path, error: ErrorType = TaskrecError, limit: int = MAX_TEXT_BYTES
 ) -> bytes:

@@ -307,7 +307,7 @@ def test_object_array_refused(talos: Robot, tmp_path: Path) -> None:
     q = np.empty(m.q.shape, dtype=object)
     q[...] = m.q
     path = save_npz_raw(tmp_path / "m.npz", m, q=q)
-    with pytest.raises(MotionError, match="Object arrays cannot be loaded"):
+    with pytest.raises(MotionError, match="holds Python objects"):
         load_motion(path)
 
 

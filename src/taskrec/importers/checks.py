@@ -25,8 +25,8 @@ ground as often as not); the file is refused only when both orders leave the fee
 :data:`FLOATING` off the ground (no motion of a body does, in the median sample: the file is in
 another frame or unit). A robot without feet aliases is checked for being upright only, by its
 root's up axis. Joint values beyond their limits by more than :data:`LIMIT_TOLERANCE` are
-reported; beyond :data:`GROSS_EXCESS` they are an error (degrees read as radians, or another
-joint order).
+reported; beyond :data:`~taskrec.motion.GROSS_EXCESS` they are an error (degrees read as
+radians, or another joint order).
 """
 
 from __future__ import annotations
@@ -48,8 +48,6 @@ FLOATING = 0.5
 CHECKED_SAMPLES = 60
 #: Excess [rad or m] over a joint limit that is reported (retargeting tools overshoot a little).
 LIMIT_TOLERANCE = 0.05
-#: Excess [rad or m] over a joint limit that no real motion has: the file is misread.
-GROSS_EXCESS = np.pi
 
 _FEET = ("left_foot", "right_foot")
 

@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from taskrec.errors import MotionError
-from taskrec.motion_npz import read_npz_arrays
+from taskrec.motion_npz import MAX_MOTION_BYTES, read_npz_arrays
+from taskrec.text_files import read_text
 
 #: Highest sample rate a file may state [Hz] (a sample period of at least 1 µs).
 MAX_FPS = 1e6
@@ -65,12 +66,7 @@ def read_qpos_npz(path: Path) -> QposFile:
 
 def read_numeric_csv(path: Path) -> QposFile:
     """The rows and the ``# fps:`` / ``# joints:`` comments of a header-less CSV (module doc)."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise MotionError(f"{path} is not a text file (not UTF-8)") from None
-    except OSError as exc:
-        raise MotionError(f"cannot read {path}: {exc.strerror or exc}") from None
+    text = read_text(path, MotionError, MAX_MOTION_BYTES)  # regular files only, bounded
     meta = _comments(text)
     try:
         rows = np.loadtxt(io.StringIO(text), delimiter=",", comments="#", ndmin=2)

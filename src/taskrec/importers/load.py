@@ -36,11 +36,16 @@ from taskrec.importers.files import (
     read_numeric_csv,
     read_qpos_npz,
 )
-from taskrec.motion import Motion, read_motion_file, save_motion
+from taskrec.motion import GROSS_EXCESS, Motion, read_motion_file, save_motion
+from taskrec.motion_npz import MAX_MOTION_BYTES
 from taskrec.outputs import write_file
 from taskrec.robot import Robot
+from taskrec.text_files import check_regular_file
 
 FORMATS = ("taskrec", "mujoco", "retargeted-csv", "bvh")
+
+#: Most samples a motion file may hold unless the caller asks for more: 500 s at 1 kHz.
+MAX_SAMPLES = 500_000
 
 #: The quaternion order each foreign format states by default.
 DEFAULT_ORDER = {"mujoco": "wxyz", "retargeted-csv": "xyzw"}
@@ -109,6 +114,7 @@ def load_motion(
     format: str | None = None,
     fps: float | None = None,
     quaternion: str | None = None,
+    max_samples: int = MAX_SAMPLES,
 ) -> Motion:
     """Read a motion file and return it checked against the robot, in the model's joint order.
 
@@ -116,11 +122,14 @@ def load_motion(
     None; see :mod:`taskrec.importers.load`). For taskrec's own files, ``robot`` defaults to the
     registry robot the file names; pass it for a URDF robot or a CSV without a ``# robot:``
     line. The other formats need ``robot``, and ``fps`` [Hz] when the file states no rate;
-    ``quaternion`` overrides their root quaternion order. What the reader fixed or noticed (a
+    ``quaternion`` overrides their root quaternion order; a file of more than ``max_samples``
+    samples is refused. What the reader fixed or noticed (a
     swapped quaternion order, joints beyond their limits) is issued as a
     :class:`~taskrec.errors.TaskrecWarning` naming the file.
     """
-    imported = import_motion(path, robot, format=format, fps=fps, quaternion=quaternion)
+    imported = import_motion(
+        path, robot, format=format, fps=fps, quaternion=quaternion, max_samples=max_samples
+    )
     for note in imported.notes:
         warnings.warn(f"{path}: {note}", TaskrecWarning, stacklevel=2)
     return imported.motion
@@ -133,15 +142,36 @@ def import_motion(
     format: str | None = None,
     fps: float | None = None,
     quaternion: str | None = None,
+    max_samples: int = MAX_SAMPLES,
 ) -> ImportedMotion:
     """Read the motion file ``path`` in ``format`` (module doc; detected when None).
 
     ``robot`` is needed for the foreign formats; ``fps`` [Hz] when the file states none;
-    ``quaternion`` (``wxyz`` or ``xyzw``) overrides the format's default order.
+    ``quaternion`` (``wxyz`` or ``xyzw``) overrides the format's default order. A file of more
+    than ``max_samples`` samples is refused (the files' sizes and arrays are bounded too:
+    :mod:`taskrec.motion_npz`).
     """
+    imported = _imported(path, robot, format, fps, quaternion)
+    if len(imported.motion) > max_samples:
+        raise MotionError(
+            f"{path}: {len(imported.motion)} samples, more than the {max_samples} read by default "
+            "(the memory of recognition grows with them; lift it: --max-samples, max_samples=)"
+        )
+    return imported
+
+
+def _imported(
+    path: str | Path,
+    robot: Robot | None,
+    format: str | None,
+    fps: float | None,
+    quaternion: str | None,
+) -> ImportedMotion:
+    """:func:`import_motion` without the bound on samples."""
     path = Path(path)
     if not path.exists():
         raise MotionError(f"motion file not found: {path}")
+    check_regular_file(path, MotionError, MAX_MOTION_BYTES)  # before a FIFO is opened
     kind = detect_format(path) if format is None else _check_format(format)
     if kind == "taskrec":
         return ImportedMotion(read_motion_file(path, robot), kind, None, ())
@@ -238,12 +268,12 @@ def _checked_order(
 
 def _limit_notes(path: Path, robot: Robot, q: np.ndarray) -> list[str]:
     """A note on the joints beyond their limits, or :class:`MotionError` when one is beyond
-    them by more than :data:`~taskrec.importers.checks.GROSS_EXCESS`."""
+    them by more than :data:`~taskrec.motion.GROSS_EXCESS`."""
     found = checks.limit_excess(robot, q)
     if not found:
         return []
     name, excess, sample = found[0]
-    if excess > checks.GROSS_EXCESS:
+    if excess > GROSS_EXCESS:
         raise MotionError(
             f"{path}: joint '{name}' is {excess:.3g} beyond its limit at sample {sample}: "
             "degrees, another joint order or another robot?"

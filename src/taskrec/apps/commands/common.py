@@ -79,7 +79,7 @@ def import_input(args: argparse.Namespace, path: str, robot: Robot | None) -> Im
     import warnings
 
     from taskrec.errors import TaskrecWarning
-    from taskrec.importers.load import import_motion
+    from taskrec.importers.load import MAX_SAMPLES, import_motion
 
     imported = import_motion(
         path,
@@ -87,6 +87,7 @@ def import_input(args: argparse.Namespace, path: str, robot: Robot | None) -> Im
         format=getattr(args, "format", None),
         fps=getattr(args, "fps", None),
         quaternion=getattr(args, "quaternion", None),
+        max_samples=getattr(args, "max_samples", None) or MAX_SAMPLES,
     )
     for note in imported.notes:
         warnings.warn(f"{path}: {note}", TaskrecWarning, stacklevel=2)
@@ -104,6 +105,11 @@ def add_motion_format_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--fps", type=float, help="sample rate [Hz] of a file that states none (foreign formats)"
+    )
+    parser.add_argument(
+        "--max-samples",
+        type=int,
+        help="most samples of a motion file read (default 500000: 500 s at 1 kHz)",
     )
     parser.add_argument(
         "--quaternion",

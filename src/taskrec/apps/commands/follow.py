@@ -6,7 +6,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import TYPE_CHECKING
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, TextIO
 
 from taskrec.apps.commands.common import contacts_argument, optional_path
 from taskrec.apps.commands.settings_options import settings_from_args
@@ -58,9 +59,10 @@ def _follow_stream(
     from taskrec.sequence.stream import Recognizer
     from taskrec.sequence.stream_input import csv_samples
 
+    name = "stdin" if args.motion in (None, "-") else args.motion
     source = sys.stdin if args.motion in (None, "-") else open(args.motion, encoding="utf-8")
     with source:
-        stream_robot, samples = csv_samples(source, robot, load_robot)
+        stream_robot, samples = csv_samples(bounded_lines(source, name), robot, load_robot)
         candidates = load_candidates(args.candidates, stream_robot) if args.candidates else None
         recognizer = Recognizer(
             stream_robot, candidates, contacts_argument(args.contacts), settings=settings
@@ -88,3 +90,27 @@ def _stream_settings(args: argparse.Namespace) -> StreamSettings | None:
     from taskrec.sequence.settings import SegmentationSettings, StreamSettings
 
     return StreamSettings(segmentation=SegmentationSettings(recognition=recognition))
+
+
+#: Longest line of a followed stream [characters]: a sample of a 100-joint robot is 2 kB.
+MAX_LINE = 1_000_000
+
+
+def bounded_lines(source: TextIO, name: str) -> Iterator[str]:
+    """The lines of ``source`` (named ``name`` in errors) as they arrive, each at most
+    :data:`MAX_LINE` characters: bytes that are not UTF-8 or a line that never ends (a device
+    such as ``/dev/zero``) are a one-line :class:`~taskrec.errors.MotionError`."""
+    from taskrec.errors import MotionError
+
+    number = 0
+    while True:
+        try:
+            line = source.readline(MAX_LINE + 1)
+        except UnicodeDecodeError:
+            raise MotionError(f"{name}: line {number + 1} is not UTF-8 text") from None
+        if not line:
+            return
+        number += 1
+        if len(line) > MAX_LINE:
+            raise MotionError(f"{name}: line {number} is longer than {MAX_LINE} characters")
+        yield line
