@@ -116,7 +116,7 @@ def bad_clip(tmp_path: Path, case: str) -> Path:
 @pytest.mark.parametrize(
     ("case", "fragment"),
     [
-        ("json", "is not valid JSON"),
+        ("json", "invalid JSON"),
         ("no_frames", "has no 'Frames' list"),
         ("short_frame", "frame 2 has 43 values, expected 44"),
         ("not_numbers", "frame 1 is not a list of numbers"),

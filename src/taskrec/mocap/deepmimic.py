@@ -19,7 +19,6 @@ turns them into rotations), and their signs are made continuous from frame to fr
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +28,7 @@ from taskrec.errors import MotionError
 from taskrec.mocap.humanoid import ROBOT_NAME, load_humanoid, pybullet_data_directory
 from taskrec.mocap.markers import Y_UP_TO_Z_UP
 from taskrec.motion import Motion
+from taskrec.text_files import load_json
 
 #: The joints of a clip frame in their order, with the number of values each takes (4: a
 #: quaternion ``w, x, y, z``; 1: an angle in rad).
@@ -99,16 +99,7 @@ def _clip_path(name_or_path: str | Path) -> Path:
 
 def _frame_list(path: Path) -> list:
     """The ``Frames`` list of a clip file, or :class:`MotionError`."""
-    try:
-        content = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise MotionError(f"cannot read clip {path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise MotionError(f"clip {path} is not a text file") from None
-    except json.JSONDecodeError as exc:
-        raise MotionError(
-            f"clip {path} is not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})"
-        ) from None
+    content = load_json(path, MotionError)  # a regular, bounded UTF-8 file of plain JSON
     frames = content.get("Frames") if isinstance(content, dict) else None
     if not isinstance(frames, list) or not frames:
         raise MotionError(f"clip {path} has no 'Frames' list (a JSON object with one is expected)")

@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 
 from taskrec.errors import MotionError, TaskrecError
+from taskrec.motion_npz import MAX_MOTION_BYTES
+from taskrec.text_files import read_text
 
 #: Rotation (3x3) from a y-up frame (x forward, y up, z right) to a z-up one (x forward, y left,
 #: z up): +90° about x.
@@ -406,13 +408,10 @@ def read_bvh(path: str | Path, units: str = "cm") -> BvhClip:
         :meth:`BvhClip.joint_positions` for the joints' world positions over time.
     """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise MotionError(f"BVH file not found: {path}")
     scale = metres_per_unit(units, f"BVH file {path}")
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MotionError(f"cannot read BVH file {path}: {exc}") from None
+    lines = read_text(path, MotionError, MAX_MOTION_BYTES).splitlines()  # regular, bounded
     motion_at = next((i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None)
     if motion_at is None:
         raise MotionError(f"BVH file {path} has no MOTION section")

@@ -29,6 +29,8 @@ from taskrec.mocap.markers import (
     read_bvh,
     read_c3d,
 )
+from taskrec.motion_npz import MAX_MOTION_BYTES
+from taskrec.text_files import read_text
 
 #: Extensions :func:`read_points` reads.
 POINT_FORMATS = (".c3d", ".bvh", ".csv", ".npz")
@@ -84,13 +86,10 @@ def read_point_csv(path: str | Path, units: str = "m") -> MarkerTrajectories:
     """The points of a CSV file (layout in the module doc), positions converted from ``units``
     to metres, in the file's frame."""
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise MotionError(f"CSV file not found: {path}")
     scale = metres_per_unit(units, f"CSV file {path}")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MotionError(f"cannot read CSV file {path}: {type(exc).__name__}") from None
+    text = read_text(path, MotionError, MAX_MOTION_BYTES)  # regular, bounded, UTF-8
     lines = [
         (n, line)
         for n, line in enumerate(text.splitlines(), start=1)

@@ -56,6 +56,7 @@ from taskrec.sequence.training import (
     state_moments,
     training_descriptors,
 )
+from taskrec.text_files import load_json
 
 __all__ = [
     "DEFAULT_OUTLIER",
@@ -301,10 +302,7 @@ def save_model(model: TransitionModel, path: str | Path, overwrite: bool = False
 def load_model(path: str | Path) -> TransitionModel:
     """Read a model written by :func:`save_model`."""
     path = Path(path)
-    try:
-        content = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise TaskrecError(f"{path}: not a readable transition model ({exc})") from None
+    content = load_json(path, TaskrecError)  # a regular, bounded UTF-8 file of plain JSON
     try:
         return TransitionModel.from_dict(content)
     except TaskrecError as exc:
