@@ -16,12 +16,14 @@ through too).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from taskrec.arguments import require, require_names, wrong_type
 from taskrec.errors import MotionError
 from taskrec.motion_csv import column_order, csv_text, few_names, read_csv_file
 from taskrec.motion_npz import npz_bytes, read_npz
@@ -48,6 +50,7 @@ class Motion:
     joint_names: list[str]
 
     def __post_init__(self) -> None:
+        _check_types(self.t, self.q, self.robot, self.joint_names)
         self.t = _numeric(self.t, "t")
         self.q = _numeric(self.q, "q")
         if self.t.ndim != 1 or len(self.t) == 0:
@@ -64,12 +67,9 @@ class Motion:
         if (steps <= 0).any():
             k = int(np.argmax(steps <= 0)) + 1
             raise MotionError(f"t is not strictly increasing at sample {k} (t = {self.t[k]:g} s)")
-        if not isinstance(self.robot, str) or not self.robot:
-            raise MotionError(f"robot must be a non-empty string, got {self.robot!r}")
-        names = self.joint_names
-        if isinstance(names, str) or not all(isinstance(n, str) for n in names):
-            raise MotionError("joint_names must be a list of strings")
-        self.joint_names = [str(n) for n in names]
+        if not self.robot:
+            raise MotionError("robot must be a non-empty string, got ''")
+        self.joint_names = [str(n) for n in self.joint_names]
         if len(set(self.joint_names)) != len(self.joint_names):
             raise MotionError("joint_names has duplicates")
 
@@ -192,6 +192,19 @@ def read_motion_file(path: str | Path, robot: Robot | None = None) -> Motion:
         return Motion(t, q, name or robot.name, joints).check_robot(robot)
     except MotionError as exc:
         raise MotionError(f"{path}: {exc}") from None
+
+
+def _check_types(t: object, q: object, robot: object, joint_names: object) -> None:
+    """``TypeError`` for a field of a :class:`Motion` of the wrong Python type: ``t`` and ``q``
+    anything numpy reads as an array but None, a string or a mapping; ``robot`` a string;
+    ``joint_names`` a list or tuple (or 1-D array) of strings."""
+    for name, value in (("t", t), ("q", q)):
+        if value is None or isinstance(value, str | bytes | Mapping | set):
+            raise wrong_type(name, "an array of numbers", value)
+    require(robot, str, "robot", "a robot name (str)")
+    if isinstance(joint_names, np.ndarray) and joint_names.ndim == 1:
+        joint_names = list(joint_names)
+    require_names(joint_names, "joint_names", "joint name")
 
 
 def _numeric(a: object, what: str) -> np.ndarray:

@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import RobotError
+from taskrec.text_files import quoted
 
 #: The frame aliases every named humanoid defines.
 STANDARD_ALIASES = ("left_hand", "right_hand", "head", "left_foot", "right_foot")
@@ -97,7 +98,7 @@ class Robot:
         if not self.model.existFrame(frame):
             known = ", ".join(sorted(self.aliases)) or "none"
             raise RobotError(
-                f"unknown frame '{name}' on robot '{self.name}' (aliases: {known}; "
+                f"unknown frame {quoted(name)} on robot '{self.name}' (aliases: {known}; "
                 f"or any of the model's {len(self.model.frames)} frame names)"
             )
         return frame
@@ -111,7 +112,7 @@ class Robot:
         if not isinstance(name, str):
             raise RobotError(f"a joint name must be a string, got {name!r}")
         if name == self.model.names[0] or not self.model.existJointName(name):
-            raise RobotError(f"unknown joint '{name}' on robot '{self.name}'")
+            raise RobotError(f"unknown joint {quoted(name)} on robot '{self.name}'")
         return self.model.getJointId(name)
 
     def posture(self, name: str | None = None) -> np.ndarray:
@@ -121,7 +122,9 @@ class Robot:
             raise RobotError(f"a posture must be given by name, got {key!r}")
         if key not in self.postures:
             known = ", ".join(sorted(self.postures))
-            raise RobotError(f"unknown posture '{key}' for robot '{self.name}' (known: {known})")
+            raise RobotError(
+                f"unknown posture {quoted(key)} for robot '{self.name}' (known: {known})"
+            )
         return self.postures[key].copy()
 
     def check_configuration(self, q: np.ndarray, what: str = "configuration") -> np.ndarray:

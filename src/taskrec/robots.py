@@ -34,6 +34,7 @@ from typing import TypeVar
 import numpy as np
 import pinocchio as pin
 
+from taskrec.arguments import require_optional, require_path
 from taskrec.errors import RobotError, TaskrecWarning
 from taskrec.robot import Robot
 
@@ -214,7 +215,12 @@ def load_robot(
             the default is True (humanoids float), pass False for a fixed-base arm.
         srdf: For a URDF path, an SRDF whose ``group_state`` entries become named postures.
     """
+    hint = "a robot name (str) or a URDF path"
+    require_path(name_or_path, "name_or_path", hint)
     key = str(name_or_path)
+    require_optional(free_flyer, bool, "free_flyer", "True or False")
+    if srdf is not None:
+        require_path(srdf, "srdf", "an SRDF path (str or pathlib.Path)")
     if key.lower() in _ROBOTS:
         return _load_named(key.lower())
     if key.lower() == _MOCAP_HUMANOID:

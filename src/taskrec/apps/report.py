@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from taskrec.apps.report_figures import remaining_figure, replay_figure, task_figure
+from taskrec.arguments import require_path
 from taskrec.control.simulate import task_errors
 from taskrec.motion import Motion
 from taskrec.outputs import write_file
@@ -117,9 +118,17 @@ def write_report(
     sources: dict[str, str] | None = None,
 ) -> Path:
     """Write :func:`build_report`'s page to ``path`` atomically (refused if it exists, unless
-    ``overwrite``); returns the path."""
+    ``overwrite``); returns the path. Wrong argument types raise ``TypeError``."""
+    from taskrec.arguments import require
+    from taskrec.motion import Motion
+    from taskrec.robot import Robot
+
+    require(robot, Robot, "robot", "a taskrec Robot (taskrec.load_robot)")
+    require(result, RecognitionResult, "result", "a RecognitionResult (taskrec.recognize)")
+    require(motion, Motion, "motion", "a taskrec Motion (taskrec.load_motion)")
+    target = require_path(path, "path")
     page = build_report(robot, result, motion, replayed, sources)
-    return write_file(Path(path), page.encode("utf-8"), overwrite)
+    return write_file(target, page.encode("utf-8"), overwrite)
 
 
 # --- sections ----------------------------------------------------------------------------------

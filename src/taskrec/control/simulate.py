@@ -8,6 +8,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from taskrec.arguments import (
+    require,
+    require_array,
+    require_callable,
+    require_items,
+    require_number,
+    require_optional,
+)
 from taskrec.control.controller import StackOfTasks
 from taskrec.control.schedule import Event, Timeline
 from taskrec.errors import TaskrecError
@@ -45,6 +53,8 @@ class EncoderNoise:
     quantization: float = 0.0
 
     def __post_init__(self) -> None:
+        for name in ("joints", "free_flyer", "correlation", "quantization"):
+            require_number(getattr(self, name), f"noise '{name}'")
         if self.seed is not None and (
             isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0
         ):
@@ -90,8 +100,15 @@ def simulate(
     Returns:
         The motion, with ``t = k·dt``.
     """
-    q = robot.check_configuration(q0, "initial configuration")
-    steps = _step_count(dt, duration)
+    _check_types(robot, stack, noise, events, progress)
+    q = robot.check_configuration(require_array(q0, "q0"), "initial configuration")
+    steps = _step_count(
+        require_number(dt, "dt", "a number of seconds"),
+        require_number(duration, "duration", "a number of seconds"),
+    )
+    transition = require_number(transition, "transition", "a number of seconds")
+    if not (np.isfinite(transition) and transition >= 0):
+        raise TaskrecError(f"transition must be a finite time >= 0 s, got {transition!r}")
     check_gains(stack, dt)
     _check_within_limits(robot, q)
     timeline = Timeline(robot, stack, events, q, transition) if events else None
@@ -100,6 +117,25 @@ def simulate(
     if noise is not None:
         motion = add_encoder_noise(robot, motion, noise)
     return motion
+
+
+def _check_types(
+    robot: Robot,
+    stack: StackOfTasks,
+    noise: EncoderNoise | None,
+    events: Sequence[Event],
+    progress: Callable[[int, int], None] | None,
+) -> None:
+    """``TypeError`` for an argument of :func:`simulate` of the wrong Python type (``q0`` and
+    the numbers are checked where they are read)."""
+    require(robot, Robot, "robot", "a taskrec Robot (taskrec.load_robot)")
+    require(stack, StackOfTasks, "stack", "a taskrec StackOfTasks (taskrec.load_stack_file)")
+    require_optional(noise, EncoderNoise, "noise", "a taskrec EncoderNoise")
+    require_items(
+        events, Event, "events", "a list of events", "an Event (taskrec.control.schedule)"
+    )
+    if progress is not None:
+        require_callable(progress, "progress", "a function progress(done, steps) or None")
 
 
 def _step_count(dt: float, duration: float) -> int:

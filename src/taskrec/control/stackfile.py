@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from taskrec.arguments import require_path
 from taskrec.control.controller import StackOfTasks
 from taskrec.control.schedule import Event, check_events, parse_events
 from taskrec.control.simulate import EncoderNoise, check_gains, simulate
@@ -135,8 +136,9 @@ def load_stack_file(
 
     Raises:
         StackFileError: One line starting with the file's name and naming the field.
+        TypeError: ``path`` is not a path.
     """
-    path = Path(path)
+    path = require_path(path, "path")
     content = load_data(path, StackFileError)
     try:
         return scenario_from_dict(content, path.parent, max_duration, max_steps)

@@ -26,6 +26,13 @@ from pathlib import Path
 
 import numpy as np
 
+from taskrec.arguments import (
+    require,
+    require_integer,
+    require_number,
+    require_optional,
+    require_path,
+)
 from taskrec.errors import MotionError, TaskrecWarning
 from taskrec.importers import checks, qpos
 from taskrec.importers.files import (
@@ -151,6 +158,8 @@ def import_motion(
     than ``max_samples`` samples is refused (the files' sizes and arrays are bounded too:
     :mod:`taskrec.motion_npz`).
     """
+    _check_arguments(path, robot, format, fps, quaternion)
+    max_samples = require_integer(max_samples, "max_samples", "an integer number of samples")
     imported = _imported(path, robot, format, fps, quaternion)
     if len(imported.motion) > max_samples:
         raise MotionError(
@@ -158,6 +167,23 @@ def import_motion(
             "(the memory of recognition grows with them; lift it: --max-samples, max_samples=)"
         )
     return imported
+
+
+def _check_arguments(
+    path: str | Path,
+    robot: Robot | None,
+    format: str | None,
+    fps: float | None,
+    quaternion: str | None,
+) -> None:
+    """``TypeError`` for an argument of :func:`import_motion` or :func:`export_motion` of the
+    wrong Python type (their values are checked where they are read)."""
+    require_path(path, "path")
+    require_optional(robot, Robot, "robot", "a taskrec Robot (taskrec.load_robot)")
+    require_optional(format, str, "format", f"a format name ({', '.join(FORMATS)})")
+    if fps is not None:
+        require_number(fps, "fps", "a rate in Hz")
+    require_optional(quaternion, str, "quaternion", "a quaternion order ('wxyz' or 'xyzw')")
 
 
 def _imported(
@@ -298,6 +324,9 @@ def export_motion(
     of its step), and it is read back starting at ``t = 0``. An existing file is kept (and
     :class:`MotionError` raised) unless ``overwrite``.
     """
+    require(motion, Motion, "motion", "a taskrec Motion (taskrec.Motion, taskrec.load_motion)")
+    _check_arguments(path, robot, format, None, quaternion)
+    require(robot, Robot, "robot", "a taskrec Robot (taskrec.load_robot)")
     path = Path(path)
     kind = _check_format(format)
     if kind == "taskrec":

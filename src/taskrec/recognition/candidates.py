@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from taskrec.arguments import require_path
 from taskrec.errors import CandidateError, TaskrecError
 from taskrec.robot import Robot
 from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
@@ -103,7 +104,8 @@ def _candidate_name(entry: Mapping[str, Any]) -> str:
 
 def _names(entry: Mapping[str, Any], key: str) -> tuple[str, ...]:
     """The ``frames`` or ``joints`` of an entry (a single frame may be given as a string), each
-    a name of at most :data:`~taskrec.tasks.spec.MAX_NAME` characters."""
+    a name of at most :data:`~taskrec.tasks.spec.MAX_NAME` printable characters (a line break
+    in a name would break the one-line error that names it)."""
     value = entry.get(key)
     if value is None:
         return ()
@@ -117,7 +119,7 @@ def _names(entry: Mapping[str, Any], key: str) -> tuple[str, ...]:
             f"candidate of kind '{kind}': {key} must be a list of names, not {quoted(value)}"
         )
     for name in value:
-        if not isinstance(name, str) or not name or len(name) > MAX_NAME:
+        if not isinstance(name, str) or not name or len(name) > MAX_NAME or not name.isprintable():
             raise CandidateError(
                 f"candidate of kind '{kind}': {key} must be a list of names, not {quoted(value)}"
             )
@@ -224,7 +226,7 @@ def load_candidates(path: str | Path, robot: Robot) -> list[Candidate]:
         CandidateError: One line starting with the file's name (unreadable, not UTF-8, invalid
             YAML/JSON, or a bad entry, naming its field).
     """
-    path = Path(path)
+    path = require_path(path, "path")
     content = load_data(path, CandidateError)
     if content is None:
         raise CandidateError(f"{path}: the candidate file is empty")

@@ -72,13 +72,14 @@ kinematics does not model exactly: curvature over a sampling period, contact dri
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from taskrec.arguments import require, require_items, require_names, require_optional
 from taskrec.control.controller import SolverSettings
-from taskrec.errors import MotionError
+from taskrec.errors import MotionError, SettingsError
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
@@ -116,7 +117,11 @@ from taskrec.recognition.second_order import (
     use_second_order,
 )
 from taskrec.recognition.selection import Selection, select
-from taskrec.recognition.settings import RecognitionSettings
+from taskrec.recognition.settings import (
+    RecognitionSettings,
+    settings_from_dict,
+    settings_to_dict,
+)
 from taskrec.recognition.simplify import Variants, simplify
 from taskrec.recognition.verdict import HOLD, NONE, evidence_of, judge, support
 from taskrec.robot import Robot
@@ -148,9 +153,9 @@ def recognize(
     Returns:
         The recognized stack with its verdict, the tasks left out of it, its warnings, and
         the thresholds used (``settings``)."""
-    started, settings = time.perf_counter(), settings or RecognitionSettings()
+    started = time.perf_counter()
+    motion, settings = _checked(robot, motion, contacts, candidates, model, settings)
     model = model or ExponentialModel()
-    motion = _checked(robot, motion)
     library = _library(robot, candidates)
     observed = observe(robot, motion, settings)  # 0. velocities
     prior = constrain(robot, observed, library, contacts, settings)  # 1. prior constraints
@@ -191,12 +196,68 @@ def _library(robot: Robot, candidates: Sequence[CandidateLike] | None) -> list[C
     return default_candidates(robot) if candidates is None else check_candidates(robot, candidates)
 
 
-def _checked(robot: Robot, motion: Motion) -> Motion:
-    """``motion`` checked against ``robot``, with enough samples to recognize tasks."""
-    motion = motion.check_robot(robot)
+def _checked(
+    robot: Robot,
+    motion: Motion,
+    contacts: Sequence[str] | None,
+    candidates: Sequence[CandidateLike] | None,
+    model: TemporalModel | None,
+    settings: RecognitionSettings | None,
+) -> tuple[Motion, RecognitionSettings]:
+    """The arguments of :func:`recognize` checked (:func:`check_arguments`): ``motion``
+    against ``robot``, with enough samples to recognize tasks, and the settings (the default
+    ones when None)."""
+    motion = check_arguments(robot, motion, contacts, candidates, model)
     if len(motion) < MIN_SAMPLES:
         raise MotionError(f"too few samples to recognize tasks: {len(motion)} (at least 10)")
+    require_optional(settings, RecognitionSettings, "settings", _SETTINGS_HINT)
+    return motion, checked_settings(settings or RecognitionSettings())
+
+
+#: What the ``settings`` of :func:`recognize` must be.
+_SETTINGS_HINT = "a taskrec RecognitionSettings (taskrec.load_settings)"
+
+
+def check_arguments(
+    robot: Robot,
+    motion: Motion,
+    contacts: Sequence[str] | None,
+    candidates: Sequence[CandidateLike] | None,
+    model: TemporalModel | None,
+) -> Motion:
+    """The arguments :func:`recognize` and :func:`taskrec.segment` share, checked: ``TypeError``
+    for a wrong Python type (:mod:`taskrec.arguments`), else ``motion`` checked again (its
+    fields may have been changed since it was made) and against ``robot``, in the model's joint
+    order; :class:`~taskrec.errors.RobotError` for a contact the robot does not have."""
+    require(robot, Robot, "robot", "a taskrec Robot (taskrec.load_robot)")
+    require(motion, Motion, "motion", "a taskrec Motion (taskrec.Motion, taskrec.load_motion)")
+    motion = Motion(motion.t, motion.q, motion.robot, motion.joint_names).check_robot(robot)
+    if contacts is not None:
+        for frame in require_names(contacts, "contacts", "frame name"):
+            robot.frame_name(frame)
+    if candidates is not None:
+        require_items(
+            candidates,
+            (Candidate, Mapping),
+            "candidates",
+            "a list of candidates",
+            "a Candidate or a mapping {kind, frames|joints, dims}",
+        )
+    require_optional(model, TemporalModel, "model", "a TemporalModel instance (taskrec.models)")
     return motion
+
+
+def checked_settings(settings: RecognitionSettings) -> RecognitionSettings:
+    """``settings`` when every field is of its type and in range, as a settings file's would
+    be (:func:`taskrec.recognition.settings.settings_from_dict`), else
+    :class:`~taskrec.errors.SettingsError` naming the field; settings whose numbers were
+    given as strings come back as read from them."""
+    try:
+        fields = settings_to_dict(settings)
+    except TypeError as exc:  # a field that cannot be copied
+        raise SettingsError(f"settings: {exc}") from None
+    checked = settings_from_dict(fields, "settings")
+    return settings if checked == settings else checked
 
 
 def _stack(

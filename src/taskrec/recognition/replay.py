@@ -16,9 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from taskrec.arguments import require, require_items, require_names
 from taskrec.control.controller import StackOfTasks
 from taskrec.control.stackfile import DEFAULT_CONTACT_GAIN, contact_tasks
-from taskrec.errors import TaskrecError
+from taskrec.errors import MotionError, TaskrecError
 from taskrec.models.exponential import gain_at_period
 from taskrec.motion import Motion
 from taskrec.recognition.replay_run import (
@@ -29,7 +30,7 @@ from taskrec.recognition.replay_run import (
     error_rms,
     run_phases,
 )
-from taskrec.recognition.result import RecognitionResult
+from taskrec.recognition.result import RecognitionResult, RecognizedTask
 from taskrec.robot import Robot, position_limits
 from taskrec.tasks import build_task
 from taskrec.tasks.base import Task
@@ -113,7 +114,7 @@ def replay(robot: Robot, result: RecognitionResult, motion: Motion) -> ReplayRep
     whose error is undefined at a step (a gazed point behind the head) is left out of the stack
     there and taken back when it is defined again (:mod:`taskrec.recognition.replay_run`); the
     report's ``left_out`` says which and for how long."""
-    motion = motion.check_robot(robot)
+    motion = _checked(robot, result, motion)
     q0 = start_configuration(robot, motion)
     dt = motion.dt
     steps = max(1, round((motion.t[-1] - motion.t[0]) / dt))
@@ -134,6 +135,27 @@ def replay(robot: Robot, result: RecognitionResult, motion: Motion) -> ReplayRep
         still_rms=joints.still_rms,
         left_out=run.left_out[0],
     )
+
+
+def _checked(robot: Robot, result: RecognitionResult, motion: Motion) -> Motion:
+    """The arguments of :func:`replay` checked: ``TypeError`` for a wrong Python type (of the
+    result's robot, contacts and tasks too), :class:`~taskrec.errors.MotionError` for a motion
+    that does not fit ``robot`` or has no period (one sample); the motion in the model's
+    joint order."""
+    require(robot, Robot, "robot", "a taskrec Robot (taskrec.load_robot)")
+    require(
+        result, RecognitionResult, "result", "a taskrec RecognitionResult (taskrec.load_result)"
+    )
+    require(motion, Motion, "motion", "a taskrec Motion (taskrec.Motion, taskrec.load_motion)")
+    require(result.robot, str, "result.robot", "a robot name (str)")
+    require_names(result.contacts, "result.contacts", "frame name")
+    require_items(result.tasks, RecognizedTask, "result.tasks", "a list", "a RecognizedTask")
+    motion = Motion(motion.t, motion.q, motion.robot, motion.joint_names).check_robot(robot)
+    if len(motion) < 2:
+        raise MotionError(
+            "a motion of one sample has no period to replay it at (2 samples or more)"
+        )
+    return motion
 
 
 def start_configuration(robot: Robot, motion: Motion) -> np.ndarray:

@@ -56,6 +56,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from taskrec.arguments import require_path
 from taskrec.errors import ResultError, SettingsError, TaskrecError
 from taskrec.outputs import write_file
 from taskrec.recognition.settings import (
@@ -548,7 +549,7 @@ def load_result(path: str | Path) -> RecognitionResult:
     Raises:
         ResultError: One line starting with the file's name and naming the bad field.
     """
-    path = Path(path)
+    path = require_path(path, "path")
     content = load_json(path, ResultError)
     try:
         return RecognitionResult.from_dict(content)

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from taskrec.arguments import require_path
 from taskrec.control.controller import SolverSettings
 from taskrec.errors import SettingsError
 from taskrec.text_files import is_number, load_data, quoted
@@ -160,7 +161,7 @@ def load_settings(path: str | Path) -> RecognitionSettings:
     Raises:
         SettingsError: Unreadable or unparsable file, or invalid settings.
     """
-    data = load_data(path, SettingsError)
+    data = load_data(require_path(path, "path"), SettingsError)
     if data is None:
         data = {}
     return settings_from_dict(data, str(path))

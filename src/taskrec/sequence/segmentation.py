@@ -30,6 +30,7 @@ in :mod:`taskrec.sequence.segments` and the settings in :mod:`taskrec.sequence.s
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
@@ -37,12 +38,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from taskrec.errors import MotionError
+from taskrec.arguments import require, require_names, require_number, require_optional
+from taskrec.errors import MotionError, SettingsError
 from taskrec.models.base import TemporalModel
 from taskrec.motion import Motion
-from taskrec.recognition.pipeline import MIN_SAMPLES
+from taskrec.recognition.candidates import check_candidates
+from taskrec.recognition.pipeline import MIN_SAMPLES, check_arguments, checked_settings
 from taskrec.recognition.result import RecognitionResult
-from taskrec.recognition.settings import settings_to_dict
+from taskrec.recognition.settings import RecognitionSettings, settings_to_dict
 from taskrec.robot import Robot
 from taskrec.sequence.phase_contacts import phase_contacts
 from taskrec.sequence.segmenter import Segmenter
@@ -86,8 +89,8 @@ def segment(
     Returns:
         Contiguous segments covering the motion, in time order, each with its stack.
     """
-    settings = settings or SegmentationSettings()
-    motion = motion.check_robot(robot)
+    motion = check_arguments(robot, motion, contacts, candidates, model)
+    settings = _checked_settings(robot, settings, candidates)
     if len(motion) < MIN_SAMPLES:
         raise MotionError(f"too few samples to segment: {len(motion)} (at least {MIN_SAMPLES})")
     frames = settings.contact_frames
@@ -116,6 +119,51 @@ def segment(
     }
     timeline = phases.timeline if phases is not None else None
     return SegmentationResult(robot.name, segments, decisions, info, stat, timeline)
+
+
+#: The fields of :class:`SegmentationSettings` that are durations [s], with whether 0 is allowed.
+_DURATIONS = {"min_segment": True, "settle": True, "window": False, "law_window": False}
+#: Its fields that are probabilities, in ``(0, 1)``.
+_PROBABILITIES = ("false_alarm", "significance")
+#: Its other fields that are positive numbers.
+_POSITIVE = ("contrast", "precision")
+
+
+def _checked_settings(
+    robot: Robot,
+    settings: SegmentationSettings | None,
+    candidates: Sequence[CandidateLike] | None,
+) -> SegmentationSettings:
+    """The settings of :func:`segment` (the default ones when None), every field checked:
+    ``TypeError`` for a wrong Python type, :class:`~taskrec.errors.SettingsError` for a value
+    out of range (a negative duration, a probability outside ``(0, 1)``); the candidates too
+    (:func:`~taskrec.recognition.candidates.check_candidates`), before any work is done."""
+    hint = "a taskrec SegmentationSettings"
+    require_optional(settings, SegmentationSettings, "settings", hint)
+    settings = settings or SegmentationSettings()
+    for name, zero in _DURATIONS.items():
+        value = require_number(getattr(settings, name), f"settings.{name}", "a number of seconds")
+        if not (math.isfinite(value) and (value > 0 or (zero and value == 0))):
+            low = ">= 0" if zero else "> 0"
+            raise SettingsError(f"settings: '{name}' must be finite and {low} s, not {value!r}")
+    for name in (*_PROBABILITIES, *_POSITIVE):
+        value = require_number(getattr(settings, name), f"settings.{name}")
+        high = 1.0 if name in _PROBABILITIES else math.inf
+        if not (math.isfinite(value) and 0 < value < high):
+            bounds = "in (0, 1)" if name in _PROBABILITIES else "finite and > 0"
+            raise SettingsError(f"settings: '{name}' must be {bounds}, not {value!r}")
+    if settings.contact_frames is not None:
+        for frame in require_names(settings.contact_frames, "settings.contact_frames", "frame"):
+            robot.frame_name(frame)
+    require(
+        settings.recognition, RecognitionSettings, "settings.recognition", "a RecognitionSettings"
+    )
+    recognition = checked_settings(settings.recognition)
+    if candidates is not None:
+        check_candidates(robot, candidates)
+    if recognition is settings.recognition:
+        return settings
+    return replace(settings, recognition=recognition)
 
 
 def _eliminate(
