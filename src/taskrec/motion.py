@@ -31,6 +31,9 @@ from taskrec.outputs import write_file
 from taskrec.robot import Robot, position_limits
 from taskrec.robots import available_robots, load_robot
 
+#: Shortest step between two samples [s] (a 1 MHz recording; finer steps overflow velocities).
+MIN_STEP = 1e-6
+
 
 @dataclass(eq=False)
 class Motion:
@@ -67,6 +70,13 @@ class Motion:
         if (steps <= 0).any():
             k = int(np.argmax(steps <= 0)) + 1
             raise MotionError(f"t is not strictly increasing at sample {k} (t = {self.t[k]:g} s)")
+        close = steps < MIN_STEP * (1.0 - 1e-6)  # a 1 MHz clock read back in floating point
+        if close.any():
+            k = int(np.argmax(close)) + 1
+            raise MotionError(
+                f"t steps by {steps[k - 1]:.3g} s at sample {k}: samples closer than "
+                f"{MIN_STEP:g} s are not a recording"
+            )
         if not self.robot:
             raise MotionError("robot must be a non-empty string, got ''")
         self.joint_names = [str(n) for n in self.joint_names]

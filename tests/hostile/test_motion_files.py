@@ -109,3 +109,12 @@ def test_a_followed_stream_of_binary_bytes_or_endless_zeros_is_refused(
         assert main(["recognize", str(path), "--follow", "--robot", "talos"]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and str(path) in err[0] and message in err[0]
+
+
+def test_samples_closer_than_a_microsecond_are_refused(tmp_path: Path, capsys) -> None:
+    talos = load_robot("talos")
+    q = np.tile(talos.posture(), (30, 1))
+    with pytest.raises(MotionError, match="samples closer than 1e-06 s"):
+        Motion(np.arange(30) * 5e-303, q, "talos", talos.joint_names)
+    ok = Motion(np.arange(30) * 1e-6, q, "talos", talos.joint_names)  # 1 MHz is still a recording
+    assert len(ok) == 30
