@@ -125,14 +125,14 @@ def load_motion(
 ) -> Motion:
     """Read a motion file and return it checked against the robot, in the model's joint order.
 
-    ``format`` is ``taskrec``, ``mujoco`` or ``retargeted-csv`` (detected from the file when
-    None; see :mod:`taskrec.importers.load`). For taskrec's own files, ``robot`` defaults to the
-    registry robot the file names; pass it for a URDF robot or a CSV without a ``# robot:``
-    line. The other formats need ``robot``, and ``fps`` [Hz] when the file states no rate;
-    ``quaternion`` overrides their root quaternion order; a file of more than ``max_samples``
-    samples is refused. What the reader fixed or noticed (a
-    swapped quaternion order, joints beyond their limits) is issued as a
-    :class:`~taskrec.errors.TaskrecWarning` naming the file.
+    ``format`` is ``taskrec``, ``mujoco``, ``retargeted-csv`` or ``bvh`` (detected from the
+    file when None; see :mod:`taskrec.importers.load`). For taskrec's own files, ``robot``
+    defaults to the registry robot the file names; pass it for a URDF robot or a CSV without a
+    ``# robot:`` line. ``mujoco`` and ``retargeted-csv`` need ``robot``, and ``fps`` [Hz] when
+    the file states no rate; ``quaternion`` overrides their root quaternion order; a BVH file is
+    a motion of its own skeleton. A file of more than ``max_samples`` samples is refused. What
+    the reader fixed or noticed (a swapped quaternion order, joints beyond their limits) is
+    issued as a :class:`~taskrec.errors.TaskrecWarning` naming the file.
     """
     imported = import_motion(
         path, robot, format=format, fps=fps, quaternion=quaternion, max_samples=max_samples
