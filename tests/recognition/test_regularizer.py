@@ -12,6 +12,7 @@ from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.features import FeatureSeries
 from taskrec.recognition.law import consistency
 from taskrec.recognition.regularizer import PostureRegularizer, _seen, regularizer_test
+from taskrec.recognition.result import RecognitionResult
 from taskrec.robot import Robot
 
 SAMPLES, NV = 50, 4
@@ -113,3 +114,45 @@ def test_pink_motion_stops_at_its_regularizer(talos: Robot):
     assert result.stop["criterion"] == "remaining motion follows a posture regularizer"
     assert result.stop["value"] > result.stop["threshold"] and result.complete
     assert result.stop["regularizer"]["explained"] == pytest.approx(result.stop["value"])
+
+
+def _pink_result(talos: Robot, index: int, sigma: float = 0.0) -> RecognitionResult:
+    """Dev scenario ``index`` of seed 0 run by pink, with encoder noise ``sigma``, recognized
+    with the defaults."""
+    pytest.importorskip("pink")
+    import taskrec
+    from taskrec.experiments.scenarios import random_scenario, scenario_rng
+    from taskrec.experiments.third_party.pink_controller import generate_pink
+
+    generated = generate_pink(talos, random_scenario(talos, scenario_rng(0, index)))
+    motion = generated.motion
+    if sigma:
+        motion = taskrec.add_encoder_noise(talos, motion, taskrec.EncoderNoise(sigma, seed=3))
+    return taskrec.recognize(talos, motion)
+
+
+def test_a_task_whose_motion_the_regularizer_accounts_for_is_dropped(talos: Robot):
+    """Dev scenario 4 run by pink (the neck's posture, the right elbow's frame task and the
+    right hand's orientation): the greedy selection takes the torso first, which the hands'
+    tasks sway and pink's regularizer brings back, then the CoM, the left elbow and the left
+    hand for what is left; each of them is dropped, since below the others alone the motion
+    keeps the regularizer's invariant, and the stack is the true one."""
+    result = _pink_result(talos, 4)
+    moving = sorted(t.name for t in result.tasks if t.moving)
+    assert moving == ["frame:right_elbow[012]", "orientation:right_hand", "posture:neck"]
+    assert result.stop["criterion"] == "remaining motion follows a posture regularizer"
+    assert result.verdict is not None and result.verdict.state == "explained"
+
+
+def test_a_frame_task_that_ties_with_the_world_position_is_listed_as_its_alternative(
+    talos: Robot,
+):
+    """Dev scenario 3 run by pink with encoder noise 1e-4 rad: the right elbow's frame task
+    (pink's local translation error) and its world position fit equally well within the noise
+    and explain the same motion with the regularizer; the world position is kept and the frame
+    task is its alternative, the two sharing the confidence."""
+    result = _pink_result(talos, 3, 1e-4)
+    elbow = next(t for t in result.tasks if t.moving)
+    assert elbow.name == "position:right_elbow"
+    assert elbow.alternatives == ["frame:right_elbow[012]"]
+    assert elbow.confidence is not None and elbow.confidence <= 0.5

@@ -32,7 +32,8 @@ projector onto the null space of what has been explained so far
    (:mod:`~taskrec.recognition.second_order`), with tasks that have evidence only.
 4. **Simplification** (:mod:`~taskrec.recognition.simplify`). The selection is greedy, so a task
    selected early can become redundant (an elbow whose motion the hand's task explains too): each
-   task whose removal leaves the remaining motion insignificant is dropped; two tasks are merged
+   task whose removal leaves the remaining motion insignificant (or a weighted QP's posture
+   regularizer's) is dropped; two tasks are merged
    into one candidate that explains them both (position + orientation of a frame into its pose, two
    hand positions into their relative position); a task is replaced by a smaller candidate on the
    same frame, joints or CoM (``com`` by ``com[xy]``, a pose by a position, a head orientation by a

@@ -7,9 +7,11 @@ function from a task list to a task list, make the set minimal and simple:
    SE(3) error (``frame[012]``, :class:`taskrec.tasks.FrameTask`) are look-alikes, and so are
    two frames' relative position in world axes and in the first frame's axes, and a frame's
    pose as ``log6`` and as TSID's decoupled error; the one better explained by its model takes
-   the other's place (again after the merges of pass 2, which may make a pose);
-1. :func:`drop_redundant`: drop each task whose removal leaves no significant motion, possibly
-   with another task swapped for a variant (a gaze point at another depth);
+   the other's place (again after the merges of pass 2, which may make a pose), and two that
+   fit equally well within the noise are both reported (the kept one's ``alternatives``);
+1. :func:`drop_redundant`: drop each task whose removal leaves no significant motion, or only
+   a weighted QP's posture regularizer's (:func:`regularized_without`), possibly with another
+   task swapped for a variant (a gaze point at another depth);
 2. :func:`merge_pairs`: merge two tasks into one candidate that explains them both (position and
    orientation of a frame into its pose, two hand positions into their relative position);
 3. :func:`shrink`: replace a task by a smaller candidate on the same frame, joints or CoM
@@ -34,6 +36,7 @@ from taskrec.models.evidence import parameter_count
 from taskrec.recognition.evidence import SCORE_FLOOR, CandidateState, fully_explained
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
+from taskrec.recognition.regularizer import regularizer_test
 from taskrec.recognition.selection import complexity
 from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 
@@ -172,22 +175,48 @@ def frame_look_alikes(
                 continue
             if not other.moving or not _acceptable(other, tasks):
                 continue
-            if not _better_explained(other, cand):
-                continue
             i = next(k for k, c in enumerate(tasks) if c is cand)
             trial = [*tasks[:i], other, *tasks[i + 1 :]]
-            if redundant(problem, cand, trial):
+            if not _better_explained(other, cand):
+                if _tied(other, cand) and explained_without(problem, cand, trial):
+                    _add_alternative(cand, other)  # a tie kept by ``cand``: both reported
+                continue
+            if explained_without(problem, cand, trial):
                 _take_place(other, cand)
+                kept = [c for c in cand.alternatives if c.name != other.name]
+                other.alternatives = [*kept, cand] if _tied(other, cand) else kept
                 tasks = trial
                 break
     return tasks
 
 
+def _add_alternative(kept: CandidateState, other: CandidateState) -> None:
+    """List ``other`` among the alternatives of ``kept``, the task that stays in the set: the
+    two explain the same motion and neither's model explains its feature better."""
+    if all(c.name != other.name for c in kept.alternatives):
+        kept.alternatives = [*kept.alternatives, other]
+
+
 def _better_explained(new: CandidateState, old: CandidateState) -> bool:
     """True when ``new``'s model explains its feature better than ``old``'s does its own
-    (smaller ``1 - R²``); scores closer than ``SCORE_FLOOR`` plus how far noise alone moves the
-    score of a perfect model of either feature (:func:`_noise_spread`) are a tie, which the
-    data cannot break: it goes to the one in world axes (:data:`_WORLD_KINDS`).
+    (smaller ``1 - R²``); a tie (:func:`_tied`), which the data cannot break, goes to the one
+    in world axes (:data:`_WORLD_KINDS`)."""
+    new_score, old_score, tie = _compared_scores(new, old)
+    if new.series.kind in _WORLD_KINDS:
+        return new_score <= old_score + tie
+    return new_score < old_score - tie
+
+
+def _tied(new: CandidateState, old: CandidateState) -> bool:
+    """True when the two scores are closer than ``SCORE_FLOOR`` plus how far noise alone moves
+    the score of a perfect model of either feature (:func:`_noise_spread`): the data cannot
+    tell which task the controller ran, and the result lists both (``alternatives``)."""
+    new_score, old_score, tie = _compared_scores(new, old)
+    return abs(new_score - old_score) <= tie
+
+
+def _compared_scores(new: CandidateState, old: CandidateState) -> tuple[float, float, float]:
+    """The two candidates' ``1 - R²`` and the margin of a tie between them.
 
     Both are scored by the same model, the exponential, when both have its fit
     (:func:`first_order_score`): a PD model's two poles also fit a feature bent by the frame's
@@ -198,9 +227,7 @@ def _better_explained(new: CandidateState, old: CandidateState) -> bool:
     if new_first is not None and old_first is not None:
         new_score, old_score = new_first, old_first
     tie = SCORE_FLOOR + max(_noise_spread(new), _noise_spread(old))
-    if new.series.kind in _WORLD_KINDS:
-        return new_score <= old_score + tie
-    return new_score < old_score - tie
+    return float(new_score), float(old_score), tie
 
 
 #: How many standard deviations of its noise fluctuation two scores must differ by.
@@ -241,7 +268,7 @@ def drop_redundant(
         rest = [c for c in tasks if c is not cand]
         if not rest:
             continue
-        if redundant(problem, cand, rest):
+        if explained_without(problem, cand, rest):
             tasks = rest
         elif cand.moving:
             swapped = _swap_making_redundant(problem, cand, rest, variants)
@@ -251,6 +278,27 @@ def drop_redundant(
                         _take_place(new, old)
                 tasks = swapped
     return tasks
+
+
+def explained_without(problem: Problem, cand: CandidateState, rest: list[CandidateState]) -> bool:
+    """True when ``rest`` accounts for the motion of ``cand``: it is redundant
+    (:func:`redundant`), or a weighted QP's posture regularizer explains what it adds
+    (:func:`regularized_without`)."""
+    return redundant(problem, cand, rest) or regularized_without(problem, cand, rest)
+
+
+def regularized_without(problem: Problem, cand: CandidateState, rest: list[CandidateState]) -> bool:
+    """True when ``cand`` is a moving task whose motion a weighted QP's posture regularizer
+    accounts for: below ``rest`` alone, the motion keeps the regularizer's invariant
+    (:mod:`taskrec.recognition.regularizer`), the test that ends the selection. Such a QP moves
+    every feature its tasks' null space carries back towards the reference posture, and a
+    greedy selection takes the feature that moved most first (a torso swayed by the hands'
+    tasks, fitted by a PD model's two poles); without the task the free directions it blocked
+    would carry a posture error, and the invariant would fail by orders of magnitude."""
+    if not cand.moving or problem.regularizer is None:
+        return False
+    test = regularizer_test(problem, problem.regularizer, problem.remaining(rest)[2])
+    return test is not None and test.follows
 
 
 def _swap_making_redundant(
