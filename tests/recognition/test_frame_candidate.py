@@ -163,14 +163,17 @@ def test_the_better_explained_look_alike_takes_the_place() -> None:
 def test_a_score_gap_within_the_noise_fluctuation_is_a_tie() -> None:
     """A frame candidate fitted better than the world position by less than the noise's
     fluctuation of a perfect model's score (3 standard deviations of ``noise_score · χ²_n/n``)
-    does not take its place; the same gap without noise does."""
+    does not take its place; without noise, a frame candidate its model explains does, and
+    the same 20 % gap between two fits that explain neither feature does not."""
     run = problem(constant([1.0, 0.0, 0.0, 0.0]))
     rows = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
     local = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.0]]
     gap = 0.2  # the frame's score is 20 % below the position's
-    for noise_score, swapped in ((1e-2, False), (0.0, True)):
-        position = state(POSITION, rows, score=1e-2 + SCORE_FLOOR)
-        frame = state(FRAME, local, score=(1 - gap) * (1e-2 + SCORE_FLOOR))
+    worse = 1e-2 + SCORE_FLOOR
+    cases = ((1e-2, (1 - gap) * worse, False), (0.0, 1e-9, True), (0.0, (1 - gap) * worse, False))
+    for noise_score, frame_score, swapped in cases:
+        position = state(POSITION, rows, score=worse)
+        frame = state(FRAME, local, score=frame_score)
         position.noise_score = frame.noise_score = noise_score
         # 50 samples of 3 rows: 3 σ of the noise's score is 3·√(2/150) = 35 % of noise_score.
         kept = frame_look_alikes(run, [position, frame], [position])

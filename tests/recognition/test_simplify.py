@@ -11,6 +11,7 @@ from taskrec.recognition.simplify import (
     anchors,
     better_fits,
     drop_redundant,
+    frame_look_alikes,
     merge_pairs,
     shrink,
     simplify,
@@ -132,3 +133,35 @@ def test_simplify_runs_the_passes_in_order() -> None:
     pose = state(Candidate("pose", "pose:h", frames=("h",)), [E0, E1])
     pool = [position, orientation, elbow, pose]
     assert simplify(run, pool, [position, orientation, elbow]) == [pose]
+
+
+def _look_alikes(world: float, local: float) -> tuple[CandidateState, CandidateState]:
+    """A frame's world position and its local translation error (``frame:h[012]``), both on
+    joint 0 (so either explains the motion in the other's place), fitted with these scores;
+    the world one selected."""
+    position = state(Candidate("position", "position:h", frames=("h",)), [E0], score=world)
+    frame = Candidate("frame", "frame:h[012]", frames=("h",), dims=(0, 1, 2))
+    position.selected = 1
+    return position, state(frame, [E0], score=local)
+
+
+def test_the_look_alike_its_model_explains_takes_the_place_of_one_it_does_not() -> None:
+    """The local error fits an exponential (1 - R² 1e-9) and the world position does not
+    (1e-3): the local one replaces it, with its bookkeeping, and no alternative."""
+    run = problem(constant([1.0, 0.0, 0.0, 0.0]))
+    position, frame = _look_alikes(1e-3, 1e-9)
+    kept = frame_look_alikes(run, [position, frame], [position])
+    assert kept == [frame] and frame.selected == 1 and frame.alternatives == []
+
+
+def test_look_alikes_the_scores_cannot_tell_apart_are_alternatives() -> None:
+    """Scores within the floor of each other (2e-6 and 1e-6), or two fits neither of which
+    explains its feature (4e-3 and 3e-3: both accepted by the controller's law only, as tasks
+    disturbed by the ones above are): the world position stays and lists the local error as
+    its alternative; which of two wrong fits is less wrong decides nothing."""
+    run = problem(constant([1.0, 0.0, 0.0, 0.0]))
+    for world, local in ((2e-6, 1e-6), (4e-3, 3e-3)):
+        position, frame = _look_alikes(world, local)
+        kept = frame_look_alikes(run, [position, frame], [position])
+        assert kept == [position]
+        assert [c.name for c in position.alternatives] == ["frame:h[012]"]

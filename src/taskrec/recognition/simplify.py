@@ -33,7 +33,7 @@ from collections.abc import Callable
 import numpy as np
 
 from taskrec.models.evidence import parameter_count
-from taskrec.recognition.evidence import SCORE_FLOOR, CandidateState, fully_explained
+from taskrec.recognition.evidence import SCORE_FLOOR, CandidateState, fit_full, fully_explained
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import regularizer_test
@@ -163,7 +163,8 @@ def frame_look_alikes(
     :data:`~taskrec.recognition.evidence.SCORE_FLOOR` of each other (what kinematics leaves even
     to the true task's model, below which fits count as equally full; a frame that barely turns
     gives the two features one up to a rotation) keep the world position, which assumes nothing
-    of the uncontrolled target rotation."""
+    of the uncontrolled target rotation, and so do two fits neither of which explains its
+    feature (:func:`_scores_decide`); either way the other is listed as its alternative."""
     tasks = list(tasks)
     for cand in list(tasks):
         key = _look_alike_key(cand)
@@ -201,6 +202,8 @@ def _better_explained(new: CandidateState, old: CandidateState) -> bool:
     """True when ``new``'s model explains its feature better than ``old``'s does its own
     (smaller ``1 - R²``); a tie (:func:`_tied`), which the data cannot break, goes to the one
     in world axes (:data:`_WORLD_KINDS`)."""
+    if not _scores_decide(new, old):
+        return new.series.kind in _WORLD_KINDS
     new_score, old_score, tie = _compared_scores(new, old)
     if new.series.kind in _WORLD_KINDS:
         return new_score <= old_score + tie
@@ -210,9 +213,21 @@ def _better_explained(new: CandidateState, old: CandidateState) -> bool:
 def _tied(new: CandidateState, old: CandidateState) -> bool:
     """True when the two scores are closer than ``SCORE_FLOOR`` plus how far noise alone moves
     the score of a perfect model of either feature (:func:`_noise_spread`): the data cannot
-    tell which task the controller ran, and the result lists both (``alternatives``)."""
+    tell which task the controller ran, and the result lists both (``alternatives``). So are
+    two that their models do not explain (:func:`_scores_decide`)."""
+    if not _scores_decide(new, old):
+        return True
     new_score, old_score, tie = _compared_scores(new, old)
     return abs(new_score - old_score) <= tie
+
+
+def _scores_decide(new: CandidateState, old: CandidateState) -> bool:
+    """True when the fit of at least one of the two explains its feature down to the noise
+    (:func:`~taskrec.recognition.evidence.fit_full`). The paper's rule picks the task whose
+    feature its model explains, since under the true task the feature is the model's; when
+    neither is (a task disturbed by tasks above it, or damped, accepted by the controller's
+    law), which of two wrong fits is less wrong says nothing of the convention."""
+    return fit_full(new) or fit_full(old)
 
 
 def _compared_scores(new: CandidateState, old: CandidateState) -> tuple[float, float, float]:
@@ -378,7 +393,8 @@ def shrink(
 ) -> list[CandidateState]:
     """``tasks`` with each task, in turn, replaced by the first smaller candidate of ``pool``
     (fewer components, or as many and simpler) on a common frame, joint or the CoM, or one of
-    its variants, that follows the law below the other tasks and makes it redundant."""
+    its variants, that follows the law below the other tasks and makes it redundant (or leaves
+    only a posture regularizer's motion, :func:`explained_without`)."""
     tasks = list(tasks)
     for i, cand in enumerate(list(tasks)):
         replaced = _shrink_one(problem, pool, tasks, i, cand, variants)
@@ -409,7 +425,7 @@ def _shrink_one(
             if version.moving and not _follows_law(problem, version, rest):
                 continue
             trial = [*tasks[:i], version, *tasks[i + 1 :]]
-            if redundant(problem, cand, trial):
+            if explained_without(problem, cand, trial):
                 _take_place(version, cand)
                 return trial
     return None
