@@ -206,7 +206,9 @@ def load_robot(
     free_flyer: bool | None = None,
     srdf: str | Path | None = None,
 ) -> Robot:
-    """Load a robot by registry name (see :func:`available_robots`) or from a URDF file.
+    """Load a robot by registry name (see :func:`available_robots`) or from a URDF file. The
+    skeleton of a BVH file (named ``bvh:<stem>`` in its motions and results) is built from
+    that file by :func:`taskrec.mocap.bvh_model.skeleton_robot`.
 
     Args:
         name_or_path: ``"talos"``, ``"romeo"``, ``"g1"``, ``"icub"``, ``"human"``,
@@ -228,6 +230,12 @@ def load_robot(
 
         return load_humanoid()
     path = Path(key)
+    if key.startswith("bvh:") or path.suffix.lower() == ".bvh":  # taskrec.mocap.bvh_model
+        raise RobotError(
+            f"the robot '{key}' is the skeleton of a BVH file: build it from that file "
+            f"({Path(key.removeprefix('bvh:')).stem}.bvh, taskrec.mocap.bvh_model.skeleton_robot; "
+            "on the command line, --robot FILE.bvh)"
+        )
     if path.suffix.lower() != ".urdf":
         raise RobotError(
             f"unknown robot '{key}' (known: {', '.join(available_robots())}, or a .urdf path)"

@@ -114,3 +114,19 @@ def test_info_and_load_motion_read_a_bvh_as_its_own_robot(bvh: Path, capsys) -> 
         from taskrec.robots import load_robot
 
         import_motion(bvh, load_robot("talos"))
+
+
+def test_the_skeleton_robot_of_a_bvh_file_is_the_one_its_motions_are_of(bvh: Path) -> None:
+    """``skeleton_robot`` gives the robot a BVH file's motions are of (same name and joints);
+    ``load_robot`` on that name or on the file points to it in one line."""
+    from taskrec.errors import RobotError
+    from taskrec.mocap.bvh_model import skeleton_robot
+    from taskrec.robots import load_robot
+
+    robot, motion = load_bvh_motion(bvh)
+    loaded = skeleton_robot(bvh)
+    assert loaded.name == robot.name == motion.robot == "bvh:clip"
+    assert loaded.joint_names == robot.joint_names
+    for name in ("bvh:clip", str(bvh)):
+        with pytest.raises(RobotError, match=r"build it from that file \(clip.bvh"):
+            load_robot(name)

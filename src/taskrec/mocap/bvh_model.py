@@ -140,11 +140,23 @@ def _quaternions(rotations: np.ndarray) -> np.ndarray:
     return out
 
 
+def skeleton_name(path: str | Path) -> str:
+    """The name of the robot of the BVH file ``path``'s skeleton: ``bvh:<the file's stem>``,
+    which motions and results of it carry."""
+    return f"bvh:{Path(path).stem}"
+
+
+def skeleton_robot(path: str | Path, units: str = "cm") -> Robot:
+    """The robot of the BVH file ``path``'s skeleton (``units`` those of its offsets), named
+    :func:`skeleton_name`."""
+    return bvh_robot(read_bvh(path, units), skeleton_name(path))
+
+
 def load_bvh_motion(path: str | Path, units: str = "cm") -> tuple[Robot, Motion]:
     """The robot of a BVH file's skeleton (named after the file) and its clip as a motion."""
     path = Path(path)
     clip = read_bvh(path, units)
-    robot = bvh_robot(clip, f"bvh:{path.stem}")
+    robot = bvh_robot(clip, skeleton_name(path))
     q = bvh_configurations(clip, robot)
     try:
         motion = Motion(clip.times, q, robot.name, robot.joint_names)

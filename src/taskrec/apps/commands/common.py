@@ -49,21 +49,45 @@ def with_indicator(
 
 def motion_and_robot(args: argparse.Namespace) -> tuple[Robot, Motion]:
     """The robot (``--robot``, else the one the motion file names) and the motion, checked."""
-    from taskrec.robots import load_robot
-
-    robot = load_robot(args.robot) if args.robot else None
+    robot = robot_argument(args.robot) if args.robot else None
     imported = import_input(args, args.motion, robot)
-    return robot or imported.robot or load_robot(imported.motion.robot), imported.motion
+    return robot or imported.robot or robot_argument(imported.motion.robot), imported.motion
 
 
 def result_inputs(args: argparse.Namespace) -> tuple[RecognitionResult, Robot, Motion]:
     """A saved result, its robot (``--robot``, else the result's) and the ``--motion``."""
     from taskrec.recognition.result import load_result
-    from taskrec.robots import load_robot
 
     result = load_result(args.result)
-    robot = load_robot(args.robot or result.robot)
+    robot = robot_named(args, result.robot)
     return result, robot, read_motion(args, args.motion, robot)
+
+
+def robot_named(args: argparse.Namespace, name: str) -> Robot:
+    """The robot ``--robot`` gives, else the one a saved result names (``name``); a BVH
+    skeleton's name (``bvh:<stem>``) is read from the ``--motion`` file when that is a BVH
+    file, since no registry holds it."""
+    if args.robot:
+        return robot_argument(args.robot)
+    motion = getattr(args, "motion", None)
+    if name.startswith("bvh:") and motion and Path(motion).suffix.lower() == ".bvh":
+        return robot_argument(motion)
+    return robot_argument(name)
+
+
+def robot_argument(name: str) -> Robot:
+    """The robot a ``--robot`` names: a registry name or URDF (:func:`taskrec.load_robot`), or
+    a BVH file, whose skeleton is the robot (:func:`taskrec.mocap.bvh_model.skeleton_robot`)."""
+    if Path(name).suffix.lower() != ".bvh":
+        from taskrec.robots import load_robot
+
+        return load_robot(name)
+    from taskrec.errors import RobotError
+    from taskrec.mocap.bvh_model import skeleton_robot
+
+    if not Path(name).is_file():
+        raise RobotError(f"BVH file not found: {name}")
+    return skeleton_robot(name)
 
 
 def read_motion(args: argparse.Namespace, path: str, robot: Robot | None) -> Motion:
@@ -132,7 +156,9 @@ def add_recognition_inputs(parser: argparse.ArgumentParser, motion_optional: boo
         )
     else:
         parser.add_argument("motion", help="motion file (.npz, .csv or .bvh)")
-    add_robot_contacts_candidates(parser, "robot name or URDF (default: the one the motion names)")
+    add_robot_contacts_candidates(
+        parser, "robot name, URDF or BVH file (default: the one the motion names)"
+    )
     add_motion_format_options(parser)
 
 

@@ -14,6 +14,7 @@ from taskrec.apps.commands.common import (
     add_quiet_option,
     read_motion,
     result_inputs,
+    robot_named,
     with_indicator,
 )
 
@@ -39,7 +40,7 @@ def add_replay_parser(sub: SubParsers) -> None:
         "taskrec segment): told apart by content",
     )
     rep.add_argument("--out", required=True, help="replayed motion file to write (.npz, .csv)")
-    rep.add_argument("--robot", help="robot name or URDF (default: the result's)")
+    rep.add_argument("--robot", help="robot name, URDF or BVH file (default: the result's)")
     add_overwrite_option(rep, help="replace an existing output")
     add_quiet_option(rep, help="no progress indicator")
     rep.set_defaults(func=_run_replay)
@@ -52,7 +53,7 @@ def add_report_parser(sub: SubParsers) -> None:
     )
     _add_result_inputs(report)
     report.add_argument("--out", required=True, help="HTML file to write")
-    report.add_argument("--robot", help="robot name or URDF (default: the result's)")
+    report.add_argument("--robot", help="robot name, URDF or BVH file (default: the result's)")
     add_overwrite_option(report, help="replace an existing file")
     add_quiet_option(report)
     report.set_defaults(func=_run_report)
@@ -73,14 +74,13 @@ def _run_replay(args: argparse.Namespace) -> int:
     errors beside the never-moving baseline printed."""
     from taskrec.motion import save_motion
     from taskrec.outputs import check_output
-    from taskrec.robots import load_robot
     from taskrec.sequence.segments import SegmentationResult
     from taskrec.sequence.segments_file import load_replay_source
 
     out = Path(args.out)
     check_output(out, (".npz", ".csv"), args.overwrite)
     source = load_replay_source(args.result)
-    robot = load_robot(args.robot or source.robot)
+    robot = robot_named(args, source.robot)
     motion = read_motion(args, args.motion, robot)
     label = f"replaying {Path(args.result).name}"
     if isinstance(source, SegmentationResult):

@@ -30,7 +30,9 @@ def add_parsers(sub: SubParsers) -> None:
     view.add_argument("motion", help="motion file (.npz or .csv)")
     view.add_argument("--compare", help="a second motion drawn translucent (e.g. its replay)")
     view.add_argument("--result", help="recognition result whose targets are drawn as markers")
-    view.add_argument("--robot", help="robot name or URDF (default: the one the motion names)")
+    view.add_argument(
+        "--robot", help="robot name, URDF or BVH file (default: the one the motion names)"
+    )
     view.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080)")
     view.add_argument(
         "--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine)"
