@@ -287,3 +287,18 @@ def test_batch_command_passes_the_settings_flags(motions: Path, tmp_path: Path) 
     rows = read_summary(out)
     assert len(rows) == 2 and all(r["status"] == "failed" for r in rows)
     assert all("within the encoder noise" in r["error"] for r in rows)
+
+
+def test_a_worker_shows_a_taskrec_warning_as_one_line_and_hides_numpy_warnings() -> None:
+    # What a local worker runs first (batch.watch_parent), then one warning of each kind.
+    code = (
+        "import os, warnings\n"
+        "import numpy as np\n"
+        "from taskrec.apps.batch import watch_parent\n"
+        "from taskrec.errors import TaskrecWarning\n"
+        "watch_parent(os.getppid())\n"
+        "warnings.warn(TaskrecWarning('the quaternion order was swapped'))\n"
+        "np.log(np.zeros(1))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stderr.splitlines() == ["taskrec: warning: the quaternion order was swapped"]

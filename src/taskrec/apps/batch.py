@@ -358,8 +358,12 @@ def watch_parent(parent: int) -> None:
     """Initializer of a local worker process: a daemon thread ends this process (exit code 1)
     as soon as its parent is no longer ``parent`` (the batch's process died, even of SIGKILL,
     and the worker was handed to another), checking every :data:`PARENT_CHECK_PERIOD` s.
-    NumPy's floating-point warnings are not shown in the worker, as in the command line."""
-    warnings.filterwarnings("ignore", category=RuntimeWarning)
+    Warnings are shown as on the command line (:mod:`taskrec.apps.warning_lines`): NumPy's
+    floating-point warnings not at all, each ``TaskrecWarning`` as one ``taskrec: warning:``
+    line."""
+    from taskrec.apps.warning_lines import install_warning_lines
+
+    install_warning_lines()
 
     def watch() -> None:
         while os.getppid() == parent:

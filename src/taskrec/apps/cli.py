@@ -22,7 +22,7 @@ import sys
 import threading
 from collections.abc import Callable, Sequence
 from types import FrameType
-from typing import TYPE_CHECKING, TextIO
+from typing import TYPE_CHECKING
 
 from taskrec.apps.commands import (
     batch,
@@ -34,7 +34,7 @@ from taskrec.apps.commands import (
     simulate,
     view,
 )
-from taskrec.errors import TaskrecError, TaskrecWarning
+from taskrec.errors import TaskrecError
 
 if TYPE_CHECKING:
     from taskrec.apps.commands.common import SubParsers
@@ -151,29 +151,11 @@ def run_command(args: argparse.Namespace) -> int:
     :class:`~taskrec.errors.TaskrecWarning` shown once per occurrence as one line."""
     import warnings
 
+    from taskrec.apps.warning_lines import install_warning_lines
+
     with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", category=RuntimeWarning)
-        warnings.simplefilter("always", TaskrecWarning)  # first in the list: takes precedence
-        warnings.showwarning = _show_warning
+        install_warning_lines()
         return _run(args)
-
-
-def _show_warning(
-    message: Warning | str,
-    category: type[Warning],
-    filename: str,
-    lineno: int,
-    file: TextIO | None = None,
-    line: str | None = None,
-) -> None:
-    """A :class:`~taskrec.errors.TaskrecWarning` as one line ``taskrec: warning: ...`` on
-    stderr; other warnings as Python shows them."""
-    if issubclass(category, TaskrecWarning):
-        print(f"taskrec: warning: {message}", file=sys.stderr)
-    else:
-        import warnings
-
-        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
 def _run(args: argparse.Namespace) -> int:
