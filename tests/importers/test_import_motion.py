@@ -61,6 +61,52 @@ def test_a_wrong_quaternion_order_is_swapped_with_a_note(
     np.testing.assert_array_equal(read.motion.q, motion.q)
 
 
+def standing_motion(robot: Robot, heading: float, samples: int = 40) -> Motion:
+    """The reference posture facing ``heading`` [rad] from +x, its joints swaying."""
+    q = np.tile(robot.posture(), (samples, 1))
+    q[:, 3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(0.0, 0.0, heading)).coeffs()
+    lo, hi = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
+    q[:, 7:] = np.clip(q[:, 7:] + 0.05 * np.sin(np.linspace(0, 3, samples))[:, None], lo, hi)
+    return Motion(np.arange(samples) / 30.0, q, robot.name, robot.joint_names)
+
+
+@pytest.mark.parametrize("heading", [0.1, -0.3])
+def test_a_wrong_order_that_still_stands_is_swapped_for_the_more_upright_one(
+    robot: Robot, heading: float, tmp_path: Path
+) -> None:
+    # Written x y z w, read w x y z: a half turn about an axis `heading` off the vertical, the
+    # robot upright enough with its feet on the ground, but leaning by `heading`.
+    motion = standing_motion(robot, heading)
+    path = export_motion(motion, tmp_path / "m.csv", robot, format="retargeted-csv")
+    read = import_motion(path, robot, quaternion="wxyz")
+    assert read.quaternion == "xyzw" and "it stands better" in read.notes[0]
+    np.testing.assert_array_equal(read.motion.q, motion.q)
+    assert import_motion(path, robot).notes == ()  # the right order is kept, without a note
+
+
+def test_facing_the_one_ambiguous_heading_keeps_the_stated_order(tmp_path: Path) -> None:
+    # Facing +x, the other reading is the same robot facing -x: nothing tells them apart.
+    robot = load_robot("g1")
+    path = export_motion(
+        standing_motion(robot, 0.0), tmp_path / "m.csv", robot, format="retargeted-csv"
+    )
+    read = import_motion(path, robot, quaternion="wxyz")
+    assert read.quaternion == "wxyz" and read.notes == ()
+
+
+def test_a_clip_that_never_stands_takes_the_order_with_stiller_feet(tmp_path: Path) -> None:
+    from taskrec.mocap.deepmimic import load_clip
+    from taskrec.mocap.humanoid import load_humanoid
+
+    humanoid = load_humanoid()
+    motion = load_clip("humanoid3d_crawl")  # on all fours: never upright
+    path = export_motion(motion, tmp_path / "m.npz", humanoid, format="mujoco")
+    read = import_motion(path, humanoid, quaternion="xyzw")
+    assert read.quaternion == "wxyz" and any("stands in neither order" in n for n in read.notes)
+    np.testing.assert_array_equal(read.motion.q, motion.q)
+    assert import_motion(path, humanoid).quaternion == "wxyz"
+
+
 def test_a_robot_floating_above_the_ground_is_refused_in_either_order(tmp_path: Path) -> None:
     robot = load_robot("g1")
     motion = turning_motion(robot)

@@ -16,13 +16,27 @@ far from the ground (a wrong order on a standing humanoid puts them about a metr
 A wrong order is not always visible: read in the other order, a root turned by ``ψ`` about the
 vertical becomes a half turn about an axis ``ψ`` away from the vertical, so the robot faces the
 other way and leans by ``ψ`` (read as ``x, y, z, w``, a ``w, x, y, z`` quaternion leans by ``π -
-ψ`` instead). Below about 40° of lean both orders give an upright robot on the ground, and the
-stated order is kept: a root within about 0.7 rad of facing along +x (the identity among them)
-in a file written ``x, y, z, w``, or of facing along -x in a file written ``w, x, y, z``. A
-motion that stands in neither order (crawling, lying, getting up) cannot tell the order: the
-stated one is kept, with a note (a crawling clip read in the other order has its feet on the
-ground as often as not); the file is refused only when both orders leave the feet more than
-:data:`FLOATING` off the ground (no motion of a body does, in the median sample: the file is in
+ψ`` instead). Below about 40° of lean both orders give an upright robot on the ground. Then the
+two readings are compared (:func:`better_standing`) by what is left to tell them apart:
+
+- **lean**: the median angle [rad] between the root's up axis (that of the reference posture)
+  and the vertical. The joints are the same in both readings, only the root turns, so the
+  reading whose root is more upright is the one a standing body has;
+- **skate**: the median speed [m/s] of the stiller foot, from consecutive samples. A foot that
+  bears the weight does not slide: in the right reading the root's turns are what the legs
+  make them, and the stance foot stays put up to the data's skating; in the wrong one the root
+  turns about other axes, and the feet sweep by the root's rate times the legs' length.
+
+The other order is taken when it is at least as good on both and better on one by more than
+its tie margin (:data:`LEAN_TIE`, :data:`SKATE_TIE`); otherwise the stated order is kept. That
+leaves a root within about :data:`LEAN_TIE` of facing along +x (the identity among them) in a
+file written ``x, y, z, w``, or of facing along -x in a file written ``w, x, y, z``, when the
+root does not turn: the two readings are then the same standing robot facing opposite ways. A
+motion that stands in neither order (crawling, lying, getting up) is compared in the same way,
+the feet on the ground as often as not in either: the other order is taken when it is better
+(more upright, stiller feet) and its feet are within :data:`FLOATING` of the ground, and
+otherwise the stated one is kept, with a note; the file is refused only when both orders leave
+the feet more than :data:`FLOATING` off the ground (no motion of a body does, in the median sample: the file is in
 another frame or unit). A robot without feet aliases is checked for being upright only, by its
 root's up axis. Joint values beyond their limits by more than :data:`LIMIT_TOLERANCE` are
 reported; beyond :data:`~taskrec.motion.GROSS_EXCESS` they are an error (degrees read as
@@ -46,6 +60,12 @@ GROUND_TOLERANCE = 0.1
 FLOATING = 0.5
 #: Samples the posture check looks at (evenly spread), which bounds its cost on long files.
 CHECKED_SAMPLES = 60
+#: Lean difference [rad] of two readings below which neither is more upright: about a degree,
+#: what a root orientation estimated by motion capture or an IMU is accurate to.
+LEAN_TIE = np.radians(1.0)
+#: Skate difference [m/s] of two readings below which neither has stiller feet: a tenth of the
+#: 3–6 cm/s a retargeted or estimated stance foot skates by.
+SKATE_TIE = 0.005
 #: Excess [rad or m] over a joint limit that is reported (retargeting tools overshoot a little).
 LIMIT_TOLERANCE = 0.05
 
@@ -62,12 +82,16 @@ class PostureCheck:
         problem: What is wrong, in a few words ('' when nothing is).
         height: Median height of the lower foot above its height in the reference posture [m]
             (0 for a robot without feet).
+        lean: Median angle [rad] between the root's up axis and the vertical.
+        skate: Median speed [m/s] of the stiller foot (0 for a robot without feet).
     """
 
     grounded: bool
     upright: bool
     problem: str
     height: float = 0.0
+    lean: float = 0.0
+    skate: float = 0.0
 
     @property
     def plausible(self) -> bool:
@@ -75,18 +99,21 @@ class PostureCheck:
         return self.grounded and self.upright
 
 
-def posture_check(robot: Robot, q: np.ndarray) -> PostureCheck:
-    """How the configurations ``q`` ``(T, nq)`` of a free-flyer robot look (module doc)."""
+def posture_check(robot: Robot, q: np.ndarray, period: float = 1.0) -> PostureCheck:
+    """How the configurations ``q`` ``(T, nq)`` of a free-flyer robot, sampled every ``period``
+    seconds, look (module doc)."""
     if not robot.has_free_flyer:
         return PostureCheck(True, True, "")
-    picked = q[np.unique(np.linspace(0, len(q) - 1, CHECKED_SAMPLES).astype(int))]
+    first = np.unique(np.linspace(0, len(q) - 1, CHECKED_SAMPLES).astype(int))
+    picked = q[first]
+    lean = float(np.median(_leans(robot, picked)))
     feet = [robot.frame_id(f) for f in _FEET if f in robot.aliases]
     if not feet:
-        problem = _root_up_problem(robot, picked)
-        return PostureCheck(True, problem is None, problem or "")
+        upright = lean <= np.pi / 3  # the root's up axis more than halfway up
+        return PostureCheck(True, upright, "" if upright else "the base is not upright", 0.0, lean)
     root = 1  # the free flyer's joint
-    ref_depth, ref_height = _feet_below_root(robot, robot.posture()[None], feet, root)
-    depth, height = _feet_below_root(robot, picked, feet, root)
+    ref_depth, ref_height, _ = _feet_below_root(robot, robot.posture()[None], feet, root)
+    depth, height, where = _feet_below_root(robot, picked, feet, root)
     d, h = float(np.median(depth)), float(np.median(height)) - float(ref_height[0])
     upright = d >= UPRIGHT_SHARE * float(ref_depth[0])
     grounded = abs(h) <= GROUND_TOLERANCE
@@ -95,32 +122,61 @@ def posture_check(robot: Robot, q: np.ndarray) -> PostureCheck:
         problems.append(f"the feet are not below the base (median {d:+.2f} m under it)")
     if not grounded:
         problems.append(f"the feet are {h:+.2f} m off the ground (median)")
-    return PostureCheck(grounded, upright, " and ".join(problems), h)
+    skate = _skate(robot, q, first, where, feet, root, period)
+    return PostureCheck(grounded, upright, " and ".join(problems), h, lean, skate)
+
+
+def better_standing(stated: PostureCheck, other: PostureCheck) -> bool:
+    """True when the reading ``other`` stands better than ``stated`` (module doc): at least as
+    upright and as still-footed, within the tie margins, and better on one beyond its margin."""
+    lean_gain, skate_gain = stated.lean - other.lean, stated.skate - other.skate
+    if lean_gain < -LEAN_TIE or skate_gain < -SKATE_TIE:
+        return False
+    return lean_gain > LEAN_TIE or skate_gain > SKATE_TIE
 
 
 def _feet_below_root(
     robot: Robot, q: np.ndarray, feet: list[int], root: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per configuration: how far the lower foot is below the root joint [m], and its height."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per configuration: how far the lower foot is below the root joint [m], its height, and
+    every foot's position ``(T, feet, 3)``."""
     model, data = robot.model, robot.model.createData()
     depth, height = np.empty(len(q)), np.empty(len(q))
+    where = np.empty((len(q), len(feet), 3))
     for k, row in enumerate(q):
         pin.framesForwardKinematics(model, data, row)
-        lowest = min(float(data.oMf[f].translation[2]) for f in feet)
+        where[k] = [data.oMf[f].translation for f in feet]
+        lowest = float(where[k, :, 2].min())
         depth[k] = float(data.oMi[root].translation[2]) - lowest
         height[k] = lowest
-    return depth, height
+    return depth, height, where
 
 
-def _root_up_problem(robot: Robot, q: np.ndarray) -> str | None:
-    """For a robot without feet: None when its root's up axis (that of the reference posture)
-    points up in the median sample."""
-    q0 = robot.posture()
-    up = _rotation(q0).T @ np.array([0.0, 0.0, 1.0])
-    heights = [float((_rotation(row) @ up)[2]) for row in q]
-    if float(np.median(heights)) < 0.5:
-        return "the base is not upright"
-    return None
+def _skate(
+    robot: Robot,
+    q: np.ndarray,
+    first: np.ndarray,
+    where: np.ndarray,
+    feet: list[int],
+    root: int,
+    period: float,
+) -> float:
+    """Median speed [m/s] of the stiller foot between the samples ``first`` (the feet there:
+    ``where``) and the ones after them; 0 for a single sample."""
+    keep = first < len(q) - 1
+    if not np.any(keep):
+        return 0.0
+    _, _, after = _feet_below_root(robot, q[first[keep] + 1], feet, root)
+    speeds = np.linalg.norm(after - where[keep], axis=2).min(axis=1) / period
+    return float(np.median(speeds))
+
+
+def _leans(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """Per configuration: the angle [rad] between the root's up axis (that of the reference
+    posture) and the vertical."""
+    up = _rotation(robot.posture()).T @ np.array([0.0, 0.0, 1.0])
+    heights = np.array([(_rotation(row) @ up)[2] for row in q])
+    return np.arccos(np.clip(heights, -1.0, 1.0))
 
 
 def _rotation(row: np.ndarray) -> np.ndarray:

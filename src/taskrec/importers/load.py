@@ -254,7 +254,7 @@ def _fitted(
         raise MotionError(f"{path}: {exc}") from None
     notes = _limit_notes(path, robot, q)  # first: joints misread make any posture look wrong
     try:
-        order, q, note = _checked_order(robot, content, order, q)
+        order, q, note = _checked_order(robot, content, order, q, 1.0 / fps)
     except MotionError as exc:
         raise MotionError(f"{path}: {exc}") from None
     notes += [note] if note else []
@@ -267,19 +267,32 @@ def _fitted(
 
 
 def _checked_order(
-    robot: Robot, content: QposFile, order: str, q: np.ndarray
+    robot: Robot, content: QposFile, order: str, q: np.ndarray, period: float
 ) -> tuple[str, np.ndarray, str]:
-    """The root quaternion order to read ``content`` in, the configurations in that order (``q``
-    when it is the stated ``order``), and a note ('' when none); :class:`MotionError` when
-    neither order puts the feet on the ground (:mod:`taskrec.importers.checks`)."""
-    stated = checks.posture_check(robot, q)
-    if stated.plausible:
-        return order, q, ""
+    """The root quaternion order to read ``content`` (sampled every ``period`` s) in, the
+    configurations in that order (``q`` when it is the stated ``order``), and a note ('' when
+    none); :class:`MotionError` when neither order puts the feet on the ground
+    (:mod:`taskrec.importers.checks`)."""
+    stated = checks.posture_check(robot, q, period)
     other = qpos.other_order(order)
     q_other = qpos.to_configurations(robot, content.rows, other, content.joints)
-    swapped = checks.posture_check(robot, q_other)
+    swapped = checks.posture_check(robot, q_other, period)
+    better = checks.better_standing(stated, swapped)
+    if stated.plausible and not (swapped.plausible and better):
+        return order, q, ""
+    comparison = (
+        f"root lean {np.degrees(swapped.lean):.0f}° against {np.degrees(stated.lean):.0f}°, "
+        f"stiller foot {100 * swapped.skate:.1f} cm/s against {100 * stated.skate:.1f}"
+    )
     if swapped.plausible:
-        return other, q_other, f"root quaternion read as {other}, not {order}: {stated.problem}"
+        why = stated.problem or f"it stands better ({comparison})"
+        return other, q_other, f"root quaternion read as {other}, not {order}: {why}"
+    if better and abs(swapped.height) <= checks.FLOATING:
+        note = (
+            f"root quaternion read as {other}, not {order}: the robot stands in neither order, "
+            f"and it is more upright with stiller feet in {other} ({comparison})"
+        )
+        return other, q_other, note
     if min(abs(stated.height), abs(swapped.height)) <= checks.FLOATING:
         note = (
             f"root quaternion order {order} kept unchecked: the robot stands in neither order "
