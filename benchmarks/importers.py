@@ -6,8 +6,8 @@ heading (``--split dev``: seed 0, ``test``: seed 1 000 000), written in every fo
 (:mod:`taskrec.importers`) and read back twice: with the format's own order (round trip: must
 be exact), and stating the other order (must be fixed with a note, or refused). Prints per
 format the exact round trips, and the wrong orders fixed, refused and missed, with the
-headings of the missed ones (a heading within about 0.5 rad of facing x reads upright both
-ways, :mod:`taskrec.importers.checks`).
+headings of the missed ones (a root that does not turn, within about a degree of facing along
+x, is the same standing robot facing either way, :mod:`taskrec.importers.checks`).
 
 ``python benchmarks/importers.py [--split dev|test] [--count N]``
 """
