@@ -32,3 +32,22 @@ def test_realized_share_is_the_damped_projector_of_the_singular_values() -> None
     np.testing.assert_array_equal(
         realized[exact], np.broadcast_to(np.eye(m), realized[exact].shape)
     )
+
+
+def test_features_are_smoothed_like_the_velocities_once_per_window() -> None:
+    from dataclasses import replace
+
+    from _synthetic import constant, problem
+    from scipy.signal import savgol_filter
+
+    from taskrec.velocity import SMOOTHING_ORDER
+
+    base = problem(constant([1.0, 0.5]))
+    values = np.cumsum(np.random.default_rng(0).normal(size=(50, 3)), axis=0)
+    assert base.smoothed(values) is values  # window 1: not smoothed
+    windowed = replace(base, window=7)
+    smoothed = windowed.smoothed(values)
+    expected = savgol_filter(values, 7, SMOOTHING_ORDER, axis=0, mode="interp")
+    np.testing.assert_allclose(smoothed, expected, rtol=0, atol=1e-12)
+    assert windowed.smoothed(values) is smoothed  # the controller-law test asks many times
+    assert replace(windowed, window=9).smoothed(values) is not smoothed

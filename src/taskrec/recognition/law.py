@@ -21,7 +21,6 @@ from taskrec.recognition import projection as proj
 from taskrec.recognition.energy_shares import smallest_eigenvalue_bound
 from taskrec.recognition.features import FeatureSeries
 from taskrec.recognition.problem import Problem
-from taskrec.velocity import SMOOTHING_ORDER
 
 
 @dataclass
@@ -49,17 +48,6 @@ class Consistency:
         """True when the controller-law residual is within what noise and kinematics allow,
         at a gain below ``max_gain``."""
         return self.residual <= self.allowance and self.gain < self.max_gain
-
-
-def _smoothed(values: np.ndarray, window: int) -> np.ndarray:
-    """``values`` ``(T, m)`` through the Savitzky–Golay filter of the velocities
-    (:mod:`taskrec.velocity`), so that the law ``J q̇ = -λ f + c`` holds between the smoothed
-    velocity and the equally smoothed feature (the filter is linear and keeps constants)."""
-    if window <= 1 or len(values) < window:
-        return values
-    from scipy.signal import savgol_filter
-
-    return np.asarray(savgol_filter(values, window, SMOOTHING_ORDER, axis=0, mode="interp"))
 
 
 def realized_projector(
@@ -120,7 +108,7 @@ def consistency(
     realized, exact = realized_projector(projected, problem.law if law is None else law)
     gain_matrix = _law_velocity(jac, projected, realized, exact, basis)
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
-    f = _smoothed(series.values, problem.window)
+    f = problem.smoothed(series.values)
     m = f.shape[1]
     design = np.concatenate([-(realized @ f[:, :, None]), realized], axis=2)  # (T, m, 1 + m)
     sw = np.sqrt(w)[:, None]

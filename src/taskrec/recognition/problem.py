@@ -15,6 +15,7 @@ from taskrec.recognition import projection as proj
 from taskrec.recognition.energy_shares import shares
 from taskrec.recognition.features import FeatureSeries
 from taskrec.recognition.settings import RecognitionSettings
+from taskrec.velocity import SMOOTHING_ORDER
 
 if TYPE_CHECKING:
     from taskrec.recognition.regularizer import PostureRegularizer
@@ -82,6 +83,28 @@ class Problem:
     #: Null spaces of task chains (:meth:`remaining`), keyed by their Jacobians' identities;
     #: each entry keeps those Jacobians alive, so that an identity is never reused.
     _chains: dict[tuple[int, ...], _Chain] = field(default_factory=dict, repr=False)
+    #: Feature values smoothed like the velocities (:meth:`smoothed`), keyed by the identity
+    #: of the values and the window; each entry keeps the values alive.
+    _smoothed: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = field(
+        default_factory=dict, repr=False
+    )
+
+    def smoothed(self, values: np.ndarray) -> np.ndarray:
+        """``values`` ``(T, m)`` through the Savitzky–Golay filter of the velocities
+        (:mod:`taskrec.velocity`, window :attr:`window`), so that a law ``J q̇ = -λ f + c``
+        holds between the smoothed velocity and the equally smoothed feature (the filter is
+        linear and keeps constants). Computed once per feature and window: the controller-law
+        test asks for the same features below many null spaces."""
+        if self.window <= 1 or len(values) < self.window:
+            return values
+        key = (id(values), self.window)
+        found = self._smoothed.get(key)
+        if found is None:
+            from scipy.signal import savgol_filter
+
+            filtered = savgol_filter(values, self.window, SMOOTHING_ORDER, axis=0, mode="interp")
+            found = self._smoothed[key] = (values, np.asarray(filtered))
+        return found[1]
 
     def threshold(self, noise: float) -> float:
         """Energy [rad²/s] a share must exceed to be significant, given the energy ``noise``
