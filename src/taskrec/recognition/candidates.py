@@ -13,7 +13,8 @@ The default library of a humanoid (:func:`default_candidates`): both hands (posi
 orientation, pose, TSID's decoupled pose, and the translation rows of their local SE(3) error,
 ``frame:<hand>[012]``, the error of pink's, mink's and TSID's frame tasks without orientation
 cost), the head
-(position, its frame rows, orientation, gaze), both feet (position, pose), both elbows
+(position, its frame rows, orientation, gaze), both feet (position, orientation, pose: a swing
+foot is moved and its sole held level), both elbows
 (position, frame rows), the torso (position, frame rows, orientation), the centre of mass
 (xy and xyz), the hands' and the feet's relative positions, the right hand's position in the
 left hand's axes (placo's relative position task), and two posture candidates, the neck joints
@@ -261,6 +262,7 @@ def default_candidates(robot: Robot) -> list[Candidate]:
         if name in has:
             entries += [
                 {"kind": "position", "frames": [name]},
+                {"kind": "orientation", "frames": [name]},
                 {"kind": "pose", "frames": [name]},
             ]
     for name in ("right_elbow", "left_elbow"):

@@ -12,6 +12,8 @@ function from a task list to a task list, make the set minimal and simple:
 1. :func:`drop_redundant`: drop each task whose removal leaves no significant motion, or only
    a weighted QP's posture regularizer's (:func:`regularized_without`), possibly with another
    task swapped for a variant (a gaze point at another depth);
+   then :func:`taskrec.recognition.hold_swap.holds_instead`: replace a moving task by holds of
+   still features when they account for it (a feature dragged along by another task);
 2. :func:`merge_pairs`: merge two tasks into one candidate that explains them both (position and
    orientation of a frame into its pose, two hand positions into their relative position);
 3. :func:`shrink`: replace a task by a smaller candidate on the same frame, joints or CoM
@@ -34,6 +36,7 @@ import numpy as np
 
 from taskrec.models.evidence import parameter_count
 from taskrec.recognition.evidence import SCORE_FLOOR, CandidateState, fit_full, fully_explained
+from taskrec.recognition.hold_swap import holds_instead
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import regularizer_test
@@ -69,6 +72,7 @@ def simplify(
     alternatives = variants or _no_variants
     tasks = frame_look_alikes(problem, pool, tasks)
     tasks = drop_redundant(problem, tasks, alternatives)
+    tasks = holds_instead(problem, pool, tasks)
     tasks = frame_look_alikes(problem, pool, merge_pairs(problem, pool, tasks))
     tasks = shrink(problem, pool, tasks, alternatives)
     return better_fits(problem, pool, tasks)
