@@ -36,11 +36,11 @@ motion that stands in neither order (crawling, lying, getting up) is compared in
 the feet on the ground as often as not in either: the other order is taken when it is better
 (more upright, stiller feet) and its feet are within :data:`FLOATING` of the ground, and
 otherwise the stated one is kept, with a note; the file is refused only when both orders leave
-the feet more than :data:`FLOATING` off the ground (no motion of a body does, in the median sample: the file is in
-another frame or unit). A robot without feet aliases is checked for being upright only, by its
-root's up axis. Joint values beyond their limits by more than :data:`LIMIT_TOLERANCE` are
-reported; beyond :data:`~taskrec.motion.GROSS_EXCESS` they are an error (degrees read as
-radians, or another joint order).
+the feet more than :data:`FLOATING` off the ground (no motion of a body does, in the median
+sample: the file is in another frame or unit). A robot without feet aliases is checked for
+being upright only, by its root's up axis. Joint values beyond their limits by more than
+:data:`LIMIT_TOLERANCE` are reported; beyond :data:`~taskrec.motion.GROSS_EXCESS` they are an
+error (degrees read as radians, or another joint order).
 """
 
 from __future__ import annotations
