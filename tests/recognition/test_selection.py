@@ -56,13 +56,10 @@ def test_without_evidence_the_paper_rule_is_the_last_resort_unless_evidence_only
     assert best_candidate(problem, [basis0], [*eligible, (hand, 0.05)])[0] is hand
 
 
-def test_candidates_explaining_the_same_motion_are_listed_as_alternatives(
-    talos: taskrec.Robot,
-) -> None:
-    """The elbow alone and the elbow with a neck joint that does not move explain the same
-    motion equally well: the result names one and lists the other beside it, and each gets
-    half of the confidence."""
-    stack = {
+def _elbow_and_still_neck(sigma: float) -> tuple[taskrec.Motion, list[dict[str, object]]]:
+    """The right elbow driven alone (encoder noise ``sigma``), and a library with its posture,
+    its posture with a neck joint that nothing moves, and the left hand's position."""
+    stack: dict[str, object] = {
         "robot": "talos",
         "dt": 0.005,
         "duration": 2.0,
@@ -71,8 +68,9 @@ def test_candidates_explaining_the_same_motion_are_listed_as_alternatives(
             {"kind": "posture", "joints": ["arm_right_4_joint"], "gain": 2.0, "offset": [-0.4]}
         ],
     }
-    motion = scenario_from_dict(stack).simulate(noisy=False)
-    candidates = [
+    if sigma > 0:
+        stack["noise"] = {"joints": sigma, "seed": 0}
+    candidates: list[dict[str, object]] = [
         {"name": "elbow", "kind": "posture", "joints": ["arm_right_4_joint"]},
         {
             "name": "elbow_and_neck",
@@ -81,9 +79,31 @@ def test_candidates_explaining_the_same_motion_are_listed_as_alternatives(
         },
         {"kind": "position", "frames": ["left_hand"]},
     ]
+    return scenario_from_dict(stack).simulate(), candidates
+
+
+def test_candidates_explaining_the_same_motion_are_listed_as_alternatives(
+    talos: taskrec.Robot,
+) -> None:
+    """The elbow alone and the elbow with a neck joint that does not move explain the same
+    motion equally well: the result names one and lists the other beside it, and each gets
+    half of the confidence."""
+    motion, candidates = _elbow_and_still_neck(0.0)
     result = taskrec.recognize(talos, motion, candidates=candidates)
     (task,) = result.moving
     assert task.name == "elbow" and task.alternatives == ["elbow_and_neck"]
     assert task.confidence is not None and 0.4 < task.confidence <= 0.5
     alone = taskrec.recognize(talos, motion, candidates=[candidates[0], candidates[2]])
     assert alone.moving[0].alternatives == [] and alone.moving[0].confidence > 0.8
+
+
+def test_a_tie_stays_reported_when_the_smaller_look_alike_takes_the_larger_ones_place(
+    talos: taskrec.Robot,
+) -> None:
+    """With encoder noise, the neck's noise gives the elbow-and-neck posture the larger share
+    and the selection pushes it, the elbow alone tied beside it; the simplification then puts
+    the elbow alone in its place (fewer components), and the tie is still reported: the elbow
+    named, the elbow-and-neck posture its alternative, as without noise."""
+    motion, candidates = _elbow_and_still_neck(1e-4)
+    (task,) = taskrec.recognize(talos, motion, candidates=candidates).moving
+    assert task.name == "elbow" and task.alternatives == ["elbow_and_neck"]

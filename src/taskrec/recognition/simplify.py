@@ -431,8 +431,19 @@ def _shrink_one(
             trial = [*tasks[:i], version, *tasks[i + 1 :]]
             if explained_without(problem, cand, trial):
                 _take_place(version, cand)
+                _keep_tie(version, cand)
                 return trial
     return None
+
+
+def _keep_tie(new: CandidateState, old: CandidateState) -> None:
+    """When ``new``, which replaces ``old``, was one of ``old``'s alternatives (the selection
+    found the two explaining the same motion within the significance of their difference,
+    :func:`taskrec.recognition.selection.alternatives`), the data did not choose ``new``, the
+    preference for fewer components did: ``old`` and its other alternatives become ``new``'s, as
+    when the selection pushes the smaller one first."""
+    if any(c.name == new.name for c in old.alternatives):
+        new.alternatives = [*(c for c in old.alternatives if c.name != new.name), old]
 
 
 # --- pass 4: better fits -----------------------------------------------------------------------
