@@ -171,3 +171,19 @@ def test_a_task_is_taken_back_when_its_error_is_defined_again(talos: Robot) -> N
     assert np.all(moved[inside] < 1e-9)  # left out: nothing drives that joint
     assert moved[inside[0] - 1] > 1e-4 and moved[inside[-1] + 1] > 1e-4  # driven before, after
     assert abs(run.q[-1, led] - (q0[led] - 0.6)) < 0.1
+
+
+def test_a_gaze_point_beyond_a_task_entrys_range_is_replayed_on_its_ray(
+    talos: Robot, head_forward: tuple[Motion, list[float], np.ndarray]
+) -> None:
+    """Recognition may fit a gazed point millions of metres away (a gazed direction that barely
+    changes), which no task entry can hold (±1000 m): the replay brings it along its ray within
+    that range and runs it, as close to a gaze 900 m away on that ray as the head's 27 cm
+    displacement allows (about 0.27 m / 900 m of direction)."""
+    motion, target, path = head_forward
+    ahead = np.array([1.0, 0.0, 0.0])  # Talos's head faces +x
+    report = replay(talos, _result(target, (path[0] + 3e6 * ahead).tolist()), motion)
+    assert report.left_out == [] and len(report.motion) == len(motion)
+    near = replay(talos, _result(target, (path[0] + 900.0 * ahead).tolist()), motion)
+    assert np.max(np.abs(report.motion.q - near.motion.q)) < 1e-3
+    assert report.task_rms["position:head"] < 1e-3

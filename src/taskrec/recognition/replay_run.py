@@ -23,12 +23,12 @@ import pinocchio as pin
 
 from taskrec.control.controller import StackOfTasks
 from taskrec.control.simulate import check_gains
-from taskrec.errors import TaskSpecError
+from taskrec.errors import TaskrecError, TaskSpecError
 from taskrec.robot import Robot
 from taskrec.tasks import build_task
 from taskrec.tasks.base import Task
 from taskrec.tasks.gaze import GazeTask
-from taskrec.tasks.spec import task_name
+from taskrec.tasks.spec import MAX_VALUE, task_name
 
 
 @dataclass
@@ -100,7 +100,10 @@ class Run:
 def build_replay_task(robot: Robot, entry: Mapping[str, Any], data: pin.Data) -> Task:
     """:func:`taskrec.tasks.build_task`, except that a gaze whose point is not in front of its
     frame at ``data`` (where ``build_task`` refuses it) is built all the same: the run leaves
-    it out until its error is defined. Any other problem of the entry is raised as before."""
+    it out until its error is defined; and a gaze point beyond the range of a task entry is
+    brought within it (:func:`gaze_within_range`). Any other problem of the entry is raised as
+    before."""
+    entry = gaze_within_range(robot, entry, data)
     try:
         return build_task(robot, entry, data)
     except TaskSpecError:
@@ -108,6 +111,27 @@ def build_replay_task(robot: Robot, entry: Mapping[str, Any], data: pin.Data) ->
         if gaze is None or undefined_reason(robot, gaze, data) is None:
             raise
         return gaze
+
+
+def gaze_within_range(robot: Robot, entry: Mapping[str, Any], data: pin.Data) -> Mapping[str, Any]:
+    """``entry``, with a gaze point that has a coordinate beyond :data:`~taskrec.tasks.spec.
+    MAX_VALUE` [m] (a task entry's range) moved along its ray from the frame's position at
+    ``data`` to that range. Recognition fits such a point when the gazed direction barely
+    changes, a point at the horizon. Seen from a frame displaced by ``δ``, the directions of
+    two points on one ray at distances ``D1 < D2`` differ by at most about ``δ / D1``: under
+    1 mrad for a head that moves 1 m, at 1000 m. Other entries are returned as they are."""
+    point = entry.get("point") if entry.get("kind") == "gaze" else None
+    frames = entry.get("frames")
+    frame = frames if isinstance(frames, str) else (frames or [None])[0]
+    try:
+        target = np.asarray(point, dtype=float).reshape(3)
+        origin = np.asarray(data.oMf[robot.frame_id(str(frame))].translation)
+    except (TaskrecError, TypeError, ValueError, IndexError):
+        return entry  # not a gaze, or one build_task names what is wrong with
+    if not np.all(np.isfinite(target)) or np.max(np.abs(target)) <= MAX_VALUE:
+        return entry
+    scale = (MAX_VALUE - float(np.max(np.abs(origin)))) / float(np.max(np.abs(target - origin)))
+    return {**entry, "point": (origin + scale * (target - origin)).tolist()}
 
 
 def _unchecked_gaze(robot: Robot, entry: Mapping[str, Any]) -> GazeTask | None:
