@@ -122,15 +122,16 @@ def gaze_within_range(robot: Robot, entry: Mapping[str, Any], data: pin.Data) ->
     1 mrad for a head that moves 1 m, at 1000 m. Other entries are returned as they are."""
     point = entry.get("point") if entry.get("kind") == "gaze" else None
     frames = entry.get("frames")
-    frame = frames if isinstance(frames, str) else (frames or [None])[0]
     try:
+        frame = frames if isinstance(frames, str) else (frames or [None])[0]
         target = np.asarray(point, dtype=float).reshape(3)
         origin = np.asarray(data.oMf[robot.frame_id(str(frame))].translation)
-    except (TaskrecError, TypeError, ValueError, IndexError):
+    except (TaskrecError, TypeError, ValueError, IndexError, KeyError):
         return entry  # not a gaze, or one build_task names what is wrong with
-    if not np.all(np.isfinite(target)) or np.max(np.abs(target)) <= MAX_VALUE:
+    near = float(np.max(np.abs(origin)))
+    if not np.all(np.isfinite(target)) or np.max(np.abs(target)) <= MAX_VALUE or near >= MAX_VALUE:
         return entry
-    scale = (MAX_VALUE - float(np.max(np.abs(origin)))) / float(np.max(np.abs(target - origin)))
+    scale = (MAX_VALUE - near) / float(np.max(np.abs(target - origin)))
     return {**entry, "point": (origin + scale * (target - origin)).tolist()}
 
 
