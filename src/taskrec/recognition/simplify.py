@@ -19,6 +19,7 @@ function from a task list to a task list, make the set minimal and simple:
 3. :func:`shrink`: replace a task by a smaller candidate on the same frame, joints or CoM
    (``com`` by ``com[xy]``, a pose by a position, a head orientation by a gaze), or by one as
    large and simpler (a relative position by a hand's position), when that explains as well;
+   one that was tied with the task at selection keeps the task as its alternative;
 4. :func:`better_fits`: replace a moving task by a look-alike its model fits
    :data:`BETTER_FIT` times better, with the holds of still features that look-alike needs.
 
