@@ -189,11 +189,17 @@ def frame_look_alikes(
                 continue
             if explained_without(problem, cand, trial):
                 _take_place(other, cand)
-                kept = [c for c in cand.alternatives if c.name != other.name]
-                other.alternatives = [*kept, cand] if _tied(other, cand) else kept
+                _inherit_alternatives(other, cand, _tied(other, cand))
                 tasks = trial
                 break
     return tasks
+
+
+def _inherit_alternatives(new: CandidateState, old: CandidateState, tied: bool) -> None:
+    """Give ``new``, which takes ``old``'s place in the set, ``old``'s alternatives (``new``
+    itself left out), and ``old`` among them when the two are ``tied``."""
+    kept = [c for c in old.alternatives if c.name != new.name]
+    new.alternatives = [*kept, old] if tied else kept
 
 
 def _add_alternative(kept: CandidateState, other: CandidateState) -> None:
@@ -444,7 +450,7 @@ def _keep_tie(new: CandidateState, old: CandidateState) -> None:
     preference for fewer components did: ``old`` and its other alternatives become ``new``'s, as
     when the selection pushes the smaller one first."""
     if any(c.name == new.name for c in old.alternatives):
-        new.alternatives = [*(c for c in old.alternatives if c.name != new.name), old]
+        _inherit_alternatives(new, old, tied=True)
 
 
 # --- pass 4: better fits -----------------------------------------------------------------------
