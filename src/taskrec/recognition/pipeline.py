@@ -79,7 +79,6 @@ from typing import Any
 import numpy as np
 
 from taskrec.arguments import require, require_items, require_names, require_optional
-from taskrec.control.controller import SolverSettings
 from taskrec.errors import MotionError, SettingsError
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
@@ -99,7 +98,6 @@ from taskrec.recognition.damping import (
     hypotheses,
     refresh_top_tests,
     stack_law_residual,
-    unsupported,
 )
 from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.fits import fit_pool, gaze_variants
@@ -298,18 +296,18 @@ def _first_or_second_order(
 ) -> tuple[LawEstimate | None, _Stack]:
     """The stack recognized first order, or, when that one does not hold, second order
     (:mod:`taskrec.recognition.second_order`: the PD fits of ``observed``'s candidates where
-    their evidence prefers them, and only tasks with evidence) when that one holds, or when
-    it has a second-order task, each of its tasks has evidence, and it leaves less of the
-    motion without evidence (:func:`_unexplained`) than the first-order stack; with its
-    damping law. ``observed`` None (a temporal model other than the exponential) keeps the
-    first order."""
+    their evidence prefers them, and only tasks with evidence) when that one holds, or when,
+    as it will be reported (:func:`_reported_left`), it has a second-order task and leaves
+    less of the motion unexplained than the first-order stack as reported; with its damping
+    law. ``observed`` None (a temporal model other than the exponential) keeps the first
+    order."""
     first = _under_law(problem, pool, variants)
     if observed is None or _stack_holds(problem, first[1]):
         return first
     refit_second_order(pool, observed.t, observed.full_rate.period)
     if not has_second_order(pool):
         return first
-    first_unexplained = _unexplained(problem, first[1][1], problem.law)  # its first-order fits
+    first_left = _reported_left(problem, first[1], observed)[1]  # its first-order fits
     use_second_order(pool, True)
     problem.evidence_only = True
     try:
@@ -318,23 +316,20 @@ def _first_or_second_order(
         problem.evidence_only = False
     if _stack_holds(problem, second[1]):
         return second
-    ordered = second[1][1]
-    if any(is_second_order(c) for c in ordered) and not unsupported(problem, ordered, problem.law):
-        if _unexplained(problem, ordered, problem.law) < first_unexplained:
-            return second  # supported throughout, and less motion without evidence
+    reported, second_left = _reported_left(problem, second[1], observed)
+    if any(is_second_order(c) for c in reported) and second_left < first_left:
+        return second  # a PD task with evidence, and less motion left without evidence
     use_second_order(pool, False)  # the first order, recognized again
     return _under_law(problem, pool, variants)
 
 
-def _unexplained(problem: Problem, ordered: list[CandidateState], law: SolverSettings) -> float:
-    """The share of the motion's energy a stack leaves without evidence: what is left below
-    those of its tasks that have evidence, the others
-    (:func:`~taskrec.recognition.damping.unsupported` under ``law``, the law the stack was
-    recognized under) left out. Unlike the shares credited to tasks at selection, it does not
-    depend on the order they were selected in."""
-    missing = {id(c) for c in unsupported(problem, ordered, law)}
-    supported = [c for c in ordered if id(c) not in missing]
-    return problem.remaining(supported)[0] / problem.total
+def _reported_left(
+    problem: Problem, stack: _Stack, observed: Observation
+) -> tuple[list[CandidateState], float]:
+    """The tasks of ``stack`` as the result reports them, those without evidence or support
+    left out (:func:`_with_evidence`), and the share of the motion's energy they leave."""
+    ordered = _with_evidence(problem, stack, observed)[1]
+    return ordered, problem.remaining(ordered)[0] / problem.total
 
 
 def _stack_holds(problem: Problem, stack: _Stack) -> bool:

@@ -23,15 +23,19 @@ leaving the rest unexplained (``complete`` False). The reason is what a second-o
 leaves below its tasks: an inverse-dynamics controller's posture regularizer is a slow PD
 (TSID's), which keeps no invariant (:mod:`taskrec.recognition.regularizer`), and the paper's
 rule would invent tasks for its motion (an elbow, the torso, a pose of the other hand, fitted
-to 1e-3 at best). When neither stack holds, the second-order one is kept if it has a
-second-order task, each of its tasks has evidence, and it leaves less of the motion without
-evidence than the first-order one: the motion left below the tasks that have evidence,
-leaving out those that neither their model nor the law explains
-(:func:`taskrec.recognition.damping.unsupported`). A partial stack of supported tasks then says
-more than a complete one of invented tasks; a damped first-order stack with one task off its
-law under noise keeps its place against a second-order reading that leaves most of the motion
-unexplained, or that has a task without evidence itself. (Without a second-order task it is
-the first-order hypothesis with tasks left out, and the first-order stack stands.)
+to 1e-3 at best). When neither stack holds, the two are compared as the result would report
+them (:func:`taskrec.recognition.pipeline._with_evidence`): the tasks without evidence or
+support left out, each stack ordered again without them, since a task's evidence is tested
+below the tasks before it. The second-order stack is kept if it still has a second-order
+task and leaves less of the motion's energy below its tasks than the first-order one. Before
+the leave-out the comparison misleads both ways: a TSID motion's second-order reading with one
+task without evidence (a hand's pose, 1 - R² = 9e-4 under its PD fit) was refused though its
+other PD tasks explain four fifths of the motion and the first-order reading one twentieth;
+and a task a first-order stack has without evidence in its selection order can follow the
+law once the stack is ordered again, while its second-order reading fits it by a PD without
+evidence. A partial stack of supported tasks then says more than a complete one of invented
+tasks. (Without a second-order task left it is the first-order hypothesis with tasks left
+out, and the first-order stack stands.)
 
 A second-order task does not follow the first-order controller law that
 :mod:`taskrec.recognition.law` tests, so it is placed by its own fit: when its PD fit explains

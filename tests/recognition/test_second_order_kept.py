@@ -1,0 +1,79 @@
+"""Which reading of a motion the pipeline keeps when neither the first- nor the second-order
+stack holds: the one that, as reported (tasks without evidence or support left out), leaves
+less of the motion unexplained. Two dev draws of ``benchmarks/recognition.py`` (series 0):
+
+* a TSID motion whose second-order reading has one task without evidence, and whose
+  supported PD tasks explain far more than the first-order reading does;
+* a pink motion (first order) whose second-order reading explains more before the leave-out
+  and less after it, since the task it reads as PD without evidence follows the first-order
+  law in the first reading.
+
+TSID's case needs its environment (``tests/experiments/test_third_party_tsid.py``), pink's
+case the ``pink`` package; each is skipped without.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import taskrec
+from taskrec.experiments.scenarios import random_scenario, scenario_rng
+from taskrec.experiments.third_party.tsid_controller import generate_tsid, tsid_environment_ready
+from taskrec.motion import Motion
+from taskrec.recognition.result import EXPLAINED, PARTIAL
+from taskrec.robot import Robot
+
+#: Dev series of the benchmark, and its noise levels (numbered as it seeds their noise).
+SERIES, SIGMAS = 0, (0.0, 1e-4, 1e-3)
+#: Draw 6's true moving tasks, the same for both generators: torso and neck postures, both
+#: hands' orientations, the CoM.
+DRAW = 6
+TRUE_MOVING = {
+    "posture:torso",
+    "posture:neck",
+    "orientation:left_hand",
+    "orientation:right_hand",
+    "com",
+}
+
+
+def _noisy(robot: Robot, motion: Motion, level: int) -> Motion:
+    """``motion`` with the benchmark's encoder noise of noise level number ``level``."""
+    if SIGMAS[level] == 0.0:
+        return motion
+    seed = int(np.random.SeedSequence([SERIES, DRAW, level]).generate_state(1)[0])
+    noise = taskrec.EncoderNoise(joints=SIGMAS[level], seed=seed)
+    return taskrec.add_encoder_noise(robot, motion, noise)
+
+
+@pytest.fixture(scope="module")
+def tsid_result(talos: Robot) -> taskrec.RecognitionResult:
+    if not tsid_environment_ready():
+        pytest.skip("TSID's environment is not made")
+    motion = generate_tsid(talos, random_scenario(talos, scenario_rng(SERIES, DRAW))).motion
+    return taskrec.recognize(talos, _noisy(talos, motion, level=1))
+
+
+@pytest.fixture(scope="module")
+def pink_result(talos: Robot) -> taskrec.RecognitionResult:
+    pytest.importorskip("pink")
+    from taskrec.experiments.third_party.pink_controller import generate_pink
+
+    motion = generate_pink(talos, random_scenario(talos, scenario_rng(SERIES, DRAW))).motion
+    return taskrec.recognize(talos, _noisy(talos, motion, level=0))
+
+
+def test_tsid_keeps_its_supported_pd_tasks(tsid_result: taskrec.RecognitionResult) -> None:
+    found = {task.name for task in tsid_result.moving}
+    assert found <= TRUE_MOVING
+    assert len(found) >= 3  # the first-order reading kept one task, with 95 % left unexplained
+    assert all(task.estimate == "pd" for task in tsid_result.moving)
+    verdict = tsid_result.verdict
+    assert verdict is not None and verdict.state == PARTIAL and verdict.unexplained < 0.5
+
+
+def test_pink_keeps_its_first_order_stack(pink_result: taskrec.RecognitionResult) -> None:
+    assert {task.name for task in pink_result.moving} == TRUE_MOVING
+    assert all(task.estimate != "pd" for task in pink_result.moving)
+    assert pink_result.verdict is not None and pink_result.verdict.state == EXPLAINED
