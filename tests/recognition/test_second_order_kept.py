@@ -6,7 +6,10 @@ less of the motion unexplained. Two dev draws of ``benchmarks/recognition.py`` (
   supported PD tasks explain far more than the first-order reading does;
 * a pink motion (first order) whose second-order reading explains more before the leave-out
   and less after it, since the task it reads as PD without evidence follows the first-order
-  law in the first reading.
+  law in the first reading;
+* a motion of our own SoT with a damped task, at σ = 1e-3, whose second-order reading mixes
+  exponentials and PD fits once a task without evidence is left out: a first-order stack
+  with PD fits standing in for the damping, refused although it leaves less unexplained.
 
 TSID's case needs its environment (``tests/experiments/test_third_party_tsid.py``), pink's
 case the ``pink`` package; each is skipped without.
@@ -38,11 +41,16 @@ TRUE_MOVING = {
 }
 
 
-def _noisy(robot: Robot, motion: Motion, level: int) -> Motion:
+#: The draw of our own SoT whose torso position task is damped (smallest singular value of its
+#: projected Jacobian 0.01).
+DAMPED_DRAW = 21
+
+
+def _noisy(robot: Robot, motion: Motion, level: int, draw: int = DRAW) -> Motion:
     """``motion`` with the benchmark's encoder noise of noise level number ``level``."""
     if SIGMAS[level] == 0.0:
         return motion
-    seed = int(np.random.SeedSequence([SERIES, DRAW, level]).generate_state(1)[0])
+    seed = int(np.random.SeedSequence([SERIES, draw, level]).generate_state(1)[0])
     noise = taskrec.EncoderNoise(joints=SIGMAS[level], seed=seed)
     return taskrec.add_encoder_noise(robot, motion, noise)
 
@@ -77,3 +85,9 @@ def test_pink_keeps_its_first_order_stack(pink_result: taskrec.RecognitionResult
     assert {task.name for task in pink_result.moving} == TRUE_MOVING
     assert all(task.estimate != "pd" for task in pink_result.moving)
     assert pink_result.verdict is not None and pink_result.verdict.state == EXPLAINED
+
+
+def test_a_mixed_reading_of_a_damped_first_order_motion_is_refused(talos: Robot) -> None:
+    motion = random_scenario(talos, scenario_rng(SERIES, DAMPED_DRAW)).motion
+    result = taskrec.recognize(talos, _noisy(talos, motion, level=2, draw=DAMPED_DRAW))
+    assert result.moving and all(task.estimate != "pd" for task in result.moving)

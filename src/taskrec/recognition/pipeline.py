@@ -98,6 +98,7 @@ from taskrec.recognition.damping import (
     hypotheses,
     refresh_top_tests,
     stack_law_residual,
+    unsupported,
 )
 from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.fits import fit_pool, gaze_variants
@@ -172,8 +173,8 @@ def recognize(
     info["damping_law"] = _law_info(problem, law)
     gain_periods = (observed.full_rate.period, settings.control_period or observed.full_rate.period)
     tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods)
-    unsupported = unsupported_tasks(problem, ordered, dropped, gain_periods)
-    warnings = plausibility_warnings(robot, motion, [*tasks, *unsupported], gain_periods[1])
+    left_out = unsupported_tasks(problem, ordered, dropped, gain_periods)
+    warnings = plausibility_warnings(robot, motion, [*tasks, *left_out], gain_periods[1])
     info["seconds"] = time.perf_counter() - started
     return RecognitionResult(
         robot.name,
@@ -186,7 +187,7 @@ def recognize(
         settings=settings,
         verdict=verdict,
         warnings=warnings,
-        unsupported=unsupported,
+        unsupported=left_out,
     )
 
 
@@ -317,10 +318,26 @@ def _first_or_second_order(
     if _stack_holds(problem, second[1]):
         return second
     reported, second_left = _reported_left(problem, second[1], observed)
-    if any(is_second_order(c) for c in reported) and second_left < first_left:
-        return second  # a PD task with evidence, and less motion left without evidence
+    if _second_order_reading(problem, second[1][1], reported) and second_left < first_left:
+        return second  # less motion left without evidence
     use_second_order(pool, False)  # the first order, recognized again
     return _under_law(problem, pool, variants)
+
+
+def _second_order_reading(
+    problem: Problem, selected: list[CandidateState], reported: list[CandidateState]
+) -> bool:
+    """True when the stack ``selected`` as second order, ``reported`` once its tasks without
+    evidence are left out, is a second-order hypothesis (:mod:`~taskrec.recognition.
+    second_order`): it has a PD task as reported, and either each of its tasks has evidence as
+    selected, or each moving task it reports is a PD one (one controller runs one order; a
+    reading that mixes them, where a task without evidence was left out, is the first-order
+    hypothesis with a PD fit's flexibility in place of the damping it does not model)."""
+    if not any(is_second_order(c) for c in reported):
+        return False
+    if not unsupported(problem, selected, problem.law):
+        return True
+    return all(is_second_order(c) for c in reported if c.moving)
 
 
 def _reported_left(

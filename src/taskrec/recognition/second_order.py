@@ -26,16 +26,19 @@ rule would invent tasks for its motion (an elbow, the torso, a pose of the other
 to 1e-3 at best). When neither stack holds, the two are compared as the result would report
 them (:func:`taskrec.recognition.pipeline._with_evidence`): the tasks without evidence or
 support left out, each stack ordered again without them, since a task's evidence is tested
-below the tasks before it. The second-order stack is kept if it still has a second-order
-task and leaves less of the motion's energy below its tasks than the first-order one. Before
-the leave-out the comparison misleads both ways: a TSID motion's second-order reading with one
-task without evidence (a hand's pose, 1 - R² = 9e-4 under its PD fit) was refused though its
-other PD tasks explain four fifths of the motion and the first-order reading one twentieth;
-and a task a first-order stack has without evidence in its selection order can follow the
-law once the stack is ordered again, while its second-order reading fits it by a PD without
-evidence. A partial stack of supported tasks then says more than a complete one of invented
-tasks. (Without a second-order task left it is the first-order hypothesis with tasks left
-out, and the first-order stack stands.)
+below the tasks before it. The second-order stack is kept if it is a second-order hypothesis
+and leaves less of the motion's energy below its tasks than the first-order one. It is one
+when it reports a PD task and either each of its tasks had evidence as selected, or each
+moving task it reports is a PD one: one controller runs one order, and a reading that mixes
+exponentials and PD fits once a task without evidence is left out is the first-order
+hypothesis with a PD fit's flexibility (two poles, a free initial velocity) standing in for
+the damping it does not model (our own SoT's damped tasks at σ = 1e-3 read so gave a head
+orientation, the CoM and a hands' relative position that no controller ran). Compared before
+the leave-out, a TSID motion's second-order reading with one task without evidence (a hand's
+pose, 1 - R² = 9e-4 under its PD fit) was refused though its other PD tasks explain four
+fifths of the motion and the first-order reading one twentieth. A partial stack of supported
+tasks then says more than a complete one of invented tasks. (Without a second-order task left
+it is the first-order hypothesis with tasks left out, and the first-order stack stands.)
 
 A second-order task does not follow the first-order controller law that
 :mod:`taskrec.recognition.law` tests, so it is placed by its own fit: when its PD fit explains
