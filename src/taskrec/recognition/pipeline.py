@@ -83,6 +83,7 @@ from taskrec.errors import MotionError, SettingsError
 from taskrec.models.base import TemporalModel
 from taskrec.models.exponential import ExponentialModel
 from taskrec.motion import Motion
+from taskrec.recognition import bookkeeping
 from taskrec.recognition.assembly import rated_tasks, remaining_history, unsupported_tasks
 from taskrec.recognition.candidates import (
     Candidate,
@@ -309,6 +310,7 @@ def _first_or_second_order(
     if not has_second_order(pool):
         return first
     first_left = _reported_left(problem, first[1], observed)[1]  # its first-order fits
+    kept = bookkeeping.save(problem, [*pool, *first[1][1]])
     use_second_order(pool, True)
     problem.evidence_only = True
     try:
@@ -320,8 +322,8 @@ def _first_or_second_order(
     reported, second_left = _reported_left(problem, second[1], observed)
     if _second_order_reading(problem, second[1][1], reported) and second_left < first_left:
         return second  # less motion left without evidence
-    use_second_order(pool, False)  # the first order, recognized again
-    return _under_law(problem, pool, variants)
+    bookkeeping.restore(problem, kept)  # the first order, as recognized
+    return first
 
 
 def _second_order_reading(
