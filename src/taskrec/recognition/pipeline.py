@@ -298,11 +298,12 @@ def _first_or_second_order(
 ) -> tuple[LawEstimate | None, _Stack]:
     """The stack recognized first order, or, when that one does not hold, second order
     (:mod:`taskrec.recognition.second_order`: the PD fits of ``observed``'s candidates where
-    their evidence prefers them, and only tasks with evidence) when that one holds, or when,
-    as it will be reported (:func:`_reported_left`), it has a second-order task and leaves
-    less of the motion unexplained than the first-order stack as reported; with its damping
-    law. ``observed`` None (a temporal model other than the exponential) keeps the first
-    order."""
+    their evidence prefers them, and only tasks with evidence) when that one holds, or when
+    it is a second-order hypothesis (:func:`_second_order_reading`) and, as it will be
+    reported (:func:`_reported_left`), leaves less of the motion unexplained than the
+    first-order stack as reported; with its damping law. ``observed`` None (a temporal model
+    other than the exponential) keeps the first order. A refused second-order reading puts
+    the first-order stack's bookkeeping back (:mod:`taskrec.recognition.bookkeeping`)."""
     first = _under_law(problem, pool, variants)
     if observed is None or _stack_holds(problem, first[1]):
         return first
