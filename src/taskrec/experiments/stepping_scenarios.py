@@ -1,7 +1,8 @@
 """Random stepping motions of Talos from taskrec's own stack of tasks, with their truth.
 
-A drawn motion takes 1–3 steps, alternating feet (the first one drawn). Each step is four
-phases, each one an event of the schedule (:mod:`taskrec.control.schedule`):
+A drawn motion takes 1–3 steps (or as many as asked), alternating feet (the first one
+drawn). Each step is four phases, each one an event of the schedule
+(:mod:`taskrec.control.schedule`):
 
 1. **shift**: the CoM task (``com[xy]``, just below the contacts) is re-targeted over the
    support foot (:data:`SUPPORT_MARGIN` inside it, towards the other foot), for
@@ -59,12 +60,15 @@ SHORTEST_PHASE = 0.3
 SETTLE_TIME = 1.0
 
 
-def random_stepping(robot: Robot, rng: np.random.Generator) -> ScheduledScenario:
-    """Draw an accepted stepping motion of Talos (see the module doc)."""
+def random_stepping(
+    robot: Robot, rng: np.random.Generator, steps: int | None = None
+) -> ScheduledScenario:
+    """Draw an accepted stepping motion of Talos (see the module doc) of ``steps`` steps (1–3
+    drawn when None)."""
     data = robot.compute_kinematics(robot.posture("half_sitting"), robot.model.createData())
     feet = {f: data.oMf[robot.frame_id(f)].translation.copy() for f in FEET}
     for attempt in range(1, MAX_ATTEMPTS + 1):
-        content = _landed_on_the_ground(robot, _draw(rng, feet))
+        content = _landed_on_the_ground(robot, _draw(rng, feet, steps))
         scenario = scenario_from_dict(content)
         motion = scenario.simulate(noisy=False)
         if approaches_limit(robot, motion):
@@ -117,13 +121,16 @@ def stance_drift(robot: Robot, motion: Motion, segments: list[TrueSegment]) -> f
     return drift
 
 
-def _draw(rng: np.random.Generator, feet: dict[str, np.ndarray]) -> dict[str, Any]:
-    """Stack-file content of a random stepping schedule; ``feet``: their initial positions."""
+def _draw(
+    rng: np.random.Generator, feet: dict[str, np.ndarray], steps: int | None = None
+) -> dict[str, Any]:
+    """Stack-file content of a random stepping schedule of ``steps`` steps (drawn when None);
+    ``feet``: their initial positions."""
     where = {f: p.copy() for f, p in feet.items()}
     swing = FEET[int(rng.integers(2))]
     events: list[dict[str, Any]] = []
     time = 0.0
-    for _ in range(int(rng.integers(1, 4))):
+    for _ in range(int(rng.integers(1, 4)) if steps is None else steps):
         support = FEET[1 - FEET.index(swing)]
         step, time = _step(rng, swing, support, where, time)
         events += step
