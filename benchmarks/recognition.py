@@ -762,7 +762,8 @@ def describe_truth(scenario: RandomScenario) -> list[str]:
 
 
 def describe_result(result: RecognitionResult) -> list[str]:
-    """One line per recognized task, then the stop criterion and the remaining motion."""
+    """One line per recognized task, then the stop criterion and the remaining motion, then
+    the verdict (with the posture regularizer the motion left follows, if any)."""
     lines = []
     for task in result.tasks:
         if task.moving:
@@ -778,7 +779,20 @@ def describe_result(result: RecognitionResult) -> list[str]:
         f"(threshold {result.stop.get('threshold', float('nan')):.2e}); "
         f"complete {result.complete}; contacts {result.contacts}"
     )
+    regularizer = result.stop.get("regularizer")
+    lines.append(
+        f"verdict: {result.verdict.state}"
+        + (f"; posture regularizer {_regularizer_text(regularizer)}" if regularizer else "")
+    )
     return lines
+
+
+def _regularizer_text(regularizer: dict[str, Any]) -> str:
+    """The posture regularizer of a result's stop: what it explains, and its PD gains."""
+    text = f"explains {regularizer['explained']:.2e}"
+    if "kp" in regularizer:
+        text += f", Kp {regularizer['kp']:.3f} Kd {regularizer['kd']:.3f}"
+    return text
 
 
 def _compact(value: Any) -> str:

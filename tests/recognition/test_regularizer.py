@@ -31,7 +31,7 @@ def _regularizer(displacement: np.ndarray, unseen: tuple[int, ...] = ()) -> Post
     sigma[list(unseen)] = 0.0
     seen = displacement.copy()
     seen[:, list(unseen)] = 0.0
-    return PostureRegularizer(seen, sigma, np.array(unseen, dtype=int))
+    return PostureRegularizer(seen, sigma, np.array(unseen, dtype=int), np.arange(len(seen)) * 0.05)
 
 
 def _first_joint_task(samples: int = SAMPLES) -> np.ndarray:

@@ -474,9 +474,12 @@ def _stop(
     remaining = problem.remaining(ordered)
     stop: dict[str, Any] = {"criterion": selection.criterion, "value": left}
     stop["threshold"] = remaining[1] / problem.total
-    regularized = regularizer_test(problem, problem.regularizer, remaining[2])
+    second = any(is_second_order(c) for c in ordered)
+    regularized = regularizer_test(problem, problem.regularizer, remaining[2], second)
     if regularized is not None and regularized.follows:
         stop["regularizer"] = {"target": "first sample", "explained": regularized.explained}
+        if regularized.gains is not None:
+            stop["regularizer"] |= {"kp": regularized.gains[0], "kd": regularized.gains[1]}
     return stop
 
 

@@ -30,6 +30,10 @@ missing from the set, its displacement is in the free directions and the measure
 magnitude above the noise. The selection (:func:`taskrec.recognition.selection.select`) stops
 when the motion left is significant and the invariant holds; the regularizer is reported in the
 result's ``stop``, not as a task of the stack.
+
+Below a second-order stack (an inverse-dynamics controller's, :mod:`taskrec.recognition.
+second_order`) the regularizer is a PD law of the joints' accelerations instead, tested in its
+weak form (:mod:`taskrec.recognition.pd_regularizer`): one controller runs one order.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ import numpy as np
 
 from taskrec.recognition import projection as proj
 from taskrec.recognition.observation import Observation
+from taskrec.recognition.pd_regularizer import free_projector, pd_law_test
 from taskrec.recognition.problem import Problem
 from taskrec.robot import Robot
 
@@ -57,11 +62,13 @@ class PostureRegularizer:
         sigma: Noise σ of a displacement per tangent coordinate, shape ``(nv,)``: that of a
             difference of two samples (``√2`` times the encoder's), 0 where not seen.
         unseen: The tangent coordinates the posture does not see (the free flyer's).
+        times: The decision samples' times from the first one [s], shape ``(T,)``.
     """
 
     displacement: np.ndarray
     sigma: np.ndarray
     unseen: np.ndarray
+    times: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -73,16 +80,22 @@ class RegularizerTest:
         allowance: What encoder noise and kinematics may leave of it.
         explained: The motion left below the tasks, ``∫‖P q̇‖² dt``, as a share of the
             motion's energy: what the regularizer is taken to explain when it ``follows``.
+        gains: ``(Kp [1/s²], Kd [1/s])`` of a second-order regularizer
+            (:mod:`taskrec.recognition.pd_regularizer`); None for the first-order invariant.
+        stable: False for a second-order regularizer whose gains do not pull towards ``q_0``.
     """
 
     residual: float
     allowance: float
     explained: float
+    gains: tuple[float, float] | None = None
+    stable: bool = True
 
     @property
     def follows(self) -> bool:
-        """True when the configuration keeps the regularizer's invariant (module doc)."""
-        return self.residual <= self.allowance
+        """True when the configuration keeps the regularizer's invariant (module doc), or its
+        second-order law with stable gains."""
+        return self.residual <= self.allowance and self.stable
 
 
 def posture_regularizer(robot: Robot, observed: Observation) -> PostureRegularizer | None:
@@ -100,7 +113,7 @@ def posture_regularizer(robot: Robot, observed: Observation) -> PostureRegulariz
     sigma = np.zeros(robot.nv)
     sigma[idx_v] = np.sqrt(2.0) * np.asarray(observed.velocity.sigma_q)[idx_v]
     unseen = np.setdiff1d(np.arange(robot.nv), idx_v)
-    return PostureRegularizer(displacement, sigma, unseen)
+    return PostureRegularizer(displacement, sigma, unseen, observed.t)
 
 
 def _seen(basis: proj.NullSpace, regularizer: PostureRegularizer) -> tuple[np.ndarray, np.ndarray]:
@@ -127,15 +140,42 @@ def _seen(basis: proj.NullSpace, regularizer: PostureRegularizer) -> tuple[np.nd
 
 
 def regularizer_test(
-    problem: Problem, regularizer: PostureRegularizer | None, basis: proj.NullSpace
+    problem: Problem,
+    regularizer: PostureRegularizer | None,
+    basis: proj.NullSpace,
+    second_order: bool = False,
 ) -> RegularizerTest | None:
-    """The regularizer's invariant below the tasks of ``basis`` (module doc); None without a
-    regularizer."""
+    """The regularizer's invariant below the tasks of ``basis`` (module doc), or its PD law
+    below a ``second_order`` stack's; None without a regularizer (or a motion too short for
+    the PD law's test)."""
     if regularizer is None:
         return None
-    seen, noise = _seen(basis, regularizer)
     weights, settings = problem.weights, problem.settings
+    left = proj.energy(weights, proj.coordinates(basis, problem.v)) / problem.total
+    if second_order:
+        return _second_order_test(problem, regularizer, basis, left)
+    seen, noise = _seen(basis, regularizer)
     allowance = settings.significance * float(np.sum(weights * noise))
     allowance += settings.feasibility * proj.energy(weights, regularizer.displacement)
-    left = proj.energy(weights, proj.coordinates(basis, problem.v))
-    return RegularizerTest(float(np.sum(weights * seen)), allowance, left / problem.total)
+    return RegularizerTest(float(np.sum(weights * seen)), allowance, left)
+
+
+def _second_order_test(
+    problem: Problem, regularizer: PostureRegularizer, basis: proj.NullSpace, left: float
+) -> RegularizerTest | None:
+    """The PD law's weak-form test (:mod:`taskrec.recognition.pd_regularizer`) below the tasks
+    of ``basis``, the motion they leave being the share ``left``."""
+    settings = problem.settings
+    tested = pd_law_test(
+        regularizer.times,
+        problem.weights,
+        regularizer.displacement,
+        regularizer.sigma / np.sqrt(2.0),  # one sample's, not a difference's
+        free_projector(basis, regularizer.unseen),
+        (settings.significance, settings.floor),
+    )
+    if tested is None:
+        return None
+    stable = tested.stiffness > 0.0 and tested.damping > 0.0
+    gains = (tested.stiffness, tested.damping)
+    return RegularizerTest(tested.residual, tested.allowance, left, gains, stable)

@@ -22,7 +22,9 @@ pipeline). The **verdict**:
 * ``explained``: what is left is insignificant by the pipeline's test with the share the user
   accepts unexplained (``RecognitionSettings.unexplained``, ``a``) in place of the floor,
   ``E ≤ κ N + a E_0`` (the estimate of ``N`` is good to a few tens of percent, hence ``κ``), or
-  it follows the posture regularizer of a weighted QP (:mod:`taskrec.recognition.regularizer`);
+  it follows the posture regularizer of a weighted QP (:mod:`taskrec.recognition.regularizer`;
+  below a stack with a PD task, the regularizer's PD law, :mod:`taskrec.recognition.
+  pd_regularizer`);
 * ``partial``: tasks with evidence explain part of the motion, and more than that share is left;
 * ``unexplained``: no moving task has evidence, and more than that share is left.
 
@@ -42,6 +44,7 @@ from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import regularizer_test
 from taskrec.recognition.result import EXPLAINED, PARTIAL, UNEXPLAINED, Verdict
+from taskrec.recognition.second_order import is_second_order
 
 #: The evidence a task can have (module doc).
 HOLD, MODEL, LAW, NONE = "hold", "model", "law", "none"
@@ -97,7 +100,8 @@ def judge(
     left = max(0.0, energy - noise_energy) / problem.total
     names = [c.name for c in ordered if evidence[c.name] == NONE] + list(left_out or [])
     kappa = problem.settings.significance
-    regularized = regularizer_test(problem, problem.regularizer, basis)
+    second = any(is_second_order(c) for c in supported)
+    regularized = regularizer_test(problem, problem.regularizer, basis, second)
     if energy - kappa * noise_energy <= accepted * problem.total or (
         regularized is not None and regularized.follows
     ):

@@ -1,0 +1,131 @@
+"""The weak-form test of an inverse-dynamics QP's posture regularizer
+(:mod:`taskrec.recognition.pd_regularizer`): on a synthetic motion whose free direction follows
+a PD law towards the first sample, on pure noise (the noise expectation), and in the pipeline on
+a TSID dev draw of ``benchmarks/recognition.py`` (series 0), whose verdict it decides."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import taskrec
+from taskrec.experiments.scenarios import random_scenario, scenario_rng
+from taskrec.experiments.third_party.tsid_controller import generate_tsid, tsid_environment_ready
+from taskrec.recognition.pd_regularizer import bumps, pd_law_test
+from taskrec.recognition.result import EXPLAINED, PARTIAL
+from taskrec.robot import Robot
+
+DT, DURATION = 0.05, 6.0
+#: The regularizer of TSID's generator: Kp [1/s²] and, critically damped, Kd [1/s].
+KP, KD = 1.0, 2.0
+THRESHOLDS = (3.0, 2e-3)
+
+
+def _turning_projectors(t: np.ndarray) -> np.ndarray:
+    """A projector onto one direction of three joints that turns at 0.3 rad/s, ``(T, 3, 3)``."""
+    axes = np.stack([np.cos(0.3 * t), np.sin(0.3 * t), np.zeros_like(t)], axis=1)
+    return axes[:, :, None] * axes[:, None, :]
+
+
+def _pd_motion(t: np.ndarray) -> np.ndarray:
+    """Displacements ``d = f a + g n`` of three joints, ``a`` the free direction of
+    :func:`_turning_projectors` and ``n`` the task's direction beside it, turning at ``ω``:
+    the task moves as it likes (``g``), and along ``a`` the regularizer's law holds,
+    ``aᵀ(d̈ + Kd ḋ + Kp d) = f'' - 2ω g' - ω² f + Kd (f' - ω g) + Kp f = 0``, started by a unit
+    velocity (integrated finely); the third joint stays."""
+    omega = 0.3
+
+    def g(s: float) -> tuple[float, float]:
+        return 0.2 * np.sin(2.0 * s), 0.4 * np.cos(2.0 * s)
+
+    def law(s: float, y: np.ndarray) -> list[float]:
+        value, rate = g(s)
+        accel = 2 * omega * rate + omega**2 * y[0] - KD * (y[1] - omega * value) - KP * y[0]
+        return [y[1], accel]
+
+    f = solve_ivp(law, (t[0], t[-1]), [0.0, 1.0], t_eval=t, rtol=1e-11, atol=1e-13).y[0]
+    axes = np.stack([np.cos(omega * t), np.sin(omega * t)], axis=1)
+    normal = np.stack([-np.sin(omega * t), np.cos(omega * t)], axis=1)
+    plane = f[:, None] * axes + g(t)[0][:, None] * normal  # type: ignore[arg-type]
+    return np.concatenate([plane, np.zeros((len(t), 1))], axis=1)
+
+
+def test_bumps_and_their_derivatives_vanish_at_the_ends() -> None:
+    t = np.linspace(0.0, 3.0, 301)
+    phi, dphi, ddphi = bumps(t, 1.0)
+    assert phi.shape[1] == 9  # every quarter of a second while a whole bump fits
+    assert np.allclose(phi[0], 0.0) and np.allclose(dphi[0], 0.0)
+    assert np.allclose(np.gradient(phi, t, axis=0), dphi, atol=2e-3 * np.max(np.abs(dphi)))
+    assert np.allclose(np.gradient(dphi, t, axis=0), ddphi, atol=2e-2 * np.max(np.abs(ddphi)))
+
+
+def test_a_pd_pull_towards_the_first_sample_is_found_with_its_gains() -> None:
+    t = np.arange(0.0, DURATION, DT)
+    sigma = np.full(3, 1e-6)
+    tested = pd_law_test(
+        t, np.full(len(t), DT), _pd_motion(t), sigma, _turning_projectors(t), THRESHOLDS
+    )
+    assert tested is not None
+    assert tested.residual <= tested.allowance
+    assert tested.stiffness == pytest.approx(KP, rel=0.03)
+    assert tested.damping == pytest.approx(KD, rel=0.03)
+
+
+def test_a_free_direction_driven_elsewhere_breaks_the_law() -> None:
+    """An exponential towards another posture (a task left out, as large as the task's own
+    motion) is no pull towards ``q_0``: the law fails by several times its allowance, which is
+    the floor's share of the whole motion."""
+    t = np.arange(0.0, DURATION, DT)
+    motion = _pd_motion(t)
+    axes = np.stack([np.cos(0.3 * t), np.sin(0.3 * t)], axis=1)
+    motion[:, :2] += 0.2 * (1.0 - np.exp(-3.0 * t))[:, None] * axes
+    tested = pd_law_test(
+        t, np.full(len(t), DT), motion, np.full(3, 1e-6), _turning_projectors(t), THRESHOLDS
+    )
+    assert tested is not None and tested.residual > 3.0 * tested.allowance
+
+
+def test_the_noise_expectation_is_what_white_noise_gives() -> None:
+    """On encoder noise alone (``d = n_t - n_0``), the mean residual over many draws is the
+    expectation the allowance is built on (two fitted gains aside)."""
+    t = np.arange(0.0, DURATION, DT)
+    projectors = _turning_projectors(t)
+    sigma = np.array([1e-4, 2e-4, 1e-4])
+    rng = np.random.default_rng(3)
+    ratios = []
+    for _ in range(60):
+        noise = sigma * rng.standard_normal((len(t), 3))
+        tested = pd_law_test(t, np.full(len(t), DT), noise - noise[0], sigma, projectors, (1, 0))
+        assert tested is not None
+        ratios.append(tested.residual / tested.allowance)
+    assert 0.8 < float(np.mean(ratios)) < 1.1
+
+
+def test_a_motion_too_short_for_two_bumps_is_not_tested() -> None:
+    t = np.arange(0.0, 0.1, DT)
+    displacement = np.zeros((len(t), 3))
+    projectors = _turning_projectors(t)
+    assert pd_law_test(t, np.ones(len(t)), displacement, np.ones(3), projectors, (1, 0)) is None
+
+
+#: Dev draw 4 of the benchmark at σ = 0 (a neck posture, the right elbow's position and the right
+#: hand's orientation, all PD, under TSID's regularizer) is recognized right, and its motion
+#: left is the regularizer's; draw 5 misses tasks, and its motion left is not.
+EXPLAINED_DRAW, PARTIAL_DRAW = 4, 5
+
+
+@pytest.mark.parametrize("draw, state", [(EXPLAINED_DRAW, EXPLAINED), (PARTIAL_DRAW, PARTIAL)])
+def test_tsid_verdict_rests_on_its_regularizer(talos: Robot, draw: int, state: str) -> None:
+    if not tsid_environment_ready():
+        pytest.skip("TSID's environment is not made")
+    motion = generate_tsid(talos, random_scenario(talos, scenario_rng(0, draw))).motion
+    result = taskrec.recognize(talos, motion)
+    assert result.verdict is not None and result.verdict.state == state
+    regularizer = result.stop.get("regularizer")
+    if state == EXPLAINED:
+        assert regularizer is not None
+        assert regularizer["kp"] == pytest.approx(KP, rel=0.02)
+        assert regularizer["kd"] == pytest.approx(KD, rel=0.02)
+    else:
+        assert regularizer is None
