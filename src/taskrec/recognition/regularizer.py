@@ -32,8 +32,10 @@ when the motion left is significant and the invariant holds; the regularizer is 
 result's ``stop``, not as a task of the stack.
 
 Below a second-order stack (an inverse-dynamics controller's, :mod:`taskrec.recognition.
-second_order`) the regularizer is a PD law of the joints' accelerations instead, tested in its
-weak form (:mod:`taskrec.recognition.pd_regularizer`): one controller runs one order.
+second_order`) the regularizer may be a PD law of the joints' accelerations instead, tested in
+its weak form (:mod:`taskrec.recognition.pd_regularizer`) when the invariant fails: a PD fit
+may also stand in for a task of a kinematic QP, whose regularizer keeps the invariant (on the
+pink dev draws at σ = 0, testing the PD law alone below such stacks made two of them partial).
 """
 
 from __future__ import annotations
@@ -145,19 +147,21 @@ def regularizer_test(
     basis: proj.NullSpace,
     second_order: bool = False,
 ) -> RegularizerTest | None:
-    """The regularizer's invariant below the tasks of ``basis`` (module doc), or its PD law
-    below a ``second_order`` stack's; None without a regularizer (or a motion too short for
-    the PD law's test)."""
+    """The regularizer's invariant below the tasks of ``basis`` (module doc), and when that
+    fails below a ``second_order`` stack, its PD law (a PD fit may stand in for a kinematic
+    QP's task, whose regularizer keeps the invariant); None without a regularizer."""
     if regularizer is None:
         return None
     weights, settings = problem.weights, problem.settings
     left = proj.energy(weights, proj.coordinates(basis, problem.v)) / problem.total
-    if second_order:
-        return _second_order_test(problem, regularizer, basis, left)
     seen, noise = _seen(basis, regularizer)
     allowance = settings.significance * float(np.sum(weights * noise))
     allowance += settings.feasibility * proj.energy(weights, regularizer.displacement)
-    return RegularizerTest(float(np.sum(weights * seen)), allowance, left)
+    first = RegularizerTest(float(np.sum(weights * seen)), allowance, left)
+    if first.follows or not second_order:
+        return first
+    second = _second_order_test(problem, regularizer, basis, left)
+    return first if second is None else second
 
 
 def _second_order_test(
