@@ -1,7 +1,8 @@
 """The weak-form test of an inverse-dynamics QP's posture regularizer
 (:mod:`taskrec.recognition.pd_regularizer`): on a synthetic motion whose free direction follows
 a PD law towards the first sample, on pure noise (the noise expectation), and in the pipeline on
-a TSID dev draw of ``benchmarks/recognition.py`` (series 0), whose verdict it decides."""
+a TSID dev draw of ``benchmarks/recognition.py`` (series 0), whose verdict it decides, and on a
+pink draw whose stack has a PD fit, where the first-order invariant still decides."""
 
 from __future__ import annotations
 
@@ -129,3 +130,23 @@ def test_tsid_verdict_rests_on_its_regularizer(talos: Robot, draw: int, state: s
         assert regularizer["kd"] == pytest.approx(KD, rel=0.02)
     else:
         assert regularizer is None
+
+
+#: Dev draw 3 of the benchmark made by pink at σ = 0: its second-order reading has a PD fit
+#: (the torso's orientation, swayed by the right elbow's task), and what its stack leaves keeps
+#: the first-order invariant of pink's own regularizer, whose law is no PD.
+PINK_DRAW = 3
+
+
+def test_a_pd_fit_below_a_kinematic_regularizer_keeps_the_first_order_invariant(
+    talos: Robot,
+) -> None:
+    pytest.importorskip("pink")
+    from taskrec.experiments.third_party.pink_controller import generate_pink
+
+    motion = generate_pink(talos, random_scenario(talos, scenario_rng(0, PINK_DRAW))).motion
+    result = taskrec.recognize(talos, motion)
+    assert any(task.estimate == "pd" for task in result.moving)
+    assert result.verdict is not None and result.verdict.state == EXPLAINED
+    regularizer = result.stop.get("regularizer")
+    assert regularizer is not None and "kp" not in regularizer
