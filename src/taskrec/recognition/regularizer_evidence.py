@@ -11,47 +11,64 @@ free follow the regularizer's PD law exactly, and with a moving task missing its
 those directions and breaks the law. So when the law fails below the tasks selected so far, a
 PD candidate below which (with them) it holds is pushed, with the controller's law as its
 evidence (``law_at_selection``, as a first-order task that follows the stack of tasks' law
-below the tasks before it); among several, the one whose residual is the smallest share of its
-allowance.
+below the tasks before it); among several, the simplest, then the one whose residual is the
+smallest share of its allowance. Not when a kinematic QP's invariant holds with it: a first-order
+regularizer leaves the free joints still, so its motion follows any PD law towards ``q_0`` as
+well (on pink's dev draws at σ = 0, a hand's decoupled pose was pushed so in place of its
+orientation).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.problem import Problem
-from taskrec.recognition.regularizer import RegularizerTest, regularizer_test
+from taskrec.recognition.regularizer import regularizer_test
 from taskrec.recognition.second_order import is_second_order
 
 
 def completing_candidate(
-    problem: Problem, basis: proj.NullSpace, eligible: list[tuple[CandidateState, float]]
+    problem: Problem,
+    basis: proj.NullSpace,
+    eligible: list[tuple[CandidateState, float]],
+    rank: Callable[[CandidateState], int],
 ) -> tuple[CandidateState, float] | None:
     """The eligible ``(candidate, explained energy)`` with a PD fit below which, with the tasks
-    of ``basis``, the motion left follows the posture regularizer, when below ``basis`` alone it
-    does not (module doc; sets its ``law_at_selection``); None otherwise."""
+    of ``basis``, the motion left follows the PD law of the posture regularizer, when below
+    ``basis`` alone it does not (module doc; sets its ``law_at_selection``); None otherwise.
+    Among several, the simplest by ``rank`` (Occam, as the selection), then the one whose
+    residual is the smallest share of its allowance."""
     if problem.regularizer is None:
         return None
     now = regularizer_test(problem, problem.regularizer, basis, second_order=True)
     if now is None or now.follows:
         return None
-    best: tuple[CandidateState, float] | None = None
-    best_ratio = float("inf")
-    for item in eligible:
+    found = []
+    for index, item in enumerate(eligible):
         if not is_second_order(item[0]):
             continue
-        test = _below(problem, basis, item[0])
-        if test is None or not test.follows:
-            continue
-        ratio = test.residual / max(test.allowance, 1e-300)
-        if ratio < best_ratio:
-            best, best_ratio = item, ratio
-    if best is not None:
-        best[0].law_at_selection = True
+        ratio = _pd_law_ratio(problem, basis, item[0])
+        if ratio is not None:
+            found.append((rank(item[0]), ratio, index))
+    if not found:
+        return None
+    best = eligible[min(found)[2]]
+    best[0].law_at_selection = True
     return best
 
 
-def _below(problem: Problem, basis: proj.NullSpace, cand: CandidateState) -> RegularizerTest | None:
-    """The regularizer's test once ``cand`` is added to the tasks of ``basis``."""
+def _pd_law_ratio(problem: Problem, basis: proj.NullSpace, cand: CandidateState) -> float | None:
+    """Residual over allowance of the regularizer's PD law once ``cand`` is added to the tasks
+    of ``basis``, when that law holds there and a kinematic QP's invariant does not (that one
+    would make the stack a first-order one, :mod:`taskrec.recognition.regularizer`); None
+    otherwise."""
     below = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
-    return regularizer_test(problem, problem.regularizer, below, second_order=True)
+    first = regularizer_test(problem, problem.regularizer, below)
+    if first is None or first.follows:
+        return None
+    second = regularizer_test(problem, problem.regularizer, below, second_order=True)
+    if second is None or second.gains is None or not second.follows:
+        return None
+    return second.residual / max(second.allowance, 1e-300)

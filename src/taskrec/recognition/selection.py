@@ -179,7 +179,7 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
             problem, bases, eligible, lambda: _exclusion_bases(problem, selection.tasks)
         )
         if best is None and problem.evidence_only:
-            best = completing_candidate(problem, basis, eligible)
+            best = completing_candidate(problem, basis, eligible, complexity)
         if best is None:
             selection.criterion = NO_EVIDENCE
             selection.complete = False
