@@ -24,10 +24,7 @@ leaves below its tasks: an inverse-dynamics controller's posture regularizer is 
 (TSID's), which keeps no invariant (:mod:`taskrec.recognition.regularizer`), and the paper's
 rule would invent tasks for its motion (an elbow, the torso, a pose of the other hand, fitted to
 1e-3 at best). Its PD law does hold where the tasks leave the joints free
-(:mod:`taskrec.recognition.pd_regularizer`), and it decides the verdict and gives a PD task
-without evidence by its fit the controller's law as its evidence
-(:mod:`taskrec.recognition.regularizer_evidence`: the second-order selection pushes such a task
-when, with it, the motion left follows the law and, without it, does not), but not the stop or
+(:mod:`taskrec.recognition.pd_regularizer`), but it decides the verdict only, not the stop or
 the simplification: its weak-form test has little power against a slow task left out (on ten dev
 draws, as the stop it took recall at σ = 1e-3 from 0.84 to 0.60, and in the simplification it
 dropped a slow CoM at σ = 0). When neither stack holds, the two are compared as the result would

@@ -14,7 +14,6 @@ from taskrec.recognition.evidence import CandidateState, evidence_rank, fit_full
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import RegularizerTest, regularizer_test
-from taskrec.recognition.regularizer_evidence import completing_candidate
 from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 
 #: Shares of the motion closer than this are equal: two candidates that explain the same
@@ -178,8 +177,6 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
         best = best_candidate(
             problem, bases, eligible, lambda: _exclusion_bases(problem, selection.tasks)
         )
-        if best is None and problem.evidence_only:
-            best = completing_candidate(problem, basis, eligible, complexity)
         if best is None:
             selection.criterion = NO_EVIDENCE
             selection.complete = False
