@@ -27,8 +27,11 @@ rule would invent tasks for its motion (an elbow, the torso, a pose of the other
 (:mod:`taskrec.recognition.pd_regularizer`), but it decides the verdict only, not the stop or
 the simplification: its weak-form test has little power against a slow task left out (on ten dev
 draws, as the stop it took recall at σ = 1e-3 from 0.84 to 0.60, and in the simplification it
-dropped a slow CoM at σ = 0). When neither stack holds, the two are compared as the result would
-report them (:func:`taskrec.recognition.pipeline._with_evidence`): the tasks without evidence or
+dropped a slow CoM at σ = 0). Nor is it a PD task's evidence: pushing, when no candidate has
+evidence, one with which the motion left follows the law raised TSID's dev recall by two to
+three points, but it also took an undamped drift (one joint's slow sine, ``Kd`` ≈ 0) for the
+regularizer's pull. When neither stack holds, the two are compared as the result would report
+them (:func:`taskrec.recognition.pipeline._with_evidence`): the tasks without evidence or
 support left out, each stack ordered again without them, since a task's evidence is tested below
 the tasks before it. The second-order stack is kept if it is a second-order hypothesis and
 leaves less of the motion's energy below its tasks than the first-order one. It is one when it
