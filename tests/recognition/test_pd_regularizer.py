@@ -87,6 +87,38 @@ def test_a_free_direction_driven_elsewhere_breaks_the_law() -> None:
     assert tested is not None and tested.residual > 3.0 * tested.allowance
 
 
+def test_an_undamped_oscillation_is_no_damped_pull() -> None:
+    """A free direction that oscillates about ``q_0`` with a damping far too light to show in
+    the motion (``Kd`` = 0.01 s⁻¹: 0.6 % of its amplitude lost in 6 s, as a slow sine that a task
+    left out gives a joint) fits the PD law exactly, with a positive ``Kd``, but the law
+    without damping fits it as well: it is not taken for the regularizer's damped pull."""
+    t = np.arange(0.0, DURATION, DT)
+    free = np.stack([np.cos(0.3 * t), np.sin(0.3 * t), np.zeros_like(t)], axis=1)
+    kd = 0.01
+    # Along the turning direction: f'' + Kd f' + (Kp - ω²) f = 0.
+    f = np.exp(-0.5 * kd * t) * np.sin(np.sqrt(1.0 - 0.3**2 - 0.25 * kd**2) * t)
+    motion = 0.3 * f[:, None] * free
+    tested = pd_law_test(
+        t, np.full(len(t), DT), motion, np.full(3, 1e-6), _turning_projectors(t), THRESHOLDS
+    )
+    assert tested is not None and tested.residual <= tested.allowance
+    assert tested.damping == pytest.approx(kd, abs=2e-3) and tested.stiffness > 0.0
+    assert tested.undamped - tested.residual <= tested.damping_allowance
+    assert not tested.damped
+
+
+def test_a_damped_pull_needs_its_damping() -> None:
+    """Without its damping the law leaves the PD motion's residual many times what noise and
+    kinematics may leave of the free directions' own motion."""
+    t = np.arange(0.0, DURATION, DT)
+    tested = pd_law_test(
+        t, np.full(len(t), DT), _pd_motion(t), np.full(3, 1e-6), _turning_projectors(t), THRESHOLDS
+    )
+    assert tested is not None
+    assert tested.undamped - tested.residual > 10.0 * tested.damping_allowance
+    assert tested.damped
+
+
 def test_the_noise_expectation_is_what_white_noise_gives() -> None:
     """On encoder noise alone (``d = n_t - n_0``), the mean residual over many draws is the
     expectation the allowance is built on (two fitted gains aside)."""

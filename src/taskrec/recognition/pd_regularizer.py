@@ -22,12 +22,16 @@ linear in ``(Kd, Kp)``. ``R`` depends on the configuration only, so ``R'`` and `
 differences of ``R`` on the decision grid; the encoder noise enters through ``d`` alone, white,
 and the residual's noise is computed exactly (:func:`_noise`, the first sample's noise included:
 it is in every ``d``). Least squares gives ``(Kd, Kp)``, and the motion follows a regularizer
-when both are positive (a damped pull towards ``q_0``) and the residual is within
-``significance`` times its noise plus ``floor`` times the energy of the whole motion's ``q̈``
-term (``R = I`` on the joints): the share of a motion that kinematics does not model exactly,
-as the selection's floor, and of the whole motion so that a task left out, whose motion the
-residual then carries, does not raise the allowance with it.
-"""
+when both are positive (a damped pull towards ``q_0``), the damping is needed (the law refitted
+without it, ``Kd = 0``, leaves more residual by more than ``significance`` times the noise plus
+``floor`` times the energy of the free directions' own ``q̈`` term: else an undamped oscillation
+or a slow drift of the free joints, which a task left out gives them, passes for the pull; the
+free directions' energy, not the whole motion's, since the question is what the damping term
+explains of their motion) and the residual is within ``significance`` times its noise plus
+``floor`` times the energy of the whole motion's ``q̈`` term (``R = I`` on the joints): the
+share of a motion that kinematics does not model exactly, as the selection's floor, and of the
+whole motion so that a task left out, whose motion the residual then carries, does not raise the
+allowance with it."""
 
 from __future__ import annotations
 
@@ -53,12 +57,23 @@ class PDLawTest:
         allowance: What noise and kinematics may leave of it.
         stiffness: The least-squares ``Kp`` [1/s²].
         damping: The least-squares ``Kd`` [1/s].
+        undamped: ``Σ_k ‖E_k‖²`` of the law refitted without damping (``Kd = 0``) [rad²/s²].
+        damping_allowance: What noise and kinematics may leave of ``undamped - residual``.
     """
 
     residual: float
     allowance: float
     stiffness: float
     damping: float
+    undamped: float
+    damping_allowance: float
+
+    @property
+    def damped(self) -> bool:
+        """Whether the motion follows a damped pull towards ``q_0``: both gains positive, and
+        the damping needed (module doc)."""
+        needed = self.undamped - self.residual > self.damping_allowance
+        return self.stiffness > 0.0 and self.damping > 0.0 and needed
 
 
 def bumps(t: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -109,11 +124,22 @@ def pd_law_test(
     design = np.stack([velocity.ravel(), position.ravel()], axis=1)
     (damping, stiffness), *_ = np.linalg.lstsq(design, -accel.ravel(), rcond=None)
     residual = float(np.sum((accel.ravel() + design @ np.array([damping, stiffness])) ** 2))
+    undamped = _undamped_residual(design[:, 1], accel.ravel())
     noise = _noise(phi, weights, projectors, sigma, (float(damping), float(stiffness)))
     significance, floor = thresholds
     motion = w[2].T @ displacement  # the whole motion's q̈ term: R = I on the joints
     allowance = significance * noise + floor * float(np.sum(motion**2))
-    return PDLawTest(residual, allowance, float(stiffness), float(damping))
+    damping_allowance = significance * noise + floor * float(np.sum(accel**2))
+    gains = (float(stiffness), float(damping))
+    return PDLawTest(residual, allowance, *gains, undamped, damping_allowance)
+
+
+def _undamped_residual(position: np.ndarray, accel: np.ndarray) -> float:
+    """``Σ_k ‖E_k‖²`` of the law with ``Kd = 0`` and ``Kp`` refitted by least squares
+    (``accel + Kp position`` ≈ 0, both flattened over bumps and joints)."""
+    norm = float(position @ position)
+    stiffness = -float(position @ accel) / norm if norm > 0.0 else 0.0
+    return float(np.sum((accel + stiffness * position) ** 2))
 
 
 def _noise(

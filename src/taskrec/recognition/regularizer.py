@@ -84,7 +84,9 @@ class RegularizerTest:
             motion's energy: what the regularizer is taken to explain when it ``follows``.
         gains: ``(Kp [1/s²], Kd [1/s])`` of a second-order regularizer
             (:mod:`taskrec.recognition.pd_regularizer`); None for the first-order invariant.
-        stable: False for a second-order regularizer whose gains do not pull towards ``q_0``.
+        stable: False for a second-order regularizer whose gains do not pull towards ``q_0``
+            with a damping the motion needs (:attr:`~taskrec.recognition.pd_regularizer.
+            PDLawTest.damped`).
     """
 
     residual: float
@@ -96,7 +98,7 @@ class RegularizerTest:
     @property
     def follows(self) -> bool:
         """True when the configuration keeps the regularizer's invariant (module doc), or its
-        second-order law with stable gains."""
+        second-order law with stable, damped gains."""
         return self.residual <= self.allowance and self.stable
 
 
@@ -180,6 +182,5 @@ def _second_order_test(
     )
     if tested is None:
         return None
-    stable = tested.stiffness > 0.0 and tested.damping > 0.0
     gains = (tested.stiffness, tested.damping)
-    return RegularizerTest(tested.residual, tested.allowance, left, gains, stable)
+    return RegularizerTest(tested.residual, tested.allowance, left, gains, tested.damped)
