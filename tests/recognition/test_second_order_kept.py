@@ -2,8 +2,8 @@
 stack holds: the one that, as reported (tasks without evidence or support left out), leaves
 less of the motion unexplained. Two dev draws of ``benchmarks/recognition.py`` (series 0):
 
-* a TSID motion whose second-order reading has one task without evidence, and whose
-  supported PD tasks explain far more than the first-order reading does;
+* a TSID motion whose second-order reading, its CoM given evidence by the regularizer's law,
+  explains it all, where the first-order reading explains one twentieth;
 * a pink motion (first order) whose second-order reading explains more before the leave-out
   and less after it, since the task it reads as PD without evidence follows the first-order
   law in the first reading;
@@ -24,7 +24,7 @@ import taskrec
 from taskrec.experiments.scenarios import random_scenario, scenario_rng
 from taskrec.experiments.third_party.tsid_controller import generate_tsid, tsid_environment_ready
 from taskrec.motion import Motion
-from taskrec.recognition.result import EXPLAINED, PARTIAL
+from taskrec.recognition.result import EXPLAINED
 from taskrec.robot import Robot
 
 #: Dev series of the benchmark, and its noise levels (numbered as it seeds their noise).
@@ -73,12 +73,12 @@ def pink_result(talos: Robot) -> taskrec.RecognitionResult:
 
 
 def test_tsid_keeps_its_supported_pd_tasks(tsid_result: taskrec.RecognitionResult) -> None:
-    found = {task.name for task in tsid_result.moving}
-    assert found <= TRUE_MOVING
-    assert len(found) >= 3  # the first-order reading kept one task, with 95 % left unexplained
+    # The first-order reading kept one task, with 95 % left unexplained; the CoM, pulled by
+    # TSID's regularizer, has the regularizer's law as its evidence (test_regularizer_evidence).
+    assert {task.name for task in tsid_result.moving} == TRUE_MOVING
     assert all(task.estimate == "pd" for task in tsid_result.moving)
     verdict = tsid_result.verdict
-    assert verdict is not None and verdict.state == PARTIAL and verdict.unexplained < 0.5
+    assert verdict is not None and verdict.state == EXPLAINED
 
 
 def test_pink_keeps_its_first_order_stack(pink_result: taskrec.RecognitionResult) -> None:

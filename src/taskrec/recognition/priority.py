@@ -54,8 +54,9 @@ def order(
             feasible.append(cand)
             continue
         top = cand.top is not None and cand.top.consistent
-        # A second-order task its own fit explains is realized exactly: the top group too.
-        top = top or (is_second_order(cand) and fit_full(cand))
+        # A second-order task is one of an inverse-dynamics QP's weighted level, realized to
+        # the weights' ratio: the top group too, with its PD fit's gains.
+        top = top or is_second_order(cand)
         (feasible if top else others).append(cand)
     for cand in feasible:
         estimates[cand.name] = _top_estimate(cand)
@@ -77,9 +78,11 @@ def order(
 
 
 def _top_estimate(cand: CandidateState) -> Estimate:
-    """Estimate of a task of the top group: its exponential fit when that explains it fully,
-    else (a task the controller damps) the controller-law least squares."""
-    if cand.moving and not fit_full(cand) and cand.top is not None and cand.top.gain > 0:
+    """Estimate of a task of the top group: its exponential fit when that explains it fully, or
+    its PD fit for a second-order task, else (a task the controller damps) the controller-law
+    least squares."""
+    damped = not fit_full(cand) and not is_second_order(cand)
+    if cand.moving and damped and cand.top is not None and cand.top.gain > 0:
         return Estimate(1, cand.top.gain, cand.top.final, "hierarchy")
     return _fit_estimate(cand)
 

@@ -24,28 +24,31 @@ leaves below its tasks: an inverse-dynamics controller's posture regularizer is 
 (TSID's), which keeps no invariant (:mod:`taskrec.recognition.regularizer`), and the paper's
 rule would invent tasks for its motion (an elbow, the torso, a pose of the other hand, fitted to
 1e-3 at best). Its PD law does hold where the tasks leave the joints free
-(:mod:`taskrec.recognition.pd_regularizer`), but it decides the verdict only, not the stop or
-the simplification: its weak-form test has little power against a slow task left out (on ten dev
-draws, as the stop it took recall at σ = 1e-3 from 0.84 to 0.60, and in the simplification it
-dropped a slow CoM at σ = 0). Nor is it a PD task's evidence: pushing, when no candidate has
-evidence, one with which the motion left follows the law raised TSID's dev recall by two to
-three points, but it also took an undamped drift (one joint's slow sine, ``Kd`` ≈ 0) for the
-regularizer's pull. When neither stack holds, the two are compared as the result would report
-them (:func:`taskrec.recognition.pipeline._with_evidence`): the tasks without evidence or
-support left out, each stack ordered again without them, since a task's evidence is tested below
-the tasks before it. The second-order stack is kept if it is a second-order hypothesis and
-leaves less of the motion's energy below its tasks than the first-order one. It is one when it
-reports a PD task and either each of its tasks had evidence as selected, or each moving task it
-reports is a PD one: one controller runs one order, and a reading that mixes exponentials and PD
-fits once a task without evidence is left out is the first-order hypothesis with a PD fit's
-flexibility (two poles, a free initial velocity) standing in for the damping it does not model
-(our own SoT's damped tasks at σ = 1e-3 read so gave a head orientation, the CoM and a hands'
-relative position that no controller ran). Compared before the leave-out, a TSID motion's
-second-order reading with one task without evidence (a hand's pose, 1 - R² = 9e-4 under its PD
-fit) was refused though its other PD tasks explain four fifths of the motion and the first-order
-reading one twentieth. A partial stack of supported tasks then says more than a complete one of
-invented tasks. (Without a second-order task left it is the first-order hypothesis with tasks
-left out, and the first-order stack stands.)
+(:mod:`taskrec.recognition.pd_regularizer`), and it decides the verdict and gives a PD task
+without evidence by its fit the controller's law as its evidence
+(:mod:`taskrec.recognition.regularizer_evidence`: the second-order selection pushes such a task
+when, with it and the holds its motion makes eligible, the motion left follows the law with a
+damping it needs, and without it does not; the simplification lets such a fit merge two tasks or
+stand for a look-alike while the law holds), but not the stop or the simplification's drop test:
+its weak-form test has little power against a slow task left out (on ten dev draws, as the stop
+it took recall at σ = 1e-3 from 0.84 to 0.60, and in the simplification it dropped a slow CoM at
+σ = 0). Without the damping required, the law's evidence took an undamped drift (one joint's
+slow sine, ``Kd`` ≈ 0) for the regularizer's pull. When neither stack holds, the two are
+compared as the result would report them (:func:`taskrec.recognition.pipeline._with_evidence`):
+the tasks without evidence or support left out, each stack ordered again without them, since a
+task's evidence is tested below the tasks before it. The second-order stack is kept if it is a
+second-order hypothesis and leaves less of the motion's energy below its tasks than the
+first-order one. It is one when it reports a PD task and either each of its tasks had evidence
+as selected, or each moving task it reports is a PD one: one controller runs one order, and a
+reading that mixes exponentials and PD fits once a task without evidence is left out is the
+first-order hypothesis with a PD fit's flexibility (two poles, a free initial velocity) standing
+in for the damping it does not model (our own SoT's damped tasks at σ = 1e-3 read so gave a head
+orientation, the CoM and a hands' relative position that no controller ran). Compared before the
+leave-out, a TSID motion's second-order reading with one task without evidence (a hand's pose, 1
+- R² = 9e-4 under its PD fit) was refused though its other PD tasks explain four fifths of the
+motion and the first-order reading one twentieth. A partial stack of supported tasks then says
+more than a complete one of invented tasks. (Without a second-order task left it is the
+first-order hypothesis with tasks left out, and the first-order stack stands.)
 
 A second-order task does not follow the first-order controller law that
 :mod:`taskrec.recognition.law` tests, so it is placed by its own fit: when its PD fit explains

@@ -14,6 +14,7 @@ from taskrec.recognition.evidence import CandidateState, evidence_rank, fit_full
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import RegularizerTest, regularizer_test
+from taskrec.recognition.regularizer_evidence import completing_candidate
 from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 
 #: Shares of the motion closer than this are equal: two candidates that explain the same
@@ -108,6 +109,30 @@ def best_candidate(
     return max(eligible, key=lambda item: item[1])
 
 
+def _pushed_next(
+    problem: Problem, free: list[CandidateState]
+) -> Callable[[proj.NullSpace, CandidateState], proj.NullSpace]:
+    """``then(basis, pushed)``: ``basis`` with the candidates of ``free`` (``pushed`` aside)
+    that the selection would push next, one at a time, as :func:`best_candidate` does: while
+    some hold or candidate its model explains is eligible below it, the simplest, then the one
+    explaining the most (for :func:`~taskrec.recognition.regularizer_evidence.
+    completing_candidate`)."""
+
+    def then(basis: proj.NullSpace, pushed: CandidateState) -> proj.NullSpace:
+        left = [c for c in free if c is not pushed and evidence_rank(c) == 0]
+        while left:
+            u = proj.coordinates(basis, problem.v)
+            eligible, _ = _eligible(problem, basis, u, left)
+            if not eligible:
+                return basis
+            cand = min(eligible, key=lambda item: (complexity(item[0]), -item[1]))[0]
+            left.remove(cand)
+            basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+        return basis
+
+    return then
+
+
 def _eligible(
     problem: Problem, basis: proj.NullSpace, u: np.ndarray, free: list[CandidateState]
 ) -> tuple[list[tuple[CandidateState, float]], dict[str, float]]:
@@ -177,6 +202,11 @@ def select(problem: Problem, pool: list[CandidateState]) -> Selection:
         best = best_candidate(
             problem, bases, eligible, lambda: _exclusion_bases(problem, selection.tasks)
         )
+        if best is None and problem.evidence_only:
+            left = [c for c in pool if c.name not in chosen]
+            best = completing_candidate(
+                problem, basis, eligible, left, complexity, _pushed_next(problem, left)
+            )
         if best is None:
             selection.criterion = NO_EVIDENCE
             selection.complete = False

@@ -41,6 +41,7 @@ from taskrec.recognition.hold_swap import holds_instead
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import regularizer_test
+from taskrec.recognition.second_order import is_second_order
 from taskrec.recognition.selection import complexity
 from taskrec.tasks.frame import DEFAULT_ROWS as FRAME_ROWS
 
@@ -171,6 +172,7 @@ def frame_look_alikes(
     of the uncontrolled target rotation, and so do two fits neither of which explains its
     feature (:func:`_scores_decide`); either way the other is listed as its alternative."""
     tasks = list(tasks)
+    regularized = _follows_pd_regularizer(problem, tasks)
     for cand in list(tasks):
         key = _look_alike_key(cand)
         if key is None or not cand.moving or not _contains(tasks, cand):
@@ -179,7 +181,9 @@ def frame_look_alikes(
             other_key = _look_alike_key(other)
             if other_key is None or other_key[1] != key[1] or other_key[0] == key[0]:
                 continue
-            if not other.moving or not _acceptable(other, tasks):
+            if not other.moving:
+                continue
+            if not (_acceptable(other, tasks) or _pd_by_law(other, tasks, regularized)):
                 continue
             i = next(k for k, c in enumerate(tasks) if c is cand)
             trial = [*tasks[:i], other, *tasks[i + 1 :]]
@@ -187,9 +191,10 @@ def frame_look_alikes(
                 if _tied(other, cand) and explained_without(problem, cand, trial):
                     _add_alternative(cand, other)  # a tie kept by ``cand``: both reported
                 continue
-            if explained_without(problem, cand, trial):
+            if explained_without(problem, cand, trial) and _law_kept(problem, other, trial):
                 _take_place(other, cand)
                 _inherit_alternatives(other, cand, _tied(other, cand))
+                other.law_at_selection = other.law_at_selection or not fully_explained(other)
                 tasks = trial
                 break
     return tasks
@@ -308,9 +313,30 @@ def drop_redundant(
 
 def explained_without(problem: Problem, cand: CandidateState, rest: list[CandidateState]) -> bool:
     """True when ``rest`` accounts for the motion of ``cand``: it is redundant
-    (:func:`redundant`), or a weighted QP's posture regularizer explains what it adds
-    (:func:`regularized_without`)."""
-    return redundant(problem, cand, rest) or regularized_without(problem, cand, rest)
+    (:func:`redundant`) and takes no regularizer's motion away (:func:`keeps_regularizer`), or
+    a weighted QP's posture regularizer explains what it adds (:func:`regularized_without`)."""
+    if redundant(problem, cand, rest):
+        return keeps_regularizer(problem, cand, rest)
+    return regularized_without(problem, cand, rest)
+
+
+def keeps_regularizer(problem: Problem, cand: CandidateState, rest: list[CandidateState]) -> bool:
+    """False when below ``rest`` with ``cand`` the motion keeps a weighted QP's posture
+    regularizer's invariant (:mod:`taskrec.recognition.regularizer`) and below ``rest`` alone it
+    does not. The selection may stop on that invariant with more motion left than its floor
+    (the regularizer's own motion), and :func:`redundant` measures what ``cand`` explains
+    against that floor: a hold (which explains nothing and blocks the directions the
+    regularizer would have moved) or a task whose motion is under the floor could then go and
+    leave the motion explained by nothing (a CoM held on three axes shrunk to two, the third
+    free to a regularizer that did not move it). Every change of the simplification must leave
+    the motion as explained as the selection left it."""
+    if problem.regularizer is None:
+        return True
+    with_it = regularizer_test(problem, problem.regularizer, problem.remaining([*rest, cand])[2])
+    if with_it is None or not with_it.follows:
+        return True
+    without = regularizer_test(problem, problem.regularizer, problem.remaining(rest)[2])
+    return without is not None and without.follows
 
 
 def regularized_without(problem: Problem, cand: CandidateState, rest: list[CandidateState]) -> bool:
@@ -376,21 +402,56 @@ def _merge_once(
     problem: Problem, pool: list[CandidateState], tasks: list[CandidateState]
 ) -> list[CandidateState] | None:
     """``tasks`` with the first mergeable pair merged (:func:`merge_pairs`), or None."""
+    regularized = _follows_pd_regularizer(problem, tasks)
     for first, second in itertools.combinations(list(tasks), 2):
         union = anchors(first) | anchors(second)
         for other in pool:
-            if not _acceptable(other, tasks) or anchors(other) != union:
+            if anchors(other) != union:
+                continue
+            if not (_acceptable(other, tasks) or _pd_by_law(other, tasks, regularized)):
                 continue
             if other.series.dim > first.series.dim + second.series.dim:
                 continue
             if model_size(other) > model_size(first) + model_size(second):
                 continue
             trial = [c for c in tasks if c is not first and c is not second] + [other]
-            if redundant(problem, first, trial) and redundant(problem, second, trial):
+            both = redundant(problem, first, trial) and redundant(problem, second, trial)
+            if both and _law_kept(problem, other, trial):
                 other.explained = first.explained + second.explained
                 other.selected = min(first.selected, second.selected)
+                other.law_at_selection = other.law_at_selection or not fully_explained(other)
                 return trial
     return None
+
+
+def _follows_pd_regularizer(problem: Problem, tasks: list[CandidateState]) -> bool:
+    """Whether below ``tasks``, a second-order stack, the motion follows an inverse-dynamics
+    QP's posture regularizer's PD law (:mod:`taskrec.recognition.pd_regularizer`) and not a
+    kinematic QP's invariant."""
+    if problem.regularizer is None or not any(is_second_order(c) for c in tasks):
+        return False
+    basis = problem.remaining(tasks)[2]
+    test = regularizer_test(problem, problem.regularizer, basis, second_order=True)
+    return test is not None and test.gains is not None and test.follows
+
+
+def _law_kept(problem: Problem, other: CandidateState, trial: list[CandidateState]) -> bool:
+    """Whether ``other``, brought into ``trial``, has evidence there: a hold or a fit down to the
+    noise, or the regularizer's PD law still holding below ``trial``, and a kinematic QP's
+    invariant not (:func:`_follows_pd_regularizer`: with it, the stack is a first-order one, and
+    a kinematic QP's free joints, left still, follow any PD law towards ``q_0``)."""
+    return _acceptable(other, []) or _follows_pd_regularizer(problem, trial)
+
+
+def _pd_by_law(other: CandidateState, tasks: list[CandidateState], regularized: bool) -> bool:
+    """Whether ``other``, a PD fit not explained down to the noise, may take the place of tasks
+    of ``tasks`` (merge two, or stand for a look-alike) when the motion below them follows the
+    regularizer's PD law (``regularized``). A task of an inverse-dynamics QP's weighted level is
+    pulled by that regularizer, so its fit keeps ``1 - R²`` above the floor (1e-5 to 1e-4); its
+    evidence is the controller's law, as for the selection
+    (:mod:`taskrec.recognition.regularizer_evidence`), and a replacement that makes the tasks
+    it replaces redundant leaves the same rows, so the law still holds below it."""
+    return regularized and is_second_order(other) and all(c.name != other.name for c in tasks)
 
 
 # --- pass 3: shrink ----------------------------------------------------------------------------

@@ -1,0 +1,90 @@
+"""A second-order task's evidence from the law of the controller around it: with it, the motion
+left follows an inverse-dynamics QP's posture regularizer (:mod:`taskrec.recognition.
+pd_regularizer`), and without it, it does not.
+
+A task of TSID's weighted level is realized to the weights' ratio only: the regularizer pulls
+it, and its PD fit leaves ``1 - R²`` of 1e-5 to 1e-4 (a CoM, an elbow's position, a hand's
+pose), above :data:`~taskrec.recognition.evidence.SCORE_FLOOR`, so it has no evidence by its
+model, and the second-order selection, which pushes only candidates with evidence, stops without
+it. The controller's law still tells: below the true stack the joints the tasks leave free
+follow the regularizer's PD law exactly, and with a moving task missing its motion is in those
+directions and breaks the law. So when the law fails below the tasks selected so far, a PD
+candidate below which (with them, and with the holds the selection would push next: a feature
+the task's motion drags along unless held) it holds, with a damping the motion needs
+(:attr:`~taskrec.recognition.pd_regularizer.PDLawTest.damped`: else a joint's undamped slow
+oscillation, which a task left out gives it, would pass for the pull), is pushed, with the
+controller's law as its evidence (``law_at_selection``, as a first-order task that follows the
+stack of tasks' law below the tasks before it); among several, the simplest, then the one whose
+residual is the smallest share of its allowance. Not when a kinematic QP's invariant holds with
+it: a first-order regularizer leaves the free joints still, so its motion follows any PD law
+towards ``q_0`` as well (on pink's dev draws at σ = 0, a hand's decoupled pose was pushed so in
+place of its orientation).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from taskrec.recognition import projection as proj
+from taskrec.recognition.evidence import CandidateState
+from taskrec.recognition.problem import Problem
+from taskrec.recognition.regularizer import regularizer_test
+from taskrec.recognition.second_order import is_second_order
+
+
+def completing_candidate(
+    problem: Problem,
+    basis: proj.NullSpace,
+    eligible: list[tuple[CandidateState, float]],
+    holds: list[CandidateState],
+    rank: Callable[[CandidateState], int],
+    then: Callable[[proj.NullSpace, CandidateState], proj.NullSpace],
+) -> tuple[CandidateState, float] | None:
+    """The hold of ``holds`` (still features not selected) or the eligible ``(candidate,
+    explained energy)`` with a PD fit below which, with the tasks of ``basis``, the motion left
+    follows the PD law of the posture regularizer, when below ``basis`` alone it does not
+    (module doc; sets a moving one's ``law_at_selection``); None otherwise. A hold explains no
+    motion, so the selection never finds it eligible unless a task's motion drags its feature;
+    its evidence here is the law: the regularizer would have moved the feature, and it stayed.
+    ``then(b, c)`` is the null space ``b`` once the candidates with evidence that the selection
+    would push next, with ``c`` pushed, are in (a hold the task's motion makes eligible: it
+    blocks directions the regularizer would have moved). Among several, holds first (no
+    parameters), then the simplest by ``rank`` (Occam, as the selection), with the fewest
+    components, and the one whose residual is the smallest share of its allowance."""
+    if problem.regularizer is None:
+        return None
+    now = regularizer_test(problem, problem.regularizer, basis, second_order=True)
+    if now is None or now.follows:
+        return None
+    tried = [(cand, 0.0) for cand in holds if not cand.moving]
+    tried += [item for item in eligible if is_second_order(item[0])]
+    found = []
+    for index, (cand, _) in enumerate(tried):
+        ratio = _pd_law_ratio(problem, basis, cand, then)
+        if ratio is not None:
+            found.append((cand.moving, rank(cand), cand.series.dim, ratio, index))
+    if not found:
+        return None
+    best = tried[min(found)[-1]]
+    best[0].law_at_selection = best[0].moving
+    return best
+
+
+def _pd_law_ratio(
+    problem: Problem,
+    basis: proj.NullSpace,
+    cand: CandidateState,
+    then: Callable[[proj.NullSpace, CandidateState], proj.NullSpace],
+) -> float | None:
+    """Residual over allowance of the regularizer's PD law once ``cand`` is added to the tasks
+    of ``basis``, and those with evidence the selection would push after it (``then``), when
+    that law holds there and a kinematic QP's invariant does not (that one would make the stack
+    a first-order one, :mod:`taskrec.recognition.regularizer`); None otherwise."""
+    below = then(proj.reduce(basis, proj.row_space(cand.series.jacobians, basis)), cand)
+    first = regularizer_test(problem, problem.regularizer, below)
+    if first is None or first.follows:
+        return None
+    second = regularizer_test(problem, problem.regularizer, below, second_order=True)
+    if second is None or second.gains is None or not second.follows:
+        return None
+    return second.residual / max(second.allowance, 1e-300)
