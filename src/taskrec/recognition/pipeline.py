@@ -298,12 +298,14 @@ def _first_or_second_order(
 ) -> tuple[LawEstimate | None, _Stack]:
     """The stack recognized first order, or, when that one does not hold, second order
     (:mod:`taskrec.recognition.second_order`: the PD fits of ``observed``'s candidates where
-    their evidence prefers them, and only tasks with evidence) when that one holds, or when
-    it is a second-order hypothesis (:func:`_second_order_reading`) and, as it will be
-    reported (:func:`_reported_left`), leaves less of the motion unexplained than the
-    first-order stack as reported; with its damping law. ``observed`` None (a temporal model
-    other than the exponential) keeps the first order. A refused second-order reading puts
-    the first-order stack's bookkeeping back (:mod:`taskrec.recognition.bookkeeping`)."""
+    their evidence prefers them, and only tasks with evidence) when that one holds, or when it
+    is a second-order hypothesis (:func:`_second_order_reading`) and, as it will be reported
+    (:func:`_reported_left`), leaves less of the motion unexplained than the first-order stack
+    as reported, by more than the settings' ``floor`` (what kinematics does not model exactly:
+    two readings that both leave less than that explain the motion alike, and the first order,
+    the paper's, stays); with its damping law. ``observed`` None (a temporal model other than
+    the exponential) keeps the first order. A refused second-order reading puts the first-order
+    stack's bookkeeping back (:mod:`taskrec.recognition.bookkeeping`)."""
     first = _under_law(problem, pool, variants)
     if observed is None or _stack_holds(problem, first[1]):
         return first
@@ -321,8 +323,9 @@ def _first_or_second_order(
     if _stack_holds(problem, second[1]):
         return second
     reported, second_left = _reported_left(problem, second[1], observed)
-    if _second_order_reading(problem, second[1][1], reported) and second_left < first_left:
-        return second  # less motion left without evidence
+    less = second_left < first_left - problem.settings.floor  # significantly less left
+    if _second_order_reading(problem, second[1][1], reported) and less:
+        return second
     bookkeeping.restore(problem, kept)  # the first order, as recognized
     return first
 
