@@ -23,9 +23,12 @@ function from a task list to a task list, make the set minimal and simple:
 4. :func:`better_fits`: replace a moving task by a look-alike its model fits
    :data:`BETTER_FIT` times better, with the holds of still features that look-alike needs.
 
-Every change must leave the motion explained, and a candidate brought in must be a hold or be
-explained down to the noise. A candidate that takes a task's place takes its bookkeeping
-(``explained``, ``selected``).
+Every change must leave the motion explained, and no change may break a posture regularizer's
+invariant the selection stopped on (:func:`keeps_regularizer`). A candidate brought in must be
+a hold or be explained down to the noise, or, in passes 0 and 2 below a second-order stack whose
+motion left follows an inverse-dynamics QP's regularizer, a PD fit with which that law still
+holds (:func:`_pd_by_law`, :func:`_law_kept`). A candidate that takes a task's place takes its
+bookkeeping (``explained``, ``selected``).
 """
 
 from __future__ import annotations
