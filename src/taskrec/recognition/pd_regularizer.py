@@ -87,6 +87,12 @@ def bumps(t: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return u**4, -8.0 * x * u**3 * rate, (-8.0 * u**3 + 48.0 * x**2 * u**2) * rate**2
 
 
+def long_enough(t: np.ndarray) -> bool:
+    """Whether decision times ``t`` [s] span two bumps, the shortest motion the test is made
+    on (a shorter one has too few bumps to fit two gains against)."""
+    return float(t[-1] - t[0]) >= 2.0 * BUMP_WIDTH
+
+
 def free_projector(basis: proj.NullSpace, unseen: np.ndarray) -> np.ndarray:
     """``R(t)``, the projector onto the range of ``S Z(t)``, shape ``(T, nv, nv)``: the
     directions of the actuated joints that the tasks of ``basis`` leave free (``S`` zeroes the
@@ -110,8 +116,8 @@ def pd_law_test(
     weights ``weights`` [s], joint displacements ``displacement`` ``S d`` [rad] (``(T, nv)``),
     encoder noise σ per tangent coordinate ``sigma`` [rad] (``(nv,)``, 0 where not seen), the
     projectors ``free`` (:func:`free_projector`) and ``thresholds`` = (significance, floor).
-    None for a motion shorter than two bumps."""
-    if float(t[-1] - t[0]) < 2.0 * BUMP_WIDTH:
+    None for a motion shorter than two bumps (:func:`long_enough`)."""
+    if not long_enough(t):
         return None
     phi = bumps(t, BUMP_WIDTH)
     turning = (free, np.gradient(free, t, axis=0))

@@ -46,7 +46,7 @@ import numpy as np
 
 from taskrec.recognition import projection as proj
 from taskrec.recognition.observation import Observation
-from taskrec.recognition.pd_regularizer import free_projector, pd_law_test
+from taskrec.recognition.pd_regularizer import free_projector, long_enough, pd_law_test
 from taskrec.recognition.problem import Problem
 from taskrec.robot import Robot
 
@@ -172,6 +172,8 @@ def _second_order_test(
     """The PD law's weak-form test (:mod:`taskrec.recognition.pd_regularizer`) below the tasks
     of ``basis``, the motion they leave being the share ``left``."""
     settings = problem.settings
+    if not long_enough(regularizer.times):
+        return None
     tested = pd_law_test(
         regularizer.times,
         problem.weights,
