@@ -13,6 +13,12 @@ from taskrec.recognition.result import RecognitionResult
 
 FEET = ["left_foot", "right_foot"]
 
+#: Dev draw 6 of ``benchmarks/recognition.py`` (series 0): its true moving tasks, the same for
+#: every generator (torso and neck postures, both hands' orientations, the CoM).
+DEV_DRAW_6_MOVING = frozenset(
+    {"posture:torso", "posture:neck", "orientation:left_hand", "orientation:right_hand", "com"}
+)
+
 
 def simulate_tasks(
     robot: taskrec.Robot, tasks: list[dict[str, Any]], noise: float = 0.0, duration: float = 3.0

@@ -7,6 +7,7 @@ and the verdict was partial). Needs TSID's environment."""
 from __future__ import annotations
 
 import pytest
+from _recognition_cases import DEV_DRAW_6_MOVING
 
 import taskrec
 from taskrec.experiments.scenarios import random_scenario, scenario_rng
@@ -15,13 +16,7 @@ from taskrec.recognition.result import EXPLAINED
 from taskrec.robot import Robot
 
 DRAW = 6
-TRUE_MOVING = {
-    "posture:torso",
-    "posture:neck",
-    "orientation:left_hand",
-    "orientation:right_hand",
-    "com",
-}
+TRUE_MOVING = DEV_DRAW_6_MOVING
 
 
 @pytest.fixture(scope="module")

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _recognition_cases import DEV_DRAW_6_MOVING
 
 import taskrec
 from taskrec.experiments.scenarios import random_scenario, scenario_rng
@@ -29,16 +30,9 @@ from taskrec.robot import Robot
 
 #: Dev series of the benchmark, and its noise levels (numbered as it seeds their noise).
 SERIES, SIGMAS = 0, (0.0, 1e-4, 1e-3)
-#: Draw 6's true moving tasks, the same for both generators: torso and neck postures, both
-#: hands' orientations, the CoM.
+#: Draw 6 and its true moving tasks, the same for both generators.
 DRAW = 6
-TRUE_MOVING = {
-    "posture:torso",
-    "posture:neck",
-    "orientation:left_hand",
-    "orientation:right_hand",
-    "com",
-}
+TRUE_MOVING = DEV_DRAW_6_MOVING
 
 
 #: The draw of our own SoT whose torso position task is damped (smallest singular value of its
