@@ -124,13 +124,10 @@ class _Problem:
     def fix_rotation(self, start: pin.SE3) -> None:
         """Prepare the errors of the targets ``(R_s, p_s + δp)``: the translation rows of
         ``log6(M*⁻¹ M)`` are ``V⁻¹(θ) R*ᵀ (p - p*)`` with ``θ = log3(R*ᵀ R)``, which does not
-        depend on ``p*``, so they are linear in ``δp``. ``V⁻¹(θ_k)`` is read once per sample
-        from Pinocchio's ``log6`` of the unit translations."""
+        depend on ``p*``, so they are linear in ``δp``. ``V(θ)`` is SO(3)'s left Jacobian,
+        whose inverse is the transpose of the right one's, Pinocchio's ``Jlog3``."""
         relative = start.rotation.T @ self.path.rotations
-        units = np.eye(3)
-        inverse = np.array(
-            [[pin.log6(pin.SE3(r, units[i])).linear for i in range(3)] for r in relative]
-        ).transpose(0, 2, 1)  # V⁻¹(θ_k): its columns are the images of the unit translations
+        inverse = np.array([pin.Jlog3(r) for r in relative]).transpose(0, 2, 1)  # V⁻¹(θ_k)
         self.coupling = inverse @ start.rotation.T
         offsets = self.path.translations - start.translation
         self.at_start = (self.coupling @ offsets[:, :, None])[:, :, 0]
@@ -155,14 +152,43 @@ class _Problem:
         amplitude = decay @ errors / max(float(decay @ decay), 1e-300)
         return (errors - decay[:, None] * amplitude[None, :]).ravel() / self.scale
 
+    def translation_jacobian(self, x: np.ndarray) -> np.ndarray:
+        """∂ :meth:`residual` / ∂x with the rotation fixed (:meth:`fix_rotation`), shape
+        ``(T m, 4)`` for ``x = (δp, log λ)``.
+
+        The errors ``e = e_s - C δp`` are linear in the shift, so with ``d = exp(-λ t)`` and
+        the residual ``r = (e - d Aᵀ) / scale``, ``A = eᵀd / dᵀd``:
+        ``∂r/∂δp = -(C - d (dᵀC) / dᵀd) / scale`` and
+        ``∂r/∂log λ = -(d' Aᵀ + d A'ᵀ) / scale`` with ``d' = -λ t d`` (0 where the rate is held
+        at an end of :data:`LOG_RATE_RANGE`)."""
+        assert self.coupling is not None
+        errors = self.translated_errors(x[:3])
+        assert errors is not None
+        rows = self.coupling[:, list(self.dims), :]  # C: (T, m, 3)
+        rate = _rate(x[-1])
+        decay = np.exp(-rate * self.t)
+        norm = max(float(decay @ decay), 1e-300)
+        amplitude = decay @ errors / norm
+        along = np.einsum("t,tmi->mi", decay, rows) / norm
+        d_shift = -(rows - decay[:, None, None] * along[None])
+        inside = float(LOG_RATE_RANGE[0] < x[-1] < LOG_RATE_RANGE[1])
+        d_decay = -rate * self.t * decay * inside
+        d_amplitude = d_decay @ errors / norm - amplitude * 2.0 * float(decay @ d_decay) / norm
+        d_rate = -(d_decay[:, None] * amplitude[None, :] + decay[:, None] * d_amplitude[None, :])
+        jac = np.concatenate([d_shift, d_rate[:, :, None]], axis=2)
+        return jac.reshape(-1, 4) / self.scale
+
     def solve(self, start: pin.SE3, rate: float, translate: bool, turn: bool) -> FrameTarget:
         """The least-squares target and rate from ``start`` and ``rate`` [1/s], with the
-        translation (``translate``) and the rotation (``turn``) free."""
+        translation (``translate``) and the rotation (``turn``) free: with the rotation fixed
+        the Jacobian is analytic (:meth:`translation_jacobian`), else finite differences."""
         x0 = np.zeros(3 * (translate + turn) + 1)
         x0[-1] = np.log(max(rate, 1e-6))
+        analytic = translate and not turn and self.coupling is not None
         result = least_squares(
             lambda x: self.residual(start, translate, turn, x),
             x0,
+            jac=self.translation_jacobian if analytic else "2-point",
             method="lm",
             max_nfev=MAX_EVALUATIONS,
         )
