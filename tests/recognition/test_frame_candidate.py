@@ -217,3 +217,27 @@ def test_translated_targets_give_the_log6_errors() -> None:
     shift = rng.normal(scale=0.1, size=3)
     moved = pin.SE3(start.rotation, start.translation + shift)
     np.testing.assert_allclose(fit.translated_errors(shift), fit.errors(moved), atol=1e-12)
+
+
+def test_translation_jacobian_is_the_residuals_derivative() -> None:
+    """The analytic Jacobian of the translation-only least squares equals central differences
+    of its residual, in the shift and in the log-rate."""
+    from taskrec.recognition.frame_fit import _Problem
+
+    rng = np.random.default_rng(9)
+    samples = 40
+    rotations = np.array([pin.exp3(rng.normal(scale=0.6, size=3)) for _ in range(samples)])
+    path = FramePath(rotations, rng.normal(size=(samples, 3)), np.zeros((samples, 6, 4)))
+    start = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+    fit = _Problem(np.linspace(0.0, 1.0, samples), path, (0, 2), 0.7)
+    fit.fix_rotation(start)
+    x = np.array([0.05, -0.02, 0.03, np.log(2.5)])
+    step = 1e-6
+    numeric = np.column_stack(
+        [
+            (fit.residual(start, True, False, x + h) - fit.residual(start, True, False, x - h))
+            / (2 * step)
+            for h in np.eye(4) * step
+        ]
+    )
+    np.testing.assert_allclose(fit.translation_jacobian(x), numeric, rtol=1e-6, atol=1e-8)
