@@ -131,11 +131,7 @@ def _reported_gain(gain: float | None, periods: tuple[float, float] | None) -> f
 def remaining_history(problem: Problem, ordered: list[CandidateState]) -> list[float]:
     """``∫‖P q̇‖² dt / ∫‖q̇‖² dt`` after the prior constraints and after each task of
     ``ordered`` in turn (``len(ordered) + 1`` shares)."""
-    shares = []
-    basis = problem.basis0
-    shares.append(proj.energy(problem.weights, proj.coordinates(basis, problem.v)) / problem.total)
-    for cand in ordered:
-        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
-        u = proj.coordinates(basis, problem.v)
-        shares.append(proj.energy(problem.weights, u) / problem.total)
-    return shares
+    return [
+        proj.energy(problem.weights, proj.coordinates(basis, problem.v)) / problem.total
+        for basis in problem.levels(ordered)
+    ]

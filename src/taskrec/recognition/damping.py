@@ -89,13 +89,13 @@ def _levels(
     problem: Problem, ordered: list[CandidateState]
 ) -> list[tuple[CandidateState, proj.NullSpace]]:
     """Each moving task of ``ordered`` with the null space of the tasks before it."""
-    levels = []
-    basis = problem.basis0
-    for cand in ordered:
-        if cand.moving and not is_second_order(cand):  # a PD task follows no first-order law
-            levels.append((cand, basis))
-        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
-    return levels
+    bases = problem.levels(ordered)
+    # A PD task follows no first-order law.
+    return [
+        (cand, basis)
+        for cand, basis in zip(ordered, bases[:-1], strict=True)
+        if cand.moving and not is_second_order(cand)
+    ]
 
 
 def unsupported(

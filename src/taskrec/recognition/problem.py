@@ -88,6 +88,11 @@ class Problem:
     _smoothed: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = field(
         default_factory=dict, repr=False
     )
+    #: The null spaces above each task of a priority order (:meth:`levels`), keyed by the
+    #: Jacobians' identities in that order; each entry keeps those Jacobians alive.
+    _levels: dict[tuple[int, ...], tuple[tuple[np.ndarray, ...], list[proj.NullSpace]]] = field(
+        default_factory=dict, repr=False
+    )
 
     def smoothed(self, values: np.ndarray) -> np.ndarray:
         """``values`` ``(T, m)`` through the Savitzky–Golay filter of the velocities
@@ -134,6 +139,22 @@ class Problem:
         if tasks:
             self._chains[key] = (self._chains[key][0], basis, out)
         return out
+
+    def levels(self, tasks: Sequence[HasSeries]) -> list[proj.NullSpace]:
+        """The null space each task of ``tasks`` (priority order) acts in, that of the prior
+        constraints and the tasks before it, then the one all of them leave
+        (``len(tasks) + 1`` null spaces). Kept per order, since the verdict, the law's estimate
+        and the result's history ask for the same stack several times."""
+        key = tuple(id(task.series.jacobians) for task in tasks)
+        found = self._levels.get(key)
+        if found is not None:
+            return found[1]
+        bases = [self.basis0]
+        for task in tasks:
+            basis = bases[-1]
+            bases.append(proj.reduce(basis, proj.row_space(task.series.jacobians, basis)))
+        self._levels[key] = (tuple(task.series.jacobians for task in tasks), bases)
+        return bases
 
     def explains(self, cand: HasSeries, basis: proj.NullSpace) -> bool:
         """True when ``cand`` would remove a significant part of the motion left by ``basis``."""
