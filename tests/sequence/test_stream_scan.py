@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import cast
 
 from taskrec.sequence.segmenter import Segmenter
@@ -23,10 +24,11 @@ def _scan(candidates: list[int], made: list[int]) -> Scan:
         settle=30,
         gap=60,
         need=20,
-        testable=80,
         confirm=0.75,
         candidates=candidates,
         make_run=make_run,
+        # ``testable``: settle + need + the law window + half = 80 samples
+        detector=cast(Segmenter, SimpleNamespace(law_window=18)),
     )
 
 

@@ -7,6 +7,7 @@ candidate switches, each piece's stack, and the test that keeps or drops a switc
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
@@ -26,8 +27,9 @@ from taskrec.sequence.settings import SegmentationSettings
 from taskrec.sequence.switches import (
     MIN_HALF_WINDOW,
     break_statistic,
-    candidate_switches,
     exceedance,
+    exceedance_peaks,
+    place_peaks,
 )
 from taskrec.tasks import build_task
 from taskrec.velocity import differences_noise, forward_differences, smoothing_window
@@ -72,7 +74,8 @@ class Segmenter:
         half: Half-width of the break statistic's long windows [samples].
         raw: Forward-difference joint velocities, shape ``(T, nv)`` (last row repeated).
         sigma_raw: Their noise σ per joint [rad/s], shape ``(nv,)``.
-        law_window: Averaging window of the law-break test [samples].
+        law_window: Averaging window of the law-break test [samples] (computed when first
+            read: the stream's scans need it only to test a candidate).
     """
 
     def __init__(
@@ -105,27 +108,38 @@ class Segmenter:
             self.raw = forward_differences(robot, motion.t, motion.q)
         else:
             self.raw = raw
-        sigma_q = differences_noise(motion.t, self.raw)
+        self._sigma_q = differences_noise(motion.t, self.raw)  # encoder noise σ [rad]
         # forward difference of white noise
-        self.sigma_raw = np.sqrt(2.0) * np.maximum(sigma_q, SIGMA_FLOOR) / self.dt
-        smoothing = settings.recognition.window or smoothing_window(self.raw, sigma_q, self.dt)
-        self.law_window = max(1, min(smoothing, round(settings.law_window / self.dt)))
+        self.sigma_raw = np.sqrt(2.0) * np.maximum(self._sigma_q, SIGMA_FLOOR) / self.dt
+
+    @functools.cached_property
+    def law_window(self) -> int:
+        """Averaging window of the law-break test [samples]: the recognition's smoothing
+        window (noise-adapted when not set), at most the settings' ``law_window``."""
+        settings = self.settings
+        smoothing = settings.recognition.window or smoothing_window(
+            self.raw, self._sigma_q, self.dt
+        )
+        return max(1, min(smoothing, round(settings.law_window / self.dt)))
 
     def statistic(self, tail: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Candidate switch indices and the break statistic at every sample; candidates are
         at least ``min_segment`` from the start and ``tail`` samples from the end (also
-        ``min_segment`` when None)."""
-        motion = self.motion
+        ``min_segment`` when None): the peaks of the long windows' statistic, placed by the
+        short windows' one (:func:`taskrec.sequence.switches.candidate_switches`)."""
         raw, sigma_v = self.raw[:-1], self.sigma_raw
-        coarse = break_statistic(raw, sigma_v, self.half)
-        fine = break_statistic(raw, sigma_v, MIN_HALF_WINDOW)
+        false_alarm, contrast = self.settings.false_alarm, self.settings.contrast
+        stat = exceedance(break_statistic(raw, sigma_v, self.half), false_alarm, contrast)
         gap = max(MIN_SAMPLES, round(self.settings.min_segment / self.dt))
-        peaks = candidate_switches(
-            coarse, fine, gap, self.settings.false_alarm, self.settings.contrast
-        )
-        stat = exceedance(coarse, self.settings.false_alarm, self.settings.contrast)
-        last = len(motion) - 1
-        peaks = peaks[(peaks >= gap) & (peaks <= last - (gap if tail is None else tail))]
+        first, last = gap, len(self.motion) - 1 - (gap if tail is None else tail)
+        peaks = exceedance_peaks(stat, gap)
+        # Placing moves a peak by at most ``half`` samples: the short windows' statistic is
+        # computed only when some peak may land within ``first .. last``.
+        peaks = peaks[(peaks >= first - self.half) & (peaks <= last + self.half)]
+        if peaks.size:
+            fine = break_statistic(raw, sigma_v, MIN_HALF_WINDOW)
+            peaks = place_peaks(peaks, exceedance(fine, false_alarm, contrast), self.half)
+        peaks = peaks[(peaks >= first) & (peaks <= last)]
         return peaks, np.append(stat, 0.0)  # one value per sample
 
     def recognize(self, first: int, last: int) -> RecognitionResult:

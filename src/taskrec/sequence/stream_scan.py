@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -27,10 +28,10 @@ class Scan:
         settle: Settling time after a switch [samples].
         gap: Shortest segment [samples].
         need: Data a segment or a candidate needs before its first report [samples].
-        testable: Data after a candidate its law-break test needs [samples].
         confirm: Data after a dropped candidate [s] beyond which it is not tested again.
         candidates: Candidate switches in time order.
         make_run: Batch segmentation's machinery over the whole buffer.
+        detector: Batch segmentation's machinery over the detection window.
     """
 
     base: int
@@ -42,11 +43,18 @@ class Scan:
     settle: int
     gap: int
     need: int
-    testable: int
     confirm: float
     candidates: list[int]
     make_run: Callable[[], Segmenter]
+    detector: Segmenter = field(repr=False)
     _run: Segmenter | None = field(default=None, init=False, repr=False)
+
+    @functools.cached_property
+    def testable(self) -> int:
+        """Data after a candidate its law-break test needs [samples]: the settling time and the
+        first report's data, then rates read ``law_window`` ahead, with ``half`` kept off each
+        end (computed when first read: most scans test no candidate)."""
+        return self.settle + self.need + self.detector.law_window + self.half
 
     def run(self) -> Segmenter:
         """The machinery over the whole buffer, made once, when first needed."""
@@ -88,9 +96,8 @@ def scan_buffer(
         settle=settle,
         gap=max(MIN_SAMPLES, round(settings.segmentation.min_segment / dt)),
         need=need,
-        # The law-break test reads rates ``law_window`` ahead and keeps ``half`` off each end.
-        testable=settle + need + detector.law_window + half,
         confirm=max(settings.segmentation.min_segment, settings.confirm),
         candidates=[since + int(p) for p in peaks],
         make_run=lambda: segmenter(0),
+        detector=detector,
     )

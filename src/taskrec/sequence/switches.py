@@ -65,6 +65,18 @@ def change_basis(half: int) -> np.ndarray:
     return q_rest
 
 
+@functools.lru_cache(maxsize=64)
+def _filters(half: int, lag_one: float) -> tuple[np.ndarray, np.ndarray]:
+    """The change basis of half-window ``half`` (:func:`change_basis`, ``(2h, 2)``) and its two
+    columns' noise variance gains ``(2,)`` under lag-one noise correlation ``lag_one``; cached,
+    hence read-only."""
+    basis = change_basis(half)
+    gains = 1.0 + 2.0 * lag_one * np.sum(basis[1:] * basis[:-1], axis=0)
+    basis.flags.writeable = False
+    gains.flags.writeable = False
+    return basis, gains
+
+
 def break_statistic(
     v: np.ndarray, sigma_v: np.ndarray, half: int, lag_one: float = -0.5
 ) -> BreakStatistic:
@@ -77,15 +89,15 @@ def break_statistic(
     per = np.zeros((n_samples, coordinates))
     if n_samples < 2 * half + 1:
         return BreakStatistic(per.sum(axis=1), half, 2 * coordinates, per)
-    basis = change_basis(half)
+    basis, gains = _filters(half, lag_one)
     scaled = v / sigma_v[None, :]
-    gains = 1.0 + 2.0 * lag_one * np.sum(basis[1:] * basis[:-1], axis=0)
-    # The window starting at i covers samples i .. i+2h-1: (T - 2h + 1, nv, 2h) views.
-    windows = np.lib.stride_tricks.sliding_window_view(scaled, 2 * half, axis=0)
-    inner = np.sum((windows @ basis) ** 2 / gains, axis=2)
+    # The window starting at i covers samples i .. i+2h-1; the two filters' outputs on each
+    # window of each coordinate: (T - 2h + 1, nv, 2).
+    response = np.lib.stride_tricks.sliding_window_view(scaled, 2 * half, axis=0) @ basis
     # A window starting at i tests a break between samples i+h-1 and i+h: sample i+h starts
-    # the new trend.
-    per[half : half + len(inner)] = inner
+    # the new trend. Its share is the two filters' normalized energies, added in place.
+    inner = per[half : half + len(response)]
+    np.add(response[..., 0] ** 2 / gains[0], response[..., 1] ** 2 / gains[1], out=inner)
     return BreakStatistic(per.sum(axis=1), half, 2 * coordinates, per)
 
 
@@ -138,18 +150,34 @@ def candidate_switches(
 ) -> np.ndarray:
     """Sample indices of candidate switches: peaks of the ``coarse`` statistic's
     :func:`exceedance` (long windows: sensitive) above 1 and at least ``min_gap`` samples
-    apart, each placed at the ``fine`` exceedance's (short windows: precise) largest value
-    within the coarse half-window, when that value is above 1."""
-    from scipy.signal import find_peaks
-
+    apart (:func:`exceedance_peaks`), each placed at the ``fine`` exceedance's (short windows:
+    precise) largest value within the coarse half-window, when that value is above 1
+    (:func:`place_peaks`)."""
     if coarse.value.size == 0:
         return np.zeros(0, dtype=int)
-    coarse_ratio = exceedance(coarse, false_alarm, contrast)
-    fine_ratio = exceedance(fine, false_alarm, contrast)
-    peaks, _ = find_peaks(coarse_ratio, height=1.0, distance=max(1, min_gap))
+    peaks = exceedance_peaks(exceedance(coarse, false_alarm, contrast), min_gap)
+    return place_peaks(peaks, exceedance(fine, false_alarm, contrast), coarse.half)
+
+
+def exceedance_peaks(ratio: np.ndarray, min_gap: int) -> np.ndarray:
+    """Sample indices of the peaks of an :func:`exceedance` ``ratio`` (``(T,)``) above 1, at
+    least ``min_gap`` samples apart (``scipy.signal.find_peaks``), in increasing order."""
+    from scipy.signal import find_peaks
+
+    if ratio.size == 0:
+        return np.zeros(0, dtype=int)
+    peaks, _ = find_peaks(ratio, height=1.0, distance=max(1, min_gap))
+    return np.asarray(peaks, dtype=int)
+
+
+def place_peaks(peaks: np.ndarray, fine_ratio: np.ndarray, half: int) -> np.ndarray:
+    """Each of the coarse statistic's ``peaks`` (sample indices; ``half``: its half-window)
+    moved to the largest value of the fine statistic's :func:`exceedance` ``fine_ratio``
+    (``(T,)``) within ``half`` samples of it, when that value is above 1; so a peak moves by
+    at most ``half`` samples."""
     placed = []
     for peak in peaks:
-        lo, hi = max(0, peak - coarse.half), min(len(fine_ratio), peak + coarse.half + 1)
+        lo, hi = max(0, peak - half), min(len(fine_ratio), peak + half + 1)
         best = lo + int(np.argmax(fine_ratio[lo:hi]))
         placed.append(best if fine_ratio[best] > 1.0 else peak)
     return np.array(placed, dtype=int)
