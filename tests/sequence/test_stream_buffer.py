@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -48,3 +50,25 @@ def test_trim_keeps_the_window_and_the_sample_before_the_segment_start(talos: Ro
     short = _filled(talos, 2 * MIN_SAMPLES, window=0.01)
     short.trim(keep=0)  # never fewer than 2 * MIN_SAMPLES samples
     assert len(short) == 2 * MIN_SAMPLES
+
+
+def test_the_kept_rows_follow_appends_and_trims(talos: Robot) -> None:
+    """Samples trimmed as they arrive (as the stream does; the rows' block is regrown and
+    compacted many times): the buffer holds the last samples and their forward differences."""
+    rng = np.random.default_rng(1)
+    buffer, q, configurations = SampleBuffer(talos, 0.5), talos.posture(), []
+    for k in range(700):
+        v = np.zeros(talos.nv)
+        v[6:] = 0.01 * rng.standard_normal(talos.nv - 6)
+        q = pin.integrate(talos.model, q, v)
+        configurations.append(q)
+        buffer.append(*buffer.check(k * 0.01, q))
+        buffer.trim(keep=k)
+    kept = np.array(configurations[buffer.offset :])
+    assert buffer.offset == 649 and buffer.samples == 700
+    np.testing.assert_array_equal(buffer.q, kept)
+    motion, raw = buffer.motion()
+    np.testing.assert_array_equal(motion.q, kept)
+    expected = [pin.difference(talos.model, a, b) / 0.01 for a, b in itertools.pairwise(kept)]
+    np.testing.assert_allclose(raw[:-1], expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(raw[-1], raw[-2])

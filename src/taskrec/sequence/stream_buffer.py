@@ -3,6 +3,7 @@ forward-difference velocities, checked one at a time as they arrive."""
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Sequence
 
 import numpy as np
@@ -14,14 +15,41 @@ from taskrec.recognition.pipeline import MIN_SAMPLES
 from taskrec.robot import Robot
 
 
+class _Rows:
+    """Rows appended at the back and dropped from the front, kept in one preallocated block
+    (when full: doubled, or compacted when half of it or more was dropped): amortized O(1) per
+    row, and the kept rows are a view, with no list to turn into an array."""
+
+    def __init__(self, width: int) -> None:
+        self._block = np.empty((64, width))
+        self._start = 0
+        self._stop = 0
+
+    def view(self) -> np.ndarray:
+        """The kept rows, shape ``(n, width)`` (a view into the block)."""
+        return self._block[self._start : self._stop]
+
+    def append(self, row: np.ndarray) -> None:
+        """Add ``row`` (shape ``(width,)``) at the back."""
+        if self._stop == len(self._block):
+            kept = self.view()
+            size = len(self._block) * (2 if 2 * len(kept) > len(self._block) else 1)
+            block = np.empty((size, self._block.shape[1]))
+            block[: len(kept)] = kept
+            self._block, self._start, self._stop = block, 0, len(kept)
+        self._block[self._stop] = row
+        self._stop += 1
+
+    def drop(self, count: int) -> None:
+        """Drop the ``count`` front rows."""
+        self._start += count
+
+
 class SampleBuffer:
     """The last ``window`` seconds of a stream of configurations.
 
     Attributes:
         t: Sample times [s], increasing.
-        q: Configurations, each shape ``(nq,)``, model order.
-        raw: Forward-difference velocities ``(q_{k+1} ⊖ q_k) / Δt_k``, each shape ``(nv,)``;
-            the last sample's repeats the one before (zero for a single sample).
         offset: Stream index of the buffer's first sample (the samples dropped so far).
     """
 
@@ -30,10 +58,22 @@ class SampleBuffer:
         self.robot = robot
         self.window = window
         self.t: list[float] = []
-        self.q: list[np.ndarray] = []
-        self.raw: list[np.ndarray] = []
+        self._q = _Rows(robot.nq)
+        self._raw = _Rows(robot.nv)
+        self._joint_names = list(robot.joint_names)
         self.offset = 0
         self._step: float | None = None
+
+    @property
+    def q(self) -> np.ndarray:
+        """Configurations, shape ``(n, nq)``, model order (a view: read it, do not keep it)."""
+        return self._q.view()
+
+    @property
+    def raw(self) -> np.ndarray:
+        """Forward-difference velocities ``(q_{k+1} ⊖ q_k) / Δt_k``, shape ``(n, nv)``; the last
+        sample's repeats the one before (zero for a single sample). A view, as :attr:`q`."""
+        return self._raw.view()
 
     def __len__(self) -> int:
         return len(self.t)
@@ -80,24 +120,29 @@ class SampleBuffer:
         if self.t:
             step = t - self.t[-1]
             self._step = step if self._step is None else self._step
-            self.raw[-1] = pin.difference(self.robot.model, self.q[-1], q) / step
+            last = pin.difference(self.robot.model, self.q[-1], q) / step
+            self.raw[-1] = last
+        else:
+            last = np.zeros(self.robot.nv)
         self.t.append(t)
-        self.q.append(q)
-        self.raw.append(self.raw[-1] if self.raw else np.zeros(self.robot.nv))
+        self._q.append(q)
+        self._raw.append(last)
 
     def trim(self, keep: int) -> None:
         """Drop samples older than ``window`` seconds, keeping one before the stream sample
         ``keep`` (a segment's start) while that is in the window (so its settling time is known
         to follow a switch), and always ``2 * MIN_SAMPLES`` samples."""
         horizon = self.t[-1] - self.window
-        drop = int(np.searchsorted(self.t, horizon))
+        drop = bisect.bisect_left(self.t, horizon)  # the first sample at or after it
         drop = min(drop, len(self.t) - 2 * MIN_SAMPLES)
         first = keep - self.offset
         if first >= 1 and self.t[first] >= horizon:
             drop = min(drop, first - 1)
         if drop <= 0:
             return
-        del self.t[:drop], self.q[:drop], self.raw[:drop]
+        del self.t[:drop]
+        self._q.drop(drop)
+        self._raw.drop(drop)
         self.offset += drop
 
     def motion(self, since: int = 0) -> tuple[Motion, np.ndarray]:
@@ -106,10 +151,10 @@ class SampleBuffer:
         :func:`taskrec.velocity.forward_differences` gives them)."""
         motion = Motion(
             np.array(self.t[since:]),
-            np.array(self.q[since:]),
+            self.q[since:].copy(),
             self.robot.name,
-            list(self.robot.joint_names),
+            list(self._joint_names),
         )
-        raw = np.array(self.raw[since:])
+        raw = self.raw[since:].copy()
         raw[-1] = raw[-2]
         return motion, raw
