@@ -61,6 +61,22 @@ def test_the_invariant_holds_when_the_posture_error_is_where_the_task_is():
     assert regularizer_test(prob, None, below_task) is None
 
 
+def test_a_test_is_kept_per_null_space_and_regularizer():
+    """Asked again below the same null space, the test is the one computed; below another null
+    space (all directions free: joint 0's displacement is then seen) it is computed anew."""
+    t = np.linspace(0.0, 1.0, SAMPLES)
+    moved = np.zeros((SAMPLES, NV))
+    moved[:, 0] = 0.3 * (1 - np.exp(-3 * t))
+    prob = problem(np.gradient(moved, t, axis=0) + 1e-3)
+    regularizer = _regularizer(moved)
+    below_task = proj.reduce(prob.basis0, proj.row_space(_first_joint_task(), prob.basis0))
+    held = regularizer_test(prob, regularizer, below_task)
+    assert held is not None and held.follows
+    assert regularizer_test(prob, regularizer, below_task) is held
+    free = regularizer_test(prob, regularizer, prob.basis0)
+    assert free is not None and not free.follows
+
+
 def test_the_seen_part_and_its_noise_equal_the_projector_onto_the_posture_directions():
     """``‖R S d‖²`` and ``trace(R diag(σ²))`` without a decomposition of ``S Z`` equal the ones
     from the SVD of ``S Z``, on a random null space that mixes a coordinate the posture does

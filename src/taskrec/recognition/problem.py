@@ -18,7 +18,7 @@ from taskrec.recognition.settings import RecognitionSettings
 from taskrec.velocity import SMOOTHING_ORDER
 
 if TYPE_CHECKING:
-    from taskrec.recognition.regularizer import PostureRegularizer
+    from taskrec.recognition.regularizer import PostureRegularizer, RegularizerTest
 
 
 class HasSeries(Protocol):
@@ -88,6 +88,13 @@ class Problem:
     _smoothed: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = field(
         default_factory=dict, repr=False
     )
+    #: Regularizer tests (:func:`taskrec.recognition.regularizer.regularizer_test`) keyed by
+    #: the identities of the regularizer and of the null space's arrays, and the order the
+    #: test goes to; each entry keeps those alive, so that an identity is never reused.
+    regularizer_tests: dict[
+        tuple[int, int, int, bool],
+        tuple[PostureRegularizer, proj.NullSpace, RegularizerTest | None],
+    ] = field(default_factory=dict, repr=False)
     #: The null spaces above each task of a priority order (:meth:`levels`), keyed by the
     #: Jacobians' identities in that order; each entry keeps those Jacobians alive.
     _levels: dict[tuple[int, ...], tuple[tuple[np.ndarray, ...], list[proj.NullSpace]]] = field(

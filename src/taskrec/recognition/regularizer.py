@@ -151,9 +151,27 @@ def regularizer_test(
 ) -> RegularizerTest | None:
     """The regularizer's invariant below the tasks of ``basis`` (module doc), and when that
     fails below a ``second_order`` stack, its PD law (a PD fit may stand in for a kinematic
-    QP's task, whose regularizer keeps the invariant); None without a regularizer."""
+    QP's task, whose regularizer keeps the invariant); None without a regularizer. Kept on
+    ``problem`` per null space: the selection, the simplification and the verdict test the
+    same sets of tasks again."""
     if regularizer is None:
         return None
+    key = (id(regularizer), id(basis.base), id(basis.rows), second_order)
+    found = problem.regularizer_tests.get(key)
+    if found is not None:
+        return found[2]
+    test = _tested(problem, regularizer, basis, second_order)
+    problem.regularizer_tests[key] = (regularizer, basis, test)
+    return test
+
+
+def _tested(
+    problem: Problem,
+    regularizer: PostureRegularizer,
+    basis: proj.NullSpace,
+    second_order: bool,
+) -> RegularizerTest:
+    """:func:`regularizer_test`, computed."""
     weights, settings = problem.weights, problem.settings
     left = proj.energy(weights, proj.coordinates(basis, problem.v)) / problem.total
     seen, noise = _seen(basis, regularizer)
