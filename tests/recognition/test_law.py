@@ -51,3 +51,39 @@ def test_features_are_smoothed_like_the_velocities_once_per_window() -> None:
     np.testing.assert_allclose(smoothed, expected, rtol=0, atol=1e-12)
     assert windowed.smoothed(values) is smoothed  # the controller-law test asks many times
     assert replace(windowed, window=9).smoothed(values) is not smoothed
+
+
+def test_a_law_test_is_kept_per_series_null_space_and_law() -> None:
+    """Asked again for the same series, null space and law, the controller-law test is the one
+    computed, and read-only; another law, another null space or a problem copied with other
+    settings compute it anew."""
+    from dataclasses import replace
+
+    import pytest
+    from _synthetic import DT, SAMPLES, problem
+
+    from taskrec.control.controller import SolverSettings
+    from taskrec.recognition.candidates import Candidate
+    from taskrec.recognition.features import FeatureSeries
+    from taskrec.recognition.law import consistency
+
+    t = np.arange(SAMPLES) * DT
+    values = (np.exp(-4.0 * t) - 1.0)[:, None]  # a joint's error decaying at 4 /s
+    v = np.zeros((SAMPLES, 2))
+    v[:, 0] = -4.0 * np.exp(-4.0 * t)
+    jacobians = np.broadcast_to(np.array([[1.0, 0.0]]), (SAMPLES, 1, 2)).copy()
+    series = FeatureSeries(
+        Candidate("posture", "posture:a", joints=("a",)), values, jacobians, [0.0]
+    )
+    prob = problem(v)
+    first = consistency(prob, series, prob.basis0)
+    assert consistency(prob, series, prob.basis0) is first
+    assert first.consistent and abs(first.gain - 4.0) < 0.05
+    with pytest.raises(ValueError):
+        first.final[0] = 1.0
+    damped = consistency(prob, series, prob.basis0, SolverSettings(damping=0.3))
+    assert damped is not first
+    other = proj.NullSpace(prob.basis0.base, prob.basis0.rows)
+    assert consistency(prob, series, other) is not first
+    stricter = replace(prob, settings=replace(prob.settings, significance=1e-9))
+    assert consistency(stricter, series, stricter.basis0) is not first

@@ -20,7 +20,7 @@ from taskrec.control.controller import SolverSettings, damped_inverse_singular_v
 from taskrec.recognition import projection as proj
 from taskrec.recognition.energy_shares import smallest_eigenvalue_bound
 from taskrec.recognition.features import FeatureSeries
-from taskrec.recognition.problem import Problem
+from taskrec.recognition.problem import Problem, memo
 
 
 @dataclass
@@ -101,11 +101,28 @@ def consistency(
     """Test the candidate of ``series`` against the controller's law at the level below the
     tasks of ``basis`` (module doc): least squares of ``y = R (-λ f + c)`` over the samples,
     weighted by the problem's integration weights; ``R`` is that of ``law`` (the problem's
-    when None)."""
+    when None). Kept on ``problem`` per series, null space and law: the selection, the damping
+    estimate and the verdict test the same candidates below the same tasks again (the result
+    is shared: read it, do not change it)."""
+    tested = problem.law if law is None else law
+
+    def compute() -> Consistency:
+        test = _consistency(problem, series, basis, tested)
+        test.final.flags.writeable = False
+        return test
+
+    key = (id(series), id(basis), tested, problem.max_gain, problem.window)
+    return memo(problem.law_tests, key, series, basis, compute)
+
+
+def _consistency(
+    problem: Problem, series: FeatureSeries, basis: proj.NullSpace, law: SolverSettings
+) -> Consistency:
+    """:func:`consistency`, computed."""
     w = problem.weights
     jac, v = series.jacobians, problem.v
     projected = basis.project(jac)  # J Z
-    realized, exact = realized_projector(projected, problem.law if law is None else law)
+    realized, exact = realized_projector(projected, law)
     gain_matrix = _law_velocity(jac, projected, realized, exact, basis)
     y = (gain_matrix @ v[:, :, None])[:, :, 0]
     f = problem.smoothed(series.values)

@@ -4,9 +4,10 @@ of the prior constraints, and the significance thresholds (the last paragraph of
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import weakref
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from taskrec.recognition.settings import RecognitionSettings
 from taskrec.velocity import SMOOTHING_ORDER
 
 if TYPE_CHECKING:
+    from taskrec.recognition.law import Consistency
     from taskrec.recognition.regularizer import PostureRegularizer, RegularizerTest
 
 
@@ -39,6 +41,41 @@ Remaining = tuple[float, float, proj.NullSpace]
 #: A cached chain: the Jacobians it was built from, its null space, and its
 #: :data:`Remaining` once asked for.
 _Chain = tuple[tuple[np.ndarray, ...], proj.NullSpace, Remaining | None]
+
+
+_Result = TypeVar("_Result")
+
+
+@dataclass(frozen=True)
+class _Memo(Generic[_Result]):
+    """A test's result and weak references to the two objects it was computed for: the entry
+    holds only while both live (an identity may be reused once an object is gone), and keeps
+    neither alive (a long motion's null spaces are large)."""
+
+    first: weakref.ref[Any]
+    second: weakref.ref[Any]
+    result: _Result
+
+    def of(self, first: object, second: object) -> bool:
+        """True when the entry was computed for ``first`` and ``second`` themselves."""
+        return self.first() is first and self.second() is second
+
+
+def memo(
+    table: dict[Any, _Memo[_Result]],
+    key: Any,
+    first: object,
+    second: object,
+    compute: Callable[[], _Result],
+) -> _Result:
+    """The result kept in ``table`` under ``key`` for the objects ``first`` and ``second``
+    (``key`` holds their identities), else ``compute()``, kept."""
+    found = table.get(key)
+    if found is not None and found.of(first, second):
+        return found.result
+    result = compute()
+    table[key] = _Memo(weakref.ref(first), weakref.ref(second), result)
+    return result
 
 
 @dataclass
@@ -88,17 +125,21 @@ class Problem:
     _smoothed: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = field(
         default_factory=dict, repr=False
     )
-    #: Regularizer tests (:func:`taskrec.recognition.regularizer.regularizer_test`) keyed by
-    #: the identities of the regularizer and of the null space's arrays, and the order the
-    #: test goes to; each entry keeps those alive, so that an identity is never reused.
-    regularizer_tests: dict[
-        tuple[int, int, int, bool],
-        tuple[PostureRegularizer, proj.NullSpace, RegularizerTest | None],
-    ] = field(default_factory=dict, repr=False)
+    #: Controller-law tests (:func:`taskrec.recognition.law.consistency`) by the identities
+    #: of the series and the null space, the law, :attr:`max_gain` and :attr:`window`
+    #: (:func:`memo`).
+    law_tests: dict[tuple[int, int, SolverSettings, float, int], _Memo[Consistency]] = field(
+        default_factory=dict, init=False, repr=False
+    )
+    #: Regularizer tests (:func:`taskrec.recognition.regularizer.regularizer_test`) by the
+    #: identities of the regularizer and the null space, and the order tested (:func:`memo`).
+    regularizer_tests: dict[tuple[int, int, bool], _Memo[RegularizerTest]] = field(
+        default_factory=dict, init=False, repr=False
+    )
     #: The null spaces above each task of a priority order (:meth:`levels`), keyed by the
     #: Jacobians' identities in that order; each entry keeps those Jacobians alive.
     _levels: dict[tuple[int, ...], tuple[tuple[np.ndarray, ...], list[proj.NullSpace]]] = field(
-        default_factory=dict, repr=False
+        default_factory=dict, init=False, repr=False
     )
 
     def smoothed(self, values: np.ndarray) -> np.ndarray:

@@ -47,7 +47,7 @@ import numpy as np
 from taskrec.recognition import projection as proj
 from taskrec.recognition.observation import Observation
 from taskrec.recognition.pd_regularizer import free_projector, long_enough, pd_law_test
-from taskrec.recognition.problem import Problem
+from taskrec.recognition.problem import Problem, memo
 from taskrec.robot import Robot
 
 #: Below this, ``1 -`` an eigenvalue of ``F Fᵀ`` is a direction the posture does not see.
@@ -156,13 +156,14 @@ def regularizer_test(
     same sets of tasks again."""
     if regularizer is None:
         return None
-    key = (id(regularizer), id(basis.base), id(basis.rows), second_order)
-    found = problem.regularizer_tests.get(key)
-    if found is not None:
-        return found[2]
-    test = _tested(problem, regularizer, basis, second_order)
-    problem.regularizer_tests[key] = (regularizer, basis, test)
-    return test
+    key = (id(regularizer), id(basis), second_order)
+    return memo(
+        problem.regularizer_tests,
+        key,
+        regularizer,
+        basis,
+        lambda: _tested(problem, regularizer, basis, second_order),
+    )
 
 
 def _tested(
