@@ -19,7 +19,7 @@ from taskrec.motion import Motion
 from taskrec.recognition.candidates import Candidate, as_candidate, default_candidates
 from taskrec.recognition.evidence import SCORE_FLOOR
 from taskrec.recognition.features import target_from_final
-from taskrec.recognition.frame_fit import fit_frame_target, frame_series
+from taskrec.recognition.frame_fit import _Problem, fit_frame_target, frame_series
 from taskrec.recognition.selection import conventions_only
 from taskrec.recognition.simplify import frame_look_alikes
 from taskrec.tasks import FrameTask, PositionTask
@@ -201,17 +201,21 @@ def test_a_frame_target_moves_with_its_final_value() -> None:
     np.testing.assert_allclose(target.actInv(moved).translation, [0.0, 0.02, 0.0], atol=1e-12)
 
 
-def test_translated_targets_give_the_log6_errors() -> None:
-    """With the target rotation fixed, the translation rows at a translated target (linear in
-    the shift, from ``V⁻¹(θ)`` read once) equal ``log6(M*⁻¹ M)`` computed at every sample."""
-    from taskrec.recognition.frame_fit import _Problem
-
-    rng = np.random.default_rng(8)
+def _turning_fit(rng: np.random.Generator, scale: float) -> tuple[_Problem, pin.SE3]:
+    """A frame target's least squares (rows x and z, residual unit ``scale``) on a random path
+    of 40 samples whose frame turns, and a random start target."""
     samples = 40
     rotations = np.array([pin.exp3(rng.normal(scale=0.6, size=3)) for _ in range(samples)])
     path = FramePath(rotations, rng.normal(size=(samples, 3)), np.zeros((samples, 6, 4)))
     start = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
-    fit = _Problem(np.linspace(0.0, 1.0, samples), path, (0, 2), 1.0)
+    return _Problem(np.linspace(0.0, 1.0, samples), path, (0, 2), scale), start
+
+
+def test_translated_targets_give_the_log6_errors() -> None:
+    """With the target rotation fixed, the translation rows at a translated target (linear in
+    the shift, from ``V⁻¹(θ)`` read once) equal ``log6(M*⁻¹ M)`` computed at every sample."""
+    rng = np.random.default_rng(8)
+    fit, start = _turning_fit(rng, 1.0)
     assert fit.translated_errors(np.zeros(3)) is None
     fit.fix_rotation(start)
     shift = rng.normal(scale=0.1, size=3)
@@ -222,14 +226,8 @@ def test_translated_targets_give_the_log6_errors() -> None:
 def test_translation_jacobian_is_the_residuals_derivative() -> None:
     """The analytic Jacobian of the translation-only least squares equals central differences
     of its residual, in the shift and in the log-rate."""
-    from taskrec.recognition.frame_fit import _Problem
-
     rng = np.random.default_rng(9)
-    samples = 40
-    rotations = np.array([pin.exp3(rng.normal(scale=0.6, size=3)) for _ in range(samples)])
-    path = FramePath(rotations, rng.normal(size=(samples, 3)), np.zeros((samples, 6, 4)))
-    start = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
-    fit = _Problem(np.linspace(0.0, 1.0, samples), path, (0, 2), 0.7)
+    fit, start = _turning_fit(rng, 0.7)
     fit.fix_rotation(start)
     x = np.array([0.05, -0.02, 0.03, np.log(2.5)])
     step = 1e-6
