@@ -189,6 +189,14 @@ def test_selection_leaves_a_frame_candidate_to_its_world_positions_look_alike_pa
     assert conventions_only(pool) == {"frame:right_hand[012]"}
 
 
+def test_a_frame_candidate_is_selected_when_it_alone_is_explained() -> None:
+    """When the world position's model does not explain its feature and the local error's
+    translation rows' model does, the selection works with the frame candidate."""
+    rows = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+    pool = [state(POSITION, rows, score=1e-2, law=False), state(FRAME, rows, score=1e-7)]
+    assert conventions_only(pool) == {POSITION.name}
+
+
 def test_a_frame_target_moves_with_its_final_value() -> None:
     """A final value other than ``-e(0)`` moves the fitted target along the rows it leaves."""
     target = pin.SE3(pin.exp3(np.array([0.1, 0.2, -0.3])), np.array([0.3, -0.2, 0.9]))

@@ -51,6 +51,30 @@ def test_a_decoupled_pose_is_left_to_the_look_alike_pass():
     assert conventions_only(pool) == {"pose_decoupled:right_hand"}
 
 
+@pytest.mark.parametrize(
+    "pose_score, decoupled_score, left_out",
+    [
+        (1e-7, 1e-7, "pose_decoupled:right_hand"),  # both explained: the log6 pose is kept
+        (4e-5, 4e-6, "pose:right_hand"),  # only the decoupled one: it is kept
+        (4e-5, 3e-5, "pose_decoupled:right_hand"),  # neither: the log6 pose is kept
+    ],
+)
+def test_the_convention_its_model_explains_is_the_one_selected(
+    pose_score: float, decoupled_score: float, left_out: str
+):
+    """Of a frame's pose as log6 and as TSID's decoupled error (the same rows), the selection
+    keeps the decoupled one only when it alone is explained by its model down to the noise (a
+    TSID hand at high gain: PD fits leave 4e-6 of it and 4e-5 of its log6)."""
+    rows = [[1.0 if i == k else 0.0 for i in range(6)] for k in range(6)]
+    pose = Candidate("pose", "pose:right_hand", frames=("right_hand",))
+    decoupled = Candidate("pose_decoupled", "pose_decoupled:right_hand", frames=("right_hand",))
+    pool = [
+        state(pose, rows, score=pose_score, law=False),
+        state(decoupled, rows, score=decoupled_score, law=False),
+    ]
+    assert conventions_only(pool) == {left_out}
+
+
 def test_the_decoupled_error_and_its_jacobian_at_a_known_placement(talos: taskrec.Robot):
     """Translation in world axes, rotation in local axes, and the factor ``[[R, 0], [0,
     Jlog3]]`` that takes the local twist to the error's rate."""

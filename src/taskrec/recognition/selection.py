@@ -248,33 +248,48 @@ def alternatives(
 
 
 def conventions_only(pool: list[CandidateState]) -> set[str]:
-    """Names of the frame candidates on translation rows (``frame:F[012]``) whose frame's world
-    position is a candidate too, and of the decoupled poses (TSID's convention) whose frame's
-    pose is a candidate too: the selection works with the world position or the pose, and the
+    """Names of the candidates the selection leaves to another convention of the same task:
+    of a frame's world position (``position:F``, all three axes) and the translation rows of
+    its local SE(3) error (``frame:F[012]``), and of a frame's pose as ``log6`` and decoupled
+    (TSID's convention), one of each pair. The two explain the same motion where the frame does
+    not turn (the same rows, up to ``V⁻¹(θ)``), so the selection works with one of them and the
     simplification's look-alike pass (:func:`taskrec.recognition.simplify.frame_look_alikes`)
-    decides which convention the task has. The two explain the same motion where the frame does
-    not turn, so a frame candidate picked by the selection could only be the convention of a
-    position task or a stand-in, fitted with a target of its own, for motion another task
-    drags the frame through."""
-    positions = {
-        c.series.candidate.frames[0]
-        for c in pool
-        if c.series.kind == "position" and c.series.candidate.dims in (None, (0, 1, 2))
-    }
-    poses = {c.series.candidate.frames[0] for c in pool if c.series.kind == "pose"}
-    frame_rows = {
-        c.name
-        for c in pool
-        if c.series.kind == "frame"
-        and c.series.candidate.dims in (None, FRAME_ROWS)
-        and c.series.candidate.frames[0] in positions
-    }
-    decoupled = {
-        c.name
-        for c in pool
-        if c.series.kind == "pose_decoupled" and c.series.candidate.frames[0] in poses
-    }
-    return frame_rows | decoupled
+    decides which convention the task has. The world position and the ``log6`` pose are the
+    ones kept, as a tie goes to them there; a frame candidate picked by the selection instead
+    could only be a stand-in, fitted with a target of its own, for motion another task drags
+    the frame through. The other convention is kept instead when its model alone explains its
+    feature down to the noise (:func:`~taskrec.recognition.evidence.fit_full`): by the paper's
+    rule the task is the one whose feature its model explains, and a selection that asks for
+    evidence (``evidence_only``) would otherwise stop at a task it has, in the convention it set
+    aside (a TSID pose at high gains, whose ``log6`` is bent by the rotation's coupling). The
+    controller's law is no such evidence here: its allowance grows with the noise, and a frame
+    candidate that passes it can stand in for a weighted QP's regularizer's motion."""
+    left_out = set()
+    for world_kind, other_kind, rows in (
+        ("position", "frame", FRAME_ROWS),
+        ("pose", "pose_decoupled", None),
+    ):
+        world = {_frame_of(c): c for c in pool if _convention(c, world_kind, (0, 1, 2))}
+        for other in pool:
+            if not _convention(other, other_kind, rows) or _frame_of(other) not in world:
+                continue
+            kept = world[_frame_of(other)]
+            if fit_full(other) and not fit_full(kept):
+                left_out.add(kept.name)
+            else:
+                left_out.add(other.name)
+    return left_out
+
+
+def _frame_of(cand: CandidateState) -> str:
+    """The first frame of a candidate's feature."""
+    return cand.series.candidate.frames[0]
+
+
+def _convention(cand: CandidateState, kind: str, rows: tuple[int, ...] | None) -> bool:
+    """True for a candidate of ``kind`` on all its rows (``rows``, or None for every row)."""
+    candidate = cand.series.candidate
+    return candidate.kind == kind and candidate.dims in (None, rows)
 
 
 def _exclusion_bases(problem: Problem, tasks: list[CandidateState]) -> list[proj.NullSpace]:
