@@ -13,7 +13,7 @@ from scipy.integrate import solve_ivp
 import taskrec
 from taskrec.experiments.scenarios import random_scenario, scenario_rng
 from taskrec.experiments.third_party.tsid_controller import generate_tsid, tsid_environment_ready
-from taskrec.recognition.pd_regularizer import bumps, pd_law_test
+from taskrec.recognition.pd_regularizer import bumps, clear_starts, pd_law_test
 from taskrec.recognition.result import EXPLAINED, PARTIAL
 from taskrec.robot import Robot
 
@@ -29,12 +29,13 @@ def _turning_projectors(t: np.ndarray) -> np.ndarray:
     return axes[:, :, None] * axes[:, None, :]
 
 
-def _pd_motion(t: np.ndarray) -> np.ndarray:
+def _pd_motion(t: np.ndarray, stop: float | None = None) -> np.ndarray:
     """Displacements ``d = f a + g n`` of three joints, ``a`` the free direction of
     :func:`_turning_projectors` and ``n`` the task's direction beside it, turning at ``ω``:
     the task moves as it likes (``g``), and along ``a`` the regularizer's law holds,
     ``aᵀ(d̈ + Kd ḋ + Kp d) = f'' - 2ω g' - ω² f + Kd (f' - ω g) + Kp f = 0``, started by a unit
-    velocity (integrated finely); the third joint stays."""
+    velocity (integrated finely); the third joint stays. At ``stop`` [s], when given, a bound
+    stops the free direction (``f' = 0``, an impulse), and the law holds again after it."""
     omega = 0.3
 
     def g(s: float) -> tuple[float, float]:
@@ -45,7 +46,15 @@ def _pd_motion(t: np.ndarray) -> np.ndarray:
         accel = 2 * omega * rate + omega**2 * y[0] - KD * (y[1] - omega * value) - KP * y[0]
         return [y[1], accel]
 
-    f = solve_ivp(law, (t[0], t[-1]), [0.0, 1.0], t_eval=t, rtol=1e-11, atol=1e-13).y[0]
+    tight = {"rtol": 1e-11, "atol": 1e-13}
+    if stop is None:
+        f = solve_ivp(law, (t[0], t[-1]), [0.0, 1.0], t_eval=t, **tight).y[0]  # type: ignore[arg-type]
+    else:
+        before, after = t[t < stop], t[t >= stop]
+        first = solve_ivp(law, (t[0], stop), [0.0, 1.0], t_eval=before, dense_output=True, **tight)  # type: ignore[arg-type]
+        stopped = [float(first.sol(stop)[0]), 0.0]
+        then = solve_ivp(law, (stop, t[-1]), stopped, t_eval=after, **tight)  # type: ignore[arg-type]
+        f = np.concatenate([first.y[0], then.y[0]])
     axes = np.stack([np.cos(omega * t), np.sin(omega * t)], axis=1)
     normal = np.stack([-np.sin(omega * t), np.cos(omega * t)], axis=1)
     plane = f[:, None] * axes + g(t)[0][:, None] * normal  # type: ignore[arg-type]
@@ -71,6 +80,41 @@ def test_a_pd_pull_towards_the_first_sample_is_found_with_its_gains() -> None:
     assert tested.residual <= tested.allowance
     assert tested.stiffness == pytest.approx(KP, rel=0.03)
     assert tested.damping == pytest.approx(KD, rel=0.03)
+
+
+def test_the_bumps_over_a_joint_stopped_by_its_limit_are_left_out() -> None:
+    """A bound that stops the free direction at 2.02 s (an impulse no regularizer's law has)
+    breaks the law on the bumps over it; told of the stop, the test leaves those bumps out and
+    finds the law, with its gains, on the others."""
+    t = np.arange(0.0, DURATION, DT)
+    motion, projectors = _pd_motion(t, stop=2.02), _turning_projectors(t)
+    weights, sigma = np.full(len(t), DT), np.full(3, 1e-6)
+    blind = pd_law_test(t, weights, motion, sigma, projectors, THRESHOLDS)
+    assert blind is not None and blind.residual > 10.0 * blind.allowance
+    told = pd_law_test(t, weights, motion, sigma, projectors, THRESHOLDS, np.array([2.02]))
+    assert told is not None and told.residual <= told.allowance
+    assert told.stiffness == pytest.approx(KP, rel=0.03)
+    assert told.damping == pytest.approx(KD, rel=0.03)
+
+
+def test_only_bumps_clear_of_the_stops_are_kept() -> None:
+    t = np.linspace(0.0, 3.0, 301)
+    starts = clear_starts(t, 1.0, np.array([1.1]))
+    assert np.allclose(starts, [0.0, 1.25, 1.5, 1.75, 2.0])  # 0.25 ... 1.0 hold 1.1
+    assert len(clear_starts(t, 1.0, np.zeros(0))) == 9
+    crowded = np.arange(0.1, 3.0, 0.3)
+    assert (
+        pd_law_test(
+            t,
+            np.ones(len(t)),
+            np.zeros((301, 3)),
+            np.ones(3),
+            np.zeros((301, 3, 3)),
+            (1, 0),
+            crowded,
+        )
+        is None
+    )
 
 
 def test_a_free_direction_driven_elsewhere_breaks_the_law() -> None:
@@ -162,6 +206,27 @@ def test_tsid_verdict_rests_on_its_regularizer(talos: Robot, draw: int, state: s
         assert regularizer["kd"] == pytest.approx(KD, rel=0.02)
     else:
         assert regularizer is None
+
+
+#: Dev draws at σ = 0 whose stack TSID's regularizer completes: draw 19, the left hand's
+#: decoupled pose at Kp 100 s⁻² (its log6 is no PD, the decoupled error is) and the neck's
+#: posture, with the left arm stopping on its limit at 0.29 s.
+REGULARIZED_DRAWS = {19: {"pose_decoupled:left_hand", "posture:neck"}}
+
+
+@pytest.mark.parametrize("draw", sorted(REGULARIZED_DRAWS))
+def test_a_tsid_stack_stops_where_the_regularizer_takes_over(talos: Robot, draw: int) -> None:
+    """The selection takes the convention its model explains (the decoupled pose), and stops
+    once what the stack leaves follows TSID's regularizer, on the bumps clear of a joint's
+    stop on its limit."""
+    if not tsid_environment_ready():
+        pytest.skip("TSID's environment is not made")
+    motion = generate_tsid(talos, random_scenario(talos, scenario_rng(0, draw))).motion
+    result = taskrec.recognize(talos, motion)
+    assert {t.name for t in result.moving} == REGULARIZED_DRAWS[draw]
+    assert result.verdict is not None and result.verdict.state == EXPLAINED
+    regularizer = result.stop.get("regularizer")
+    assert regularizer is not None and regularizer["kd"] == pytest.approx(KD, rel=0.02)
 
 
 #: Dev draw 3 of the benchmark made by pink at σ = 0: its second-order reading has a PD fit

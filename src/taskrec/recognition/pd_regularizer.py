@@ -76,15 +76,38 @@ class PDLawTest:
         return self.stiffness > 0.0 and self.damping > 0.0 and needed
 
 
-def bumps(t: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def bump_starts(t: np.ndarray, width: float) -> np.ndarray:
+    """Start times [s] of the bumps on times ``t``: every ``width / BUMP_OVERLAP`` from ``t[0]``,
+    each bump's support ending within the motion."""
+    return np.arange(t[0], t[-1] - width + 1e-12, width / BUMP_OVERLAP)
+
+
+def bumps(
+    t: np.ndarray, width: float, starts: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``φ_k(t) = (1 - x²)⁴`` with ``x = 2 (t - a_k) / width - 1`` on ``|x| < 1`` (0 outside),
-    starting every ``width / BUMP_OVERLAP`` from ``t[0]``, and their first and second time
+    starting at ``starts`` (default :func:`bump_starts`), and their first and second time
     derivatives; each of shape ``(T, K)``. ``φ`` and ``φ'`` vanish at both ends."""
-    starts = np.arange(t[0], t[-1] - width + 1e-12, width / BUMP_OVERLAP)
+    starts = bump_starts(t, width) if starts is None else starts
     x = 2.0 * (t[:, None] - starts[None, :]) / width - 1.0
     u = np.where(np.abs(x) < 1.0, 1.0 - x**2, 0.0)
     rate = 2.0 / width
     return u**4, -8.0 * x * u**3 * rate, (-8.0 * u**3 + 48.0 * x**2 * u**2) * rate**2
+
+
+def clear_starts(t: np.ndarray, width: float, stops: np.ndarray) -> np.ndarray:
+    """The starts of the bumps (:func:`bump_starts`) whose open support holds none of the times
+    ``stops`` [s]: where a joint limit stops a joint, the bound's multiplier enters the
+    optimality condition (the QP's solution is no longer the unconstrained one's), and the
+    projector ``R`` jumps where the limit's row joins the prior constraints, which its
+    differences ``R'``, ``R''`` on the decision grid turn into spikes. The law holds on the
+    other bumps; on a TSID dev draw whose arm stops on its limit at 0.47 rad/s, the two bumps
+    over the stop carry the whole residual."""
+    starts = bump_starts(t, width)
+    if len(stops) == 0:
+        return starts
+    inside = (stops[None, :] > starts[:, None]) & (stops[None, :] < starts[:, None] + width)
+    return starts[~inside.any(axis=1)]
 
 
 def long_enough(t: np.ndarray) -> bool:
@@ -111,15 +134,21 @@ def pd_law_test(
     sigma: np.ndarray,
     free: np.ndarray,
     thresholds: tuple[float, float],
+    stops: np.ndarray | None = None,
 ) -> PDLawTest | None:
     """The weak-form test (module doc) on decision times ``t`` [s] (``(T,)``) with integration
     weights ``weights`` [s], joint displacements ``displacement`` ``S d`` [rad] (``(T, nv)``),
     encoder noise σ per tangent coordinate ``sigma`` [rad] (``(nv,)``, 0 where not seen), the
-    projectors ``free`` (:func:`free_projector`) and ``thresholds`` = (significance, floor).
-    None for a motion shorter than two bumps (:func:`long_enough`)."""
+    projectors ``free`` (:func:`free_projector`) and ``thresholds`` = (significance, floor), on
+    the bumps clear of ``stops`` (times [s] where a joint limit stops a joint,
+    :func:`clear_starts`). None for a motion shorter than two bumps (:func:`long_enough`) or
+    with fewer than two bumps clear of the stops."""
     if not long_enough(t):
         return None
-    phi = bumps(t, BUMP_WIDTH)
+    starts = clear_starts(t, BUMP_WIDTH, np.zeros(0) if stops is None else stops)
+    if len(starts) < 2:
+        return None
+    phi = bumps(t, BUMP_WIDTH, starts)
     turning = (free, np.gradient(free, t, axis=0))
     projectors = (*turning, np.gradient(turning[1], t, axis=0))
     seen = [np.einsum("tij,tj->ti", m, displacement) for m in projectors]

@@ -40,7 +40,7 @@ pink dev draws at σ = 0, testing the PD law alone below such stacks made two of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -65,12 +65,16 @@ class PostureRegularizer:
             difference of two samples (``√2`` times the encoder's), 0 where not seen.
         unseen: The tangent coordinates the posture does not see (the free flyer's).
         times: The decision samples' times from the first one [s], shape ``(T,)``.
+        stops: Times [s] at which a joint limit stops a moving joint, shape ``(S,)``
+            (:func:`taskrec.recognition.observation.limit_stops`): the second-order law's test
+            leaves them out (:func:`~taskrec.recognition.pd_regularizer.pd_law_test`).
     """
 
     displacement: np.ndarray
     sigma: np.ndarray
     unseen: np.ndarray
     times: np.ndarray
+    stops: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 @dataclass(frozen=True)
@@ -117,7 +121,7 @@ def posture_regularizer(robot: Robot, observed: Observation) -> PostureRegulariz
     sigma = np.zeros(robot.nv)
     sigma[idx_v] = np.sqrt(2.0) * np.asarray(observed.velocity.sigma_q)[idx_v]
     unseen = np.setdiff1d(np.arange(robot.nv), idx_v)
-    return PostureRegularizer(displacement, sigma, unseen, observed.t)
+    return PostureRegularizer(displacement, sigma, unseen, observed.t, observed.stops)
 
 
 def _seen(basis: proj.NullSpace, regularizer: PostureRegularizer) -> tuple[np.ndarray, np.ndarray]:
@@ -200,6 +204,7 @@ def _second_order_test(
         regularizer.sigma / np.sqrt(2.0),  # one sample's, not a difference's
         free_projector(basis, regularizer.unseen),
         (settings.significance, settings.floor),
+        regularizer.stops,
     )
     if tested is None:
         return None
