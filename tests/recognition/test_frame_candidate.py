@@ -189,12 +189,12 @@ def test_selection_leaves_a_frame_candidate_to_its_world_positions_look_alike_pa
     assert conventions_only(pool) == {"frame:right_hand[012]"}
 
 
-def test_a_frame_candidate_is_selected_when_it_alone_is_explained() -> None:
-    """When the world position's model does not explain its feature and the local error's
-    translation rows' model does, the selection works with the frame candidate."""
+def test_a_frame_candidate_is_left_out_even_when_it_alone_is_explained() -> None:
+    """Its target is fitted on its own, so it fits a dragged frame as well: the world position
+    stays the one selected, and the look-alike pass decides."""
     rows = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
     pool = [state(POSITION, rows, score=1e-2, law=False), state(FRAME, rows, score=1e-7)]
-    assert conventions_only(pool) == {POSITION.name}
+    assert conventions_only(pool) == {FRAME.name}
 
 
 def test_a_frame_target_moves_with_its_final_value() -> None:

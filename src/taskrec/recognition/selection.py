@@ -248,36 +248,34 @@ def alternatives(
 
 
 def conventions_only(pool: list[CandidateState]) -> set[str]:
-    """Names of the candidates the selection leaves to another convention of the same task:
-    of a frame's world position (``position:F``, all three axes) and the translation rows of
-    its local SE(3) error (``frame:F[012]``), and of a frame's pose as ``log6`` and decoupled
-    (TSID's convention), one of each pair. The two explain the same motion where the frame does
-    not turn (the same rows, up to ``V⁻¹(θ)``), so the selection works with one of them and the
-    simplification's look-alike pass (:func:`taskrec.recognition.simplify.frame_look_alikes`)
-    decides which convention the task has. The world position and the ``log6`` pose are the
-    ones kept, as a tie goes to them there; a frame candidate picked by the selection instead
-    could only be a stand-in, fitted with a target of its own, for motion another task drags
-    the frame through. The other convention is kept instead when its model alone explains its
-    feature down to the noise (:func:`~taskrec.recognition.evidence.fit_full`): by the paper's
-    rule the task is the one whose feature its model explains, and a selection that asks for
-    evidence (``evidence_only``) would otherwise stop at a task it has, in the convention it set
-    aside (a TSID pose at high gains, whose ``log6`` is bent by the rotation's coupling). The
-    controller's law is no such evidence here: its allowance grows with the noise, and a frame
-    candidate that passes it can stand in for a weighted QP's regularizer's motion."""
-    left_out = set()
-    for world_kind, other_kind, rows in (
-        ("position", "frame", FRAME_ROWS),
-        ("pose", "pose_decoupled", None),
-    ):
-        world = {_frame_of(c): c for c in pool if _convention(c, world_kind, (0, 1, 2))}
-        for other in pool:
-            if not _convention(other, other_kind, rows) or _frame_of(other) not in world:
-                continue
-            kept = world[_frame_of(other)]
-            if fit_full(other) and not fit_full(kept):
-                left_out.add(kept.name)
-            else:
-                left_out.add(other.name)
+    """Names of the candidates the selection leaves to another convention of the same task, for
+    the simplification's look-alike pass (:func:`taskrec.recognition.simplify.frame_look_alikes`)
+    to decide which convention the task has:
+
+    - the translation rows of a frame's local SE(3) error (``frame:F[012]``) whose frame's world
+      position is a candidate too: the two explain the same motion where the frame does not
+      turn, and a frame candidate picked by the selection could only be the convention of a
+      position task or a stand-in, fitted with a target of its own, for motion another task
+      drags the frame through (at σ = 1e-3 on our controller's dev draws it fits a dragged
+      elbow down to the noise);
+    - of a frame's pose as ``log6`` and decoupled (TSID's convention; the same rows, and the
+      same freedom: both fit their target with the temporal model), the decoupled one, unless
+      its model alone explains its feature down to the noise
+      (:func:`~taskrec.recognition.evidence.fit_full`): by the paper's rule the task is the one
+      whose feature its model explains, and a selection that asks for evidence
+      (``evidence_only``) would otherwise stop at a task it has in the convention it set aside
+      (a TSID hand at Kp 100 s⁻², whose ``log6`` is bent by the rotation's coupling). The
+      controller's law is no such evidence: its allowance grows with the noise."""
+    positions = {_frame_of(c) for c in pool if _convention(c, "position", (0, 1, 2))}
+    left_out = {
+        c.name for c in pool if _convention(c, "frame", FRAME_ROWS) and _frame_of(c) in positions
+    }
+    poses = {_frame_of(c): c for c in pool if c.series.kind == "pose"}
+    for other in pool:
+        if other.series.kind != "pose_decoupled" or _frame_of(other) not in poses:
+            continue
+        pose = poses[_frame_of(other)]
+        left_out.add(pose.name if fit_full(other) and not fit_full(pose) else other.name)
     return left_out
 
 
