@@ -28,7 +28,6 @@ def humanoid() -> Robot:
     return load_humanoid()
 
 
-
 def test_available_clips_are_the_humanoid_ones() -> None:
     clips = available_clips()
     assert len(clips) == 15

@@ -27,7 +27,6 @@ def test_flash_hogan_profile_and_its_derivatives() -> None:
         np.testing.assert_allclose(np.gradient(f, step)[inside], df[inside], atol=1e-3)
 
 
-
 @pytest.mark.parametrize("sigma", [0.0, 1e-3])
 def test_flash_hogan_fit_recovers_its_own_reach(sigma: float) -> None:
     fit = FlashHoganModel().fit(T, flash_hogan_reach(sigma=sigma, seed=6))
@@ -39,7 +38,6 @@ def test_flash_hogan_fit_recovers_its_own_reach(sigma: float) -> None:
     assert fit.params.peak_speed == pytest.approx(1.875 * AMPLITUDE / 0.9, rel=0.01)
     assert fit.r2 > 0.999
     assert fit.residual_rms < 1.1 * sigma + 1e-9
-
 
 
 def test_flash_hogan_extra_holds_consistent_derivatives() -> None:

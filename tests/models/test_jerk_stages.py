@@ -106,7 +106,6 @@ def test_non_positive_stage_durations_are_refused() -> None:
         JerkStages.from_durations(0.2, 0.5, -0.1, 1.0)
 
 
-
 # --- each model on its own trajectories -------------------------------------------------------
 
 
@@ -147,7 +146,6 @@ def test_jerk_stages_fit_recovers_its_own_reach_under_1mm_noise(mode: str) -> No
     assert fit.residual_rms < 1.1e-3
 
 
-
 # --- fit outputs and options --------------------------------------------------------------------
 
 
@@ -169,7 +167,6 @@ def test_extra_holds_the_jerk_profile_and_the_fitted_velocity() -> None:
     np.testing.assert_allclose(fit.extra["velocity"], velocity, atol=2e-3)
     assert p.peak_speed == pytest.approx(stages.peak_velocity, rel=1e-3)
     np.testing.assert_allclose(p.direction, DIRECTION, atol=1e-6)
-
 
 
 def eq11_objective(

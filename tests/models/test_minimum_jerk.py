@@ -34,7 +34,6 @@ def test_first_guess_finds_onset_duration_and_plateaus(sigma: float) -> None:
     np.testing.assert_allclose(guess.direction, DIRECTION, atol=0.02)
 
 
-
 def test_a_reach_that_starts_with_the_record_and_ends_after_it() -> None:
     y = flash_hogan_reach(onset=0.0, duration=2.5, sigma=1e-4, seed=7)
     fit = FlashHoganModel().fit(T, y)
@@ -75,7 +74,6 @@ def test_a_reach_from_rest_explains_an_exponential_decay_clearly_worse(sigma: fl
         score = model.fit(T, y).score
         assert score > 3e-3, model.name
         assert score > 10 * exponential, model.name
-
 
 
 @pytest.mark.parametrize("model", [JerkStagesModel(), FlashHoganModel()], ids=lambda m: m.name)
