@@ -36,10 +36,9 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 
-import numpy as np
-
 from taskrec.models.evidence import parameter_count
-from taskrec.recognition.evidence import SCORE_FLOOR, CandidateState, fit_full, fully_explained
+from taskrec.recognition.conventions import better_explained, tied
+from taskrec.recognition.evidence import CandidateState, fully_explained
 from taskrec.recognition.hold_swap import holds_instead
 from taskrec.recognition.law import consistency
 from taskrec.recognition.problem import Problem
@@ -128,12 +127,6 @@ def _contains(tasks: list[CandidateState], cand: CandidateState) -> bool:
 # --- pass 0: a frame's position or the translation rows of its SE(3) error ---------------------
 
 
-#: Kinds that take their error in world axes, and the pose's ``log6``: a tie with a look-alike
-#: in another convention (a frame's own axes, TSID's decoupled pose) goes to them
-#: (:func:`_better_explained`).
-_WORLD_KINDS = ("position", "relative_position", "pose")
-
-
 def _look_alike_key(cand: CandidateState) -> tuple[str, str] | None:
     """``(kind, frames)`` of a world position of a frame on all three axes or of a frame
     candidate on the translation rows, of a relative position of two frames in world axes
@@ -173,7 +166,8 @@ def frame_look_alikes(
     to the true task's model, below which fits count as equally full; a frame that barely turns
     gives the two features one up to a rotation) keep the world position, which assumes nothing
     of the uncontrolled target rotation, and so do two fits neither of which explains its
-    feature (:func:`_scores_decide`); either way the other is listed as its alternative."""
+    feature (:func:`~taskrec.recognition.conventions.scores_decide`); either way the other is
+    listed as its alternative."""
     tasks = list(tasks)
     regularized = _follows_pd_regularizer(problem, tasks)
     for cand in list(tasks):
@@ -190,13 +184,13 @@ def frame_look_alikes(
                 continue
             i = next(k for k, c in enumerate(tasks) if c is cand)
             trial = [*tasks[:i], other, *tasks[i + 1 :]]
-            if not _better_explained(other, cand):
-                if _tied(other, cand) and explained_without(problem, cand, trial):
+            if not better_explained(other, cand):
+                if tied(other, cand) and explained_without(problem, cand, trial):
                     _add_alternative(cand, other)  # a tie kept by ``cand``: both reported
                 continue
             if explained_without(problem, cand, trial) and _law_kept(problem, other, trial):
                 _take_place(other, cand)
-                _inherit_alternatives(other, cand, _tied(other, cand))
+                _inherit_alternatives(other, cand, tied(other, cand))
                 other.law_at_selection = other.law_at_selection or not fully_explained(other)
                 tasks = trial
                 break
@@ -215,75 +209,6 @@ def _add_alternative(kept: CandidateState, other: CandidateState) -> None:
     two explain the same motion and neither's model explains its feature better."""
     if all(c.name != other.name for c in kept.alternatives):
         kept.alternatives = [*kept.alternatives, other]
-
-
-def _better_explained(new: CandidateState, old: CandidateState) -> bool:
-    """True when ``new``'s model explains its feature better than ``old``'s does its own
-    (smaller ``1 - R²``); a tie (:func:`_tied`), which the data cannot break, goes to the one
-    in world axes (:data:`_WORLD_KINDS`)."""
-    if not _scores_decide(new, old):
-        return new.series.kind in _WORLD_KINDS
-    new_score, old_score, tie = _compared_scores(new, old)
-    if new.series.kind in _WORLD_KINDS:
-        return new_score <= old_score + tie
-    return new_score < old_score - tie
-
-
-def _tied(new: CandidateState, old: CandidateState) -> bool:
-    """True when the two scores are closer than ``SCORE_FLOOR`` plus how far noise alone moves
-    the score of a perfect model of either feature (:func:`_noise_spread`): the data cannot
-    tell which task the controller ran, and the result lists both (``alternatives``). So are
-    two that their models do not explain (:func:`_scores_decide`)."""
-    if not _scores_decide(new, old):
-        return True
-    new_score, old_score, tie = _compared_scores(new, old)
-    return abs(new_score - old_score) <= tie
-
-
-def _scores_decide(new: CandidateState, old: CandidateState) -> bool:
-    """True when the fit of at least one of the two explains its feature down to the noise
-    (:func:`~taskrec.recognition.evidence.fit_full`). The paper's rule picks the task whose
-    feature its model explains, since under the true task the feature is the model's; when
-    neither is (a task disturbed by tasks above it, or damped, accepted by the controller's
-    law), which of two wrong fits is less wrong says nothing of the convention."""
-    return fit_full(new) or fit_full(old)
-
-
-def _compared_scores(new: CandidateState, old: CandidateState) -> tuple[float, float, float]:
-    """The two candidates' ``1 - R²`` and the margin of a tie between them.
-
-    Both are scored by the same model, the exponential, when both have its fit
-    (:func:`first_order_score`): a PD model's two poles also fit a feature bent by the frame's
-    rotation, so a second-order fit of the look-alike would beat the true task's exponential by
-    its flexibility alone."""
-    new_first, old_first = first_order_score(new), first_order_score(old)
-    new_score, old_score = new.score, old.score
-    if new_first is not None and old_first is not None:
-        new_score, old_score = new_first, old_first
-    tie = SCORE_FLOOR + max(_noise_spread(new), _noise_spread(old))
-    return float(new_score), float(old_score), tie
-
-
-#: How many standard deviations of its noise fluctuation two scores must differ by.
-SCORE_SIGNIFICANCE = 3.0
-
-
-def _noise_spread(cand: CandidateState) -> float:
-    """:data:`SCORE_SIGNIFICANCE` standard deviations of the ``1 - R²`` that noise alone
-    leaves to a perfect model of ``cand``'s feature: that score is ``noise_score · χ²_n / n``
-    over the feature's ``n`` values, whose relative deviation is ``√(2/n)``."""
-    n = max(cand.series.values.size, 1)
-    return SCORE_SIGNIFICANCE * cand.noise_score * float(np.sqrt(2.0 / n))
-
-
-def first_order_score(cand: CandidateState) -> float | None:
-    """``1 - R²`` of a candidate's exponential fit (the one a PD fit replaced, or its kept
-    fit); None when it has none."""
-    if cand.first_order is not None:
-        return float(cand.first_order.score)
-    if cand.fit is not None and cand.fit.model == "exponential":
-        return float(cand.score)
-    return None
 
 
 # --- pass 1: drop ------------------------------------------------------------------------------
