@@ -284,8 +284,8 @@ def _frame_of(cand: CandidateState) -> str:
     return cand.series.candidate.frames[0]
 
 
-def _convention(cand: CandidateState, kind: str, rows: tuple[int, ...] | None) -> bool:
-    """True for a candidate of ``kind`` on all its rows (``rows``, or None for every row)."""
+def _convention(cand: CandidateState, kind: str, rows: tuple[int, ...]) -> bool:
+    """True for a candidate of ``kind`` on all its ``rows`` (listed, or None: every row)."""
     candidate = cand.series.candidate
     return candidate.kind == kind and candidate.dims in (None, rows)
 
