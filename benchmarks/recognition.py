@@ -331,6 +331,8 @@ class Trial:
             true (:func:`task_records`), for the calibration of confidences.
         true_stack: The true stack, one printable line per task, priority order.
         found_stack: The recognized stack, likewise, plus the stop criterion.
+        via_alternative: True moving tasks found as an alternative of a recognized entry
+            (:func:`alternatives_as_truth`).
     """
 
     index: int
@@ -351,6 +353,7 @@ class Trial:
     records: list[dict[str, Any]] = field(default_factory=list)
     true_stack: list[str] = field(default_factory=list)
     found_stack: list[str] = field(default_factory=list)
+    via_alternative: list[str] = field(default_factory=list)
 
     @property
     def misrecognized(self) -> bool:
@@ -460,6 +463,10 @@ def evaluate(
     logged at its control period, as in the default scenarios)."""
     found_moving = {recognized_key(t): t for t in result.tasks if t.moving}
     found_holds = {recognized_key(t) for t in result.tasks if not t.moving}
+    true_keys = {
+        entry_key(e) for e, hold in zip(scenario.entries, scenario.holds, strict=True) if not hold
+    }
+    found_moving, via = alternatives_as_truth(robot, found_moving, true_keys)
     head_final = _head_final(robot, scenario.motion if motion is None else motion)
     control, log, _ = variant.periods(scenario.dt)
     true_moving, true_holds, holds_found, matched = [], [], [], []
@@ -475,7 +482,8 @@ def evaluate(
         true_moving.append(key)
         if key in found_moving:
             gain = logged_gain(float(entry["gain"]), control, log)
-            matched.append(_match(key, gain, entry, truth, found_moving[key], head_final))
+            match = _match(key, gain, entry, truth, found_moving[key], head_final)
+            matched.append(_without_target(match) if key in via else match)
     return Trial(
         index=index,
         sigma=sigma,
@@ -495,6 +503,7 @@ def evaluate(
         records=task_records(result, found_moving, true_moving, true_hold_entries),
         true_stack=describe_truth(scenario),
         found_stack=describe_result(result),
+        via_alternative=sorted(via),
     )
 
 
@@ -569,6 +578,12 @@ def evaluate_generated(
     found_holds = {recognized_key(t) for t in result.tasks if not t.moving}
     true_keys = {task_key(t.kind, aliased(robot, t), t.joints, t.dims) for t in generated.truth}
     found_moving = decoupled_as_truth(found_moving, true_keys)
+    true_moving_keys = {
+        task_key(t.kind, aliased(robot, t), t.joints, t.dims)
+        for t in generated.truth
+        if t.scored and not t.hold
+    }
+    found_moving, via = alternatives_as_truth(robot, found_moving, true_moving_keys)
     log = float(np.median(np.diff(generated.motion.t)))
     true_moving, true_holds, holds_found, matched, lines = [], [], [], [], []
     true_hold_entries: list[dict[str, Any]] = []
@@ -587,7 +602,8 @@ def evaluate_generated(
         else:
             true_moving.append(key)
             if key in found_moving:
-                matched.append(_generated_match(key, task, found_moving[key], generated, log))
+                match = _generated_match(key, task, found_moving[key], generated, log)
+                matched.append(_without_target(match) if key in via else match)
     return Trial(
         index=index,
         sigma=sigma,
@@ -606,6 +622,7 @@ def evaluate_generated(
         records=task_records(result, found_moving, true_moving, true_hold_entries),
         true_stack=lines,
         found_stack=describe_result(result),
+        via_alternative=sorted(via),
     )
 
 
@@ -657,6 +674,48 @@ def decoupled_as_truth(
         target = {"translation": position.target, "rotation": orientation.target}
         out[key] = replace(position, name=key, kind="pose_decoupled", dims=[], target=target)
     return out
+
+
+@cache
+def candidate_keys(robot: Robot) -> dict[str, str]:
+    """The keys (:func:`task_key`) of ``robot``'s default candidates, by candidate name: what a
+    result's ``alternatives`` (names) act on."""
+    from taskrec.recognition.candidates import default_candidates
+
+    return {c.name: task_key(c.kind, c.frames, c.joints, c.dims) for c in default_candidates(robot)}
+
+
+def alternatives_as_truth(
+    robot: Robot, found: dict[str, RecognizedTask], true_moving: set[str]
+) -> tuple[dict[str, RecognizedTask], set[str]]:
+    """``found`` (recognized moving tasks by key) with each task that is no true moving task,
+    and one of whose ``alternatives`` is a true moving task not otherwise found, under that
+    alternative's key; and the keys so matched.
+
+    The result lists as alternatives the candidates that explain the same motion as well as
+    the one it kept (a relative position of the hands in world axes and in the left hand's,
+    while the left hand's orientation is held, differ by a constant rotation): the data cannot
+    tell which of them the controller ran, and the entry "A | B" is the right answer when
+    either is the truth. One entry matches one true task. Its target is in the kept
+    candidate's convention, so it is not compared (:func:`_without_target`)."""
+    keys = candidate_keys(robot)
+    out, via = dict(found), set()
+    for key, task in found.items():
+        if key in true_moving:
+            continue
+        for name in task.alternatives:
+            alternative = keys.get(name)
+            if alternative in true_moving and alternative not in out:
+                del out[key]
+                out[alternative] = task
+                via.add(alternative)
+                break
+    return out, via
+
+
+def _without_target(match: MatchedTask) -> MatchedTask:
+    """``match`` with no target errors (a task matched through an alternative)."""
+    return replace(match, position_error=None, angle_error=None)
 
 
 def _one_rate(a: RecognizedTask, b: RecognizedTask) -> bool:
@@ -770,9 +829,10 @@ def describe_result(result: RecognitionResult) -> list[str]:
             what = f"gain {task.gain:5.2f} ({task.estimate}) 1-R² {task.score:.1e}"
         else:
             what = "hold"
+        alternatives = "".join(f" | {name}" for name in task.alternatives)
         lines.append(
-            f"p{task.priority} {recognized_key(task):<44} {what}  explained {task.explained:.4f}"
-            f"  selected #{task.selected}"
+            f"p{task.priority} {recognized_key(task) + alternatives:<44} {what}"
+            f"  explained {task.explained:.4f}  selected #{task.selected}"
         )
     lines.append(
         f"stop: {result.stop.get('criterion')}; remaining {result.remaining_motion[-1]:.2e} "
@@ -1070,6 +1130,16 @@ def print_verdicts(trials: Sequence[Trial]) -> None:
         )
 
 
+def print_alternative_matches(trials: Sequence[Trial]) -> None:
+    """Per σ: how many of the true moving tasks found were an alternative of the entry the
+    result kept (:func:`alternatives_as_truth`)."""
+    for sigma in SIGMAS:
+        at = [t for t in trials if t.sigma == sigma]
+        via = sum(len(t.via_alternative) for t in at)
+        found = sum(len(t.matched) for t in at)
+        print(f"  σ = {sigma:<6g} {via} of the {found} true moving tasks found were an alternative")
+
+
 def hints(trial: Trial) -> list[str]:
     """Recurring patterns of misrecognition seen in ``trial`` (for reading ``--failures``)."""
     missing = set(trial.true_moving) - set(trial.found_moving)
@@ -1321,6 +1391,8 @@ def report(
             columns.append((f"undamped {count_undamped}", subset))
     print("\nVerdicts, and the recognized moving tasks by evidence (true / found):")
     print_verdicts(trials)
+    print("\nTrue tasks found as an alternative of the entry kept (a tie the data cannot break):")
+    print_alternative_matches(trials)
     print("\nCalibration of the confidence (share true among recognized tasks at or above p):")
     print("\n".join(calibration_lines([r for t in trials for r in t.records])))
     if args.records:

@@ -61,3 +61,25 @@ def test_recognition_names_the_axes_the_relative_position_was_in(
         start = left.rotation.T @ start
     assert np.linalg.norm(np.subtract(found.target, start + SHIFT)) < 5e-3
     assert taskrec.replay(talos, result, motion).joint_rms < 1e-3
+
+
+def test_with_the_left_hand_held_the_two_conventions_are_alternatives(talos: taskrec.Robot):
+    """While the left hand does not turn, its axes are a constant rotation of the world's, so
+    the two relative positions are one exponential each: the result keeps one and lists the
+    other as its alternative, whichever the controller ran."""
+    relative = {
+        "kind": "relative_position_in_a",
+        "frames": ["left_hand", "right_hand"],
+        "gain": GAIN,
+        "offset": SHIFT,
+    }
+    held = {"kind": "orientation", "frames": ["left_hand"], "gain": 1.0}
+    result = taskrec.recognize(talos, simulate_tasks(talos, [held, relative]))
+    moving = [t for t in result.tasks if t.moving]
+    assert len(moving) == 1
+    names = {moving[0].name, *moving[0].alternatives}
+    assert names == {
+        "relative_position:left_hand,right_hand",
+        "relative_position_in_a:left_hand,right_hand",
+    }
+    assert moving[0].gain == pytest.approx(GAIN, rel=0.02)
