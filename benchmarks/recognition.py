@@ -482,8 +482,8 @@ def evaluate(
         true_moving.append(key)
         if key in found_moving:
             gain = logged_gain(float(entry["gain"]), control, log)
-            match = _match(key, gain, entry, truth, found_moving[key], head_final)
-            matched.append(_without_target(match) if key in via else match)
+            found = found_moving[key]
+            matched.append(_match(key, gain, entry, truth, found, head_final, key not in via))
     return Trial(
         index=index,
         sigma=sigma,
@@ -676,13 +676,20 @@ def decoupled_as_truth(
     return out
 
 
-@cache
+#: :func:`candidate_keys` by robot name.
+_CANDIDATE_KEYS: dict[str, dict[str, str]] = {}
+
+
 def candidate_keys(robot: Robot) -> dict[str, str]:
     """The keys (:func:`task_key`) of ``robot``'s default candidates, by candidate name: what a
     result's ``alternatives`` (names) act on."""
     from taskrec.recognition.candidates import default_candidates
 
-    return {c.name: task_key(c.kind, c.frames, c.joints, c.dims) for c in default_candidates(robot)}
+    if robot.name not in _CANDIDATE_KEYS:
+        _CANDIDATE_KEYS[robot.name] = {
+            c.name: task_key(c.kind, c.frames, c.joints, c.dims) for c in default_candidates(robot)
+        }
+    return _CANDIDATE_KEYS[robot.name]
 
 
 def alternatives_as_truth(
@@ -799,9 +806,13 @@ def _match(
     truth: dict[str, Any],
     found: RecognizedTask,
     head_final: np.ndarray,
+    compare_target: bool = True,
 ) -> MatchedTask:
-    """``gain`` [1/s] is the true gain at the motion's sampling period."""
+    """``gain`` [1/s] is the true gain at the motion's sampling period; the target is left
+    out when not ``compare_target`` (a task found as an alternative, in another convention)."""
     gain_error = None if found.gain is None else abs(found.gain - gain) / gain
+    if not compare_target:
+        return MatchedTask(key, gain_error, None, None)
     position, angle = target_errors(entry["kind"], truth, found, head_final)
     return MatchedTask(key, gain_error, position, angle)
 
