@@ -333,6 +333,7 @@ class Trial:
         found_stack: The recognized stack, likewise, plus the stop criterion.
         via_alternative: True moving tasks found as an alternative of a recognized entry
             (:func:`alternatives_as_truth`).
+        hedged: Recognized moving entries that list alternatives.
     """
 
     index: int
@@ -354,6 +355,7 @@ class Trial:
     true_stack: list[str] = field(default_factory=list)
     found_stack: list[str] = field(default_factory=list)
     via_alternative: list[str] = field(default_factory=list)
+    hedged: int = 0
 
     @property
     def misrecognized(self) -> bool:
@@ -504,6 +506,7 @@ def evaluate(
         true_stack=describe_truth(scenario),
         found_stack=describe_result(result),
         via_alternative=sorted(via),
+        hedged=sum(bool(t.alternatives) for t in found_moving.values()),
     )
 
 
@@ -623,6 +626,7 @@ def evaluate_generated(
         true_stack=lines,
         found_stack=describe_result(result),
         via_alternative=sorted(via),
+        hedged=sum(bool(t.alternatives) for t in found_moving.values()),
     )
 
 
@@ -1142,13 +1146,19 @@ def print_verdicts(trials: Sequence[Trial]) -> None:
 
 
 def print_alternative_matches(trials: Sequence[Trial]) -> None:
-    """Per σ: how many of the true moving tasks found were an alternative of the entry the
-    result kept (:func:`alternatives_as_truth`)."""
+    """Per σ: how many recognized moving entries list alternatives, and how many of the true
+    moving tasks found were an alternative of the entry the result kept
+    (:func:`alternatives_as_truth`)."""
     for sigma in SIGMAS:
         at = [t for t in trials if t.sigma == sigma]
         via = sum(len(t.via_alternative) for t in at)
         found = sum(len(t.matched) for t in at)
-        print(f"  σ = {sigma:<6g} {via} of the {found} true moving tasks found were an alternative")
+        hedged = sum(t.hedged for t in at)
+        entries = sum(len(t.found_moving) for t in at)
+        print(
+            f"  σ = {sigma:<6g} {hedged} of {entries} moving entries list alternatives; {via} of "
+            f"the {found} true moving tasks found were an alternative"
+        )
 
 
 def hints(trial: Trial) -> list[str]:
