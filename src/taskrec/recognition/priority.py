@@ -12,7 +12,7 @@ from taskrec.models.exponential import ExponentialParams
 from taskrec.models.pd import PDParams
 from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState, fit_full
-from taskrec.recognition.law import consistency
+from taskrec.recognition.law import Consistency, consistency
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.second_order import is_second_order
 
@@ -44,7 +44,8 @@ def order(
     """Priority order and gain/target estimates, by name (pipeline module doc, step 5): the
     holds, then the tasks that follow the law directly below the contacts (priority 1), then
     the others greedily, each at the level where its law residual (relative to its allowance)
-    is smallest."""
+    is smallest; one that follows the law at none of those levels is lifted above tasks of
+    the top group when that lets it and them follow the law (:func:`_lifted`)."""
     estimates: dict[str, Estimate] = {}
     feasible: list[CandidateState] = []
     others: list[CandidateState] = []
@@ -65,8 +66,15 @@ def order(
     level = 2
     while others:
         trials = [(c, consistency(problem, c.series, basis)) for c in others]
-        cand, test = min(trials, key=lambda x: x[1].residual / max(x[1].allowance, 1e-300))
+        cand, test = min(trials, key=lambda x: _ratio(x[1]))
         others.remove(cand)
+        lifted = None if test.consistent else _lifted(problem, ordered, cand)
+        if lifted is not None:
+            above, below = lifted
+            level = _place_lifted(problem, above, cand, below, estimates)
+            ordered = [*above, cand, *below]
+            basis = problem.remaining(ordered)[2]
+            continue
         if cand.moving and test.gain > 0:
             estimates[cand.name] = Estimate(level, test.gain, test.final, "hierarchy")
         else:
@@ -75,6 +83,82 @@ def order(
         basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
         level += 1
     return ordered, estimates
+
+
+def _ratio(test: Consistency) -> float:
+    """A law test's residual in units of its allowance."""
+    return test.residual / max(test.allowance, 1e-300)
+
+
+def _lifted(
+    problem: Problem, ordered: list[CandidateState], cand: CandidateState
+) -> tuple[list[CandidateState], list[CandidateState]] | None:
+    """``(above, below)``: ``ordered`` split so that ``cand`` follows the law below ``above``,
+    and each task of ``below`` (moving tasks of the top group, priority 1) follows it below
+    ``above``, ``cand`` and the ones of ``below`` before it; None when no such split is found.
+
+    Why: a task of the top group follows the law directly below the contacts, so nothing
+    above it disturbs it; that does not place it above the others. A lower task of a
+    hierarchy whose higher tasks do not disturb it is one too (a posture below a damped torso
+    position), and a task under it in the order takes its rows out of the damped task's free
+    directions, which changes the damped inverse's singular values. The tasks of the top group
+    are moved below ``cand`` one at a time, each time the one whose move lowers ``cand``'s law
+    residual most, while that residual decreases."""
+    movable = [c for c in ordered if c.moving and c.top is not None and c.top.consistent]
+    above = list(ordered)
+    ratio = _ratio(consistency(problem, cand.series, problem.remaining(above)[2]))
+    while movable:
+        trials = [
+            (c, consistency(problem, cand.series, problem.remaining(_without(above, c))[2]))
+            for c in movable
+        ]
+        moved, test = min(trials, key=lambda x: _ratio(x[1]))
+        if _ratio(test) >= ratio:
+            return None
+        above, ratio = _without(above, moved), _ratio(test)
+        movable.remove(moved)
+        if test.consistent:
+            below = [c for c in ordered if c not in above]
+            return (above, below) if _follow_below(problem, [*above, cand], below) else None
+    return None
+
+
+def _without(tasks: list[CandidateState], out: CandidateState) -> list[CandidateState]:
+    return [c for c in tasks if c is not out]
+
+
+def _follow_below(
+    problem: Problem, above: list[CandidateState], below: list[CandidateState]
+) -> bool:
+    """True when each task of ``below`` follows the law below ``above`` and those before it."""
+    placed = list(above)
+    for cand in below:
+        if not consistency(problem, cand.series, problem.remaining(placed)[2]).consistent:
+            return False
+        placed.append(cand)
+    return True
+
+
+def _place_lifted(
+    problem: Problem,
+    above: list[CandidateState],
+    cand: CandidateState,
+    below: list[CandidateState],
+    estimates: dict[str, Estimate],
+) -> int:
+    """Estimates of a lifted ``cand`` (:func:`_lifted`) and of the tasks moved below it, one
+    level each after the lowest level of ``above``; returns the next level."""
+    level = max((estimates[c.name].priority for c in above), default=0) + 1
+    placed = list(above)
+    for task in [cand, *below]:
+        test = consistency(problem, task.series, problem.remaining(placed)[2])
+        if fit_full(task) or test.gain <= 0:
+            estimates[task.name] = _fit_estimate(task, level)
+        else:
+            estimates[task.name] = Estimate(level, test.gain, test.final, "hierarchy")
+        placed.append(task)
+        level += 1
+    return level
 
 
 def _top_estimate(cand: CandidateState) -> Estimate:
