@@ -990,6 +990,28 @@ TARGETS = (
     Target("precision", lambda s: s.precision, 0.9, True, (1e-3,)),
     Target("recall", lambda s: s.recall, 0.9, True, (1e-3,)),
 )
+#: The targets of the other-controllers protocol, per generator: precision and recall (their
+#: lower 95 % bound printed beside), and the gain and position-target errors' medians and 90th
+#: percentiles at every σ.
+PROTOCOL_TARGETS = (
+    Target("precision", lambda s: s.precision, 0.97, True, _LOW_NOISE),
+    Target("recall", lambda s: s.recall, 0.97, True, _LOW_NOISE),
+    Target("precision", lambda s: s.precision, 0.9, True, (1e-3,)),
+    Target("recall", lambda s: s.recall, 0.9, True, (1e-3,)),
+    Target("median gain error", lambda s: s.gain_error, 0.01, False, SIGMAS),
+    Target("p90 gain error", lambda s: s.tails["gain"][0], 0.05, False, SIGMAS),
+    Target("median target error", lambda s: s.position_error, 5e-3, False, SIGMAS, " m"),
+    Target("p90 target error", lambda s: s.tails["position"][0], 0.02, False, SIGMAS, " m"),
+)
+
+
+def lower_bound(target: Target, summary: Summary) -> float | None:
+    """The lower end of the 95 % Wilson interval of a precision or recall target's value."""
+    if target.label == "precision":
+        return wilson_interval(summary.matched, summary.found_moving)[0]
+    if target.label == "recall":
+        return wilson_interval(summary.matched, summary.true_moving)[0]
+    return None
 
 
 # --- printing ----------------------------------------------------------------------------------
@@ -1082,11 +1104,16 @@ def _triple(median: float, tail: tuple[float, float], scale: float, spec: str) -
     return "/".join(format(v * scale, spec) for v in (median, *tail))
 
 
-def print_targets(columns: Sequence[tuple[str, Sequence[Summary]]]) -> None:
-    """The targets with PASS/FAIL, one value/verdict column per ``(label, summaries)``."""
-    head = "".join(f"{label:>21}" for label, _ in columns)
-    print(f"{'Targets:':<48}{head}")
-    for target in TARGETS:
+def print_targets(
+    columns: Sequence[tuple[str, Sequence[Summary]]],
+    targets: Sequence[Target] = TARGETS,
+    title: str = "Targets:",
+) -> None:
+    """The targets with PASS/FAIL, one value/verdict column per ``(label, summaries)``, a
+    precision's or recall's lower 95 % bound in brackets."""
+    head = "".join(f"{label:>30}" for label, _ in columns)
+    print(f"{title:<48}{head}")
+    for target in targets:
         for sigma in target.sigmas:
             op = "≥" if target.at_least else "≤"
             goal = f"{op} {target.bound:g}{target.unit}"
@@ -1094,10 +1121,12 @@ def print_targets(columns: Sequence[tuple[str, Sequence[Summary]]]) -> None:
             for _, summaries in columns:
                 found = [s for s in summaries if s.sigma == sigma]
                 if not found:
-                    line += f"{'-':>21}"
+                    line += f"{'-':>30}"
                     continue
                 verdict = "PASS" if target.met(found[0]) else "FAIL"
-                line += f"{target.metric(found[0]):>16.4g} {verdict}"
+                low = lower_bound(target, found[0])
+                bound = f" [{low:.3f}]" if low is not None else ""
+                line += f"{target.metric(found[0]):>16.4g}{bound:>9} {verdict}"
             print(line)
 
 
@@ -1424,6 +1453,8 @@ def report(
     print_recall_by_kind(trials)
     print()
     print_targets(columns)
+    print()
+    print_targets(columns, PROTOCOL_TARGETS, "Targets of the other-controllers protocol:")
     print()
     print_generation(runs)
     if args.failures:
