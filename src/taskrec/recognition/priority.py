@@ -116,14 +116,15 @@ def _lifted(
         if _ratio(test) >= ratio:
             return None
         above, ratio = _without(above, moved), _ratio(test)
-        movable.remove(moved)
+        movable = _without(movable, moved)
         if test.consistent:
-            below = [c for c in ordered if c not in above]
+            below = [c for c in ordered if not any(c is a for a in above)]
             return (above, below) if _follow_below(problem, [*above, cand], below) else None
     return None
 
 
 def _without(tasks: list[CandidateState], out: CandidateState) -> list[CandidateState]:
+    """``tasks`` without ``out`` itself (by identity: candidates hold arrays)."""
     return [c for c in tasks if c is not out]
 
 
