@@ -605,8 +605,8 @@ def evaluate_generated(
         else:
             true_moving.append(key)
             if key in found_moving:
-                match = _generated_match(key, task, found_moving[key], generated, log)
-                matched.append(_without_target(match) if key in via else match)
+                found = found_moving[key]
+                matched.append(_generated_match(key, task, found, generated, log, key not in via))
     return Trial(
         index=index,
         sigma=sigma,
@@ -708,7 +708,7 @@ def alternatives_as_truth(
     while the left hand's orientation is held, differ by a constant rotation): the data cannot
     tell which of them the controller ran, and the entry "A | B" is the right answer when
     either is the truth. One entry matches one true task. Its target is in the kept
-    candidate's convention, so it is not compared (:func:`_without_target`)."""
+    candidate's convention, so it is not compared."""
     keys = candidate_keys(robot)
     out, via = dict(found), set()
     for key, task in found.items():
@@ -722,11 +722,6 @@ def alternatives_as_truth(
                 via.add(alternative)
                 break
     return out, via
-
-
-def _without_target(match: MatchedTask) -> MatchedTask:
-    """``match`` with no target errors (a task matched through an alternative)."""
-    return replace(match, position_error=None, angle_error=None)
 
 
 def _one_rate(a: RecognizedTask, b: RecognizedTask) -> bool:
@@ -752,9 +747,15 @@ def _true_law(task: Any) -> str:
 
 
 def _generated_match(
-    key: str, task: Any, found: RecognizedTask, generated: Any, log: float
+    key: str,
+    task: Any,
+    found: RecognizedTask,
+    generated: Any,
+    log: float,
+    compare_target: bool = True,
 ) -> MatchedTask:
-    """A matched true task's gain error (first-order truths) and target errors."""
+    """A matched true task's gain error (first-order truths) and target errors (left out when
+    not ``compare_target``: a task found as an alternative, in another convention)."""
     gain_error = None
     if task.gain is not None and found.gain is not None:
         gain = logged_gain(task.gain, generated.control_period, log)
@@ -768,6 +769,8 @@ def _generated_match(
             abs(damping - task.damping) / task.damping,
         )
     position, angle = None, None
+    if not compare_target:
+        return MatchedTask(key, gain_error, None, None)
     try:
         kind = "pose" if task.kind == "frame" else task.kind
         position, angle = target_errors(kind, {"target": task.target}, found, np.zeros(3))
