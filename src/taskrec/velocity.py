@@ -12,6 +12,12 @@ twist, then one entry per joint). It is read from the configuration samples:
   Savitzky–Golay filter (order 2) whose window is the shortest that brings the predicted noise
   energy below :data:`NOISE_ENERGY_SHARE` of the motion's own energy. Noise-free motions keep
   the exact differences (window 1).
+* A long window also bends the motion: a quadratic fitted over a second of a task that
+  converges in a fifth of one (the first half-window, where the filter extrapolates, is where
+  the motion is fastest). Recognition models the noise left after smoothing, not that bias: it
+  stays in the motion as if some task had made it. So the window is then shortened until the
+  smoothed velocities, integrated, give back the measured configurations as closely as noise
+  alone allows (:func:`distortion`): what they miss beyond that is the filter's bias.
 * The noise is estimated per velocity coordinate from the data themselves: the median absolute
   fourth difference of the tangent-space trajectory (the forward differences integrated, as
   ``pin.difference(q_0, q_k)`` over a few samples: :func:`differences_noise`). A fourth
@@ -36,6 +42,13 @@ from taskrec.robot import Robot
 NOISE_ENERGY_SHARE = 0.01
 #: Order of the Savitzky–Golay smoothing polynomial.
 SMOOTHING_ORDER = 2
+#: The window a distortion is measured against: the shortest of the filter, whose bias is
+#: negligible next to its noise [samples].
+REFERENCE_WINDOW = SMOOTHING_ORDER + 3
+#: Standard deviations of the noise-only statistic beyond which a window distorts the motion.
+DISTORTION_SIGNIFICANCE = 3.0
+#: Unit white-noise records drawn to calibrate the distortion statistic (seeded: repeatable).
+CALIBRATION_DRAWS = 64
 #: 1.4826 · MAD estimates a Gaussian's σ; a fourth difference has variance 70 σ².
 _MAD_TO_SIGMA = 1.4826 / np.sqrt(70.0)
 
@@ -153,7 +166,65 @@ def smoothing_window(v: np.ndarray, sigma_q: np.ndarray, dt: float) -> int:
     (``(T, nv)``) of encoder noise ``sigma_q`` (``(nv,)``) at period ``dt`` [s]: the shortest
     whose predicted noise energy is under :data:`NOISE_ENERGY_SHARE` of the motion's."""
     energy = float(np.mean(np.sum(v**2, axis=1)))
-    return _choose_window(sigma_q, energy, dt, len(v))
+    window = _choose_window(sigma_q, energy, dt, len(v))
+    return undistorted_window(v, sigma_q, dt, window)
+
+
+def undistorted_window(v: np.ndarray, sigma_q: np.ndarray, dt: float, window: int) -> int:
+    """The longest window up to ``window`` [samples] that does not distort the raw
+    forward-difference velocities ``v`` (``(T, nv)``, period ``dt`` [s]) of encoder noise
+    ``sigma_q`` (``(nv,)`` [rad]): shortened by about a tenth at a time while
+    :func:`distortion` is positive (module doc)."""
+    while window > REFERENCE_WINDOW and distortion(v * dt, sigma_q, window) > 0.0:
+        window -= 2 * max(1, round(window / 20))
+    return max(window, REFERENCE_WINDOW) if window > 1 else window
+
+
+def distortion(steps: np.ndarray, sigma_q: np.ndarray, window: int) -> float:
+    """How far the ``window``'s smoothing of ``steps`` misses the configurations beyond noise
+    [rad²], less :data:`DISTORTION_SIGNIFICANCE` standard deviations of the noise-only
+    statistic: > 0 when it distorts the motion. ``steps`` are the raw forward differences times
+    the period (``(T, nv)`` [rad], last row repeated) of encoder noise ``sigma_q`` (``(nv,)``).
+
+    The statistic is ``R(w) - r R(w₀)``: ``R`` sums the squared drift of the integrated
+    smoothed velocities from the integrated raw ones (the measured configurations, up to the
+    first) [rad²], ``w₀`` is :data:`REFERENCE_WINDOW`, and ``r`` is the ratio of the two sums
+    for white noise, so the statistic has mean 0 when the smoothing only removes noise, whatever
+    the noise's level (no estimate of it enters but its spread, ``Σσ⁴``). Both are calibrated
+    on unit white noise (:func:`_noise_statistic`)."""
+    ratio, spread = _noise_statistic(window, len(steps))
+    excess = _drift(steps, window) - ratio * _drift(steps, REFERENCE_WINDOW)
+    scale = spread * float(np.sqrt(np.sum(sigma_q**4)))
+    return excess - DISTORTION_SIGNIFICANCE * scale
+
+
+def _drift(steps: np.ndarray, window: int) -> float:
+    """``R(window)`` of :func:`distortion` [rad²]: :func:`_drifts` summed over coordinates."""
+    return float(np.sum(_drifts(steps, window)))
+
+
+@functools.lru_cache(maxsize=256)
+def _noise_statistic(window: int, samples: int) -> tuple[float, float]:
+    """``(r, s)`` for a record of ``samples`` at ``window``: ``r`` the ratio of the mean drifts
+    ``R(window) / R(w₀)`` of unit white noise, ``s`` the standard deviation of
+    ``R(window) - r R(w₀)`` for one coordinate of unit noise (:func:`distortion`)."""
+    rng = np.random.default_rng(samples * 1000 + window)
+    noise = rng.standard_normal((samples, CALIBRATION_DRAWS))
+    v = np.vstack([np.diff(noise, axis=0), np.zeros((1, CALIBRATION_DRAWS))])
+    v[-1] = v[-2]
+    long, short = _drifts(v, window), _drifts(v, REFERENCE_WINDOW)
+    ratio = float(np.mean(long) / np.mean(short))
+    return ratio, float(np.std(long - ratio * short))
+
+
+def _drifts(steps: np.ndarray, window: int) -> np.ndarray:
+    """Per coordinate of ``steps`` (``(T, n)``, last row repeated), the summed squares of the
+    integral of their smoothing's error, each column's mean removed (the integral's constant is
+    free), shape ``(n,)``."""
+    smoothed = savgol_filter(steps, window, SMOOTHING_ORDER, axis=0, mode="interp")
+    drift = np.cumsum(smoothed[:-1] - steps[:-1], axis=0)
+    drift -= drift.mean(axis=0)
+    return np.sum(drift**2, axis=0)
 
 
 def _choose_window(sigma_q: np.ndarray, energy: float, dt: float, samples: int) -> int:
