@@ -163,11 +163,16 @@ def joint_velocities(robot: Robot, motion: Motion, window: int | None = None) ->
 
 def smoothing_window(v: np.ndarray, sigma_q: np.ndarray, dt: float) -> int:
     """The Savitzky–Golay window [samples] for raw forward-difference velocities ``v``
-    (``(T, nv)``) of encoder noise ``sigma_q`` (``(nv,)``) at period ``dt`` [s]: the shortest
-    whose predicted noise energy is under :data:`NOISE_ENERGY_SHARE` of the motion's."""
+    (``(T, nv)``) of encoder noise ``sigma_q`` (``(nv,)``) at period ``dt`` [s]: the
+    :func:`noise_window`, shortened while it distorts the motion (:func:`undistorted_window`)."""
+    return undistorted_window(v, sigma_q, dt, noise_window(v, sigma_q, dt))
+
+
+def noise_window(v: np.ndarray, sigma_q: np.ndarray, dt: float) -> int:
+    """The shortest Savitzky–Golay window [samples] whose predicted noise energy on ``v`` (as
+    :func:`smoothing_window`) is under :data:`NOISE_ENERGY_SHARE` of the motion's."""
     energy = float(np.mean(np.sum(v**2, axis=1)))
-    window = _choose_window(sigma_q, energy, dt, len(v))
-    return undistorted_window(v, sigma_q, dt, window)
+    return _choose_window(sigma_q, energy, dt, len(v))
 
 
 def undistorted_window(v: np.ndarray, sigma_q: np.ndarray, dt: float, window: int) -> int:
@@ -176,8 +181,8 @@ def undistorted_window(v: np.ndarray, sigma_q: np.ndarray, dt: float, window: in
     ``sigma_q`` (``(nv,)`` [rad]): shortened by about a tenth at a time while
     :func:`distortion` is positive (module doc)."""
     while window > REFERENCE_WINDOW and distortion(v * dt, sigma_q, window) > 0.0:
-        window -= 2 * max(1, round(window / 20))
-    return max(window, REFERENCE_WINDOW) if window > 1 else window
+        window = max(REFERENCE_WINDOW, window - 2 * max(1, round(window / 20)))
+    return window
 
 
 def distortion(steps: np.ndarray, sigma_q: np.ndarray, window: int) -> float:

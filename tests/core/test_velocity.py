@@ -73,3 +73,58 @@ def test_noise_from_differences_is_that_of_the_integrated_trajectory() -> None:
     steps = v[:-1] * np.diff(t)[:, None]
     trajectory = np.vstack([np.zeros((1, 5)), np.cumsum(steps, axis=0)])
     np.testing.assert_allclose(differences_noise(t, v), estimate_noise(trajectory), rtol=1e-9)
+
+
+def _fast_start(sigma: float, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """A small motion that converges in a fifth of a second, as a task does from a standing
+    start (6 of 30 coordinates, 4 s at 200 Hz, encoder noise ``sigma``): raw forward-difference
+    velocities, their noise estimate, the exact velocities, the period."""
+    from taskrec.velocity import differences_noise
+
+    rng = np.random.default_rng(seed)
+    dt, t = 0.005, np.arange(800) * 0.005
+    amplitudes = np.zeros(30)
+    amplitudes[:6] = rng.uniform(0.05, 0.1, size=6)  # [rad]; the other joints stay still
+    exact_q = amplitudes * (1.0 - np.exp(-7.0 * t))[:, None]
+    q = exact_q + sigma * rng.standard_normal(exact_q.shape)
+    v = np.vstack([np.diff(q, axis=0) / dt, np.zeros((1, 30))])
+    v[-1] = v[-2]
+    exact = np.vstack([np.diff(exact_q, axis=0) / dt, np.zeros((1, 30))])
+    return v, differences_noise(t, v), exact, dt
+
+
+def test_a_window_that_bends_a_fast_start_is_shortened() -> None:
+    """At σ = 1e-3 the noise alone asks for a second-long window; a quadratic over it misses
+    the first fifth of a second, where the motion is fastest. The window is shortened, and the
+    velocities come closer to the exact ones."""
+    from scipy.signal import savgol_filter
+
+    from taskrec.velocity import noise_window, smoothing_window
+
+    v, sigma_q, exact, dt = _fast_start(1e-3, seed=4)
+    long, chosen = noise_window(v, sigma_q, dt), smoothing_window(v, sigma_q, dt)
+    assert long >= 151 and chosen < 0.8 * long
+
+    def error(window: int) -> float:
+        smoothed = savgol_filter(v, window, 2, axis=0, mode="interp")
+        return float(np.sum((smoothed[:-1] - exact[:-1]) ** 2))
+
+    assert error(chosen) < 0.75 * error(long)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_window_that_only_removes_noise_is_kept(seed: int) -> None:
+    """A motion of constant acceleration, which the quadratic filter reproduces exactly: the
+    window the noise asks for is kept (what the smoothing removes is noise alone)."""
+    from taskrec.velocity import differences_noise, noise_window, smoothing_window
+
+    rng = np.random.default_rng(seed)
+    dt, t = 0.005, np.arange(800) * 0.005
+    q = 0.002 * t[:, None] ** 2 * rng.uniform(0.5, 1.0, size=30) + 1e-3 * rng.standard_normal(
+        (800, 30)
+    )
+    v = np.vstack([np.diff(q, axis=0) / dt, np.zeros((1, 30))])
+    v[-1] = v[-2]
+    sigma_q = differences_noise(t, v)
+    assert noise_window(v, sigma_q, dt) > 5
+    assert smoothing_window(v, sigma_q, dt) == noise_window(v, sigma_q, dt)
