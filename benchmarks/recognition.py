@@ -707,21 +707,36 @@ def alternatives_as_truth(
     the one it kept (a relative position of the hands in world axes and in the left hand's,
     while the left hand's orientation is held, differ by a constant rotation): the data cannot
     tell which of them the controller ran, and the entry "A | B" is the right answer when
-    either is the truth. One entry matches one true task. Its target is in the kept
-    candidate's convention, so it is not compared."""
+    either is the truth. One entry matches one true task, or the two a decoupled pose is
+    (:func:`decoupled_parts`: "pose | pose_decoupled" of a frame whose truth is its position
+    and orientation at one gain, placo's frame task). Its target is in the kept candidate's
+    convention, so it is not compared."""
     keys = candidate_keys(robot)
     out, via = dict(found), set()
     for key, task in found.items():
         if key in true_moving:
             continue
         for name in task.alternatives:
-            alternative = keys.get(name)
-            if alternative in true_moving and alternative not in out:
+            matches = _alternative_keys(keys.get(name), true_moving)
+            if matches and not any(m in out for m in matches):
                 del out[key]
-                out[alternative] = task
-                via.add(alternative)
+                out.update(dict.fromkeys(matches, task))
+                via.update(matches)
                 break
     return out, via
+
+
+def _alternative_keys(alternative: str | None, true_moving: set[str]) -> list[str]:
+    """The true moving tasks (keys) an alternative (by key) stands for: itself, or the two
+    parts of a decoupled pose (its frame's position on all axes and its orientation,
+    :func:`decoupled_parts`) when both are; none otherwise."""
+    if alternative in true_moving:
+        return [alternative]
+    if alternative is None or not alternative.startswith("pose_decoupled:"):
+        return []
+    frames = [alternative.split(":", 1)[1]]
+    parts = [task_key("position", frames, [], None), task_key("orientation", frames, [], None)]
+    return parts if all(part in true_moving for part in parts) else []
 
 
 def _one_rate(a: RecognizedTask, b: RecognizedTask) -> bool:
