@@ -709,20 +709,20 @@ def alternatives_as_truth(
     tell which of them the controller ran, and the entry "A | B" is the right answer when
     either is the truth. One entry matches one true task, or the two a decoupled pose is
     (:func:`decoupled_parts`: "pose | pose_decoupled" of a frame whose truth is its position
-    and orientation at one gain, placo's frame task). Its target is in the kept candidate's
-    convention, so it is not compared."""
+    and orientation at one gain, placo's frame task), the alternative that matches the most.
+    Its target is in the kept candidate's convention, so it is not compared."""
     keys = candidate_keys(robot)
     out, via = dict(found), set()
     for key, task in found.items():
         if key in true_moving:
             continue
-        for name in task.alternatives:
-            matches = _alternative_keys(keys.get(name), true_moving)
-            if matches and not any(m in out for m in matches):
-                del out[key]
-                out.update(dict.fromkeys(matches, task))
-                via.update(matches)
-                break
+        options = [_alternative_keys(keys.get(name), true_moving) for name in task.alternatives]
+        options = [match for match in options if match and not any(k in out for k in match)]
+        if options:
+            matches = max(options, key=len)  # a decoupled pose before one of its parts
+            del out[key]
+            out.update(dict.fromkeys(matches, task))
+            via.update(matches)
     return out, via
 
 
