@@ -42,9 +42,9 @@ from taskrec.robot import Robot
 NOISE_ENERGY_SHARE = 0.01
 #: Order of the Savitzky–Golay smoothing polynomial.
 SMOOTHING_ORDER = 2
-#: The window a distortion is measured against: the shortest of the filter, whose bias is
-#: negligible next to its noise [samples].
-REFERENCE_WINDOW = SMOOTHING_ORDER + 3
+#: The shortest smoothing window [samples]; a distortion is measured against it, its bias being
+#: negligible next to its noise.
+SHORTEST_WINDOW = SMOOTHING_ORDER + 3
 #: Standard deviations of the noise-only statistic beyond which a window distorts the motion.
 DISTORTION_SIGNIFICANCE = 3.0
 #: Unit white-noise records drawn to calibrate the distortion statistic (seeded: repeatable).
@@ -180,8 +180,12 @@ def undistorted_window(v: np.ndarray, sigma_q: np.ndarray, dt: float, window: in
     forward-difference velocities ``v`` (``(T, nv)``, period ``dt`` [s]) of encoder noise
     ``sigma_q`` (``(nv,)`` [rad]): shortened by about a tenth at a time while
     :func:`distortion` is positive (module doc)."""
-    while window > REFERENCE_WINDOW and distortion(v * dt, sigma_q, window) > 0.0:
-        window = max(REFERENCE_WINDOW, window - 2 * max(1, round(window / 20)))
+    if window <= SHORTEST_WINDOW:
+        return window
+    steps = v * dt
+    reference = _drift(steps, SHORTEST_WINDOW)
+    while window > SHORTEST_WINDOW and _distortion(steps, sigma_q, window, reference) > 0.0:
+        window = max(SHORTEST_WINDOW, window - 2 * max(1, round(window / 20)))
     return window
 
 
@@ -193,14 +197,18 @@ def distortion(steps: np.ndarray, sigma_q: np.ndarray, window: int) -> float:
 
     The statistic is ``R(w) - r R(w₀)``: ``R`` sums the squared drift of the integrated
     smoothed velocities from the integrated raw ones (the measured configurations, up to the
-    first) [rad²], ``w₀`` is :data:`REFERENCE_WINDOW`, and ``r`` is the ratio of the two sums
+    first) [rad²], ``w₀`` is :data:`SHORTEST_WINDOW`, and ``r`` is the ratio of the two sums
     for white noise, so the statistic has mean 0 when the smoothing only removes noise, whatever
     the noise's level (no estimate of it enters but its spread, ``Σσ⁴``). Both are calibrated
     on unit white noise (:func:`_noise_statistic`)."""
+    return _distortion(steps, sigma_q, window, _drift(steps, SHORTEST_WINDOW))
+
+
+def _distortion(steps: np.ndarray, sigma_q: np.ndarray, window: int, reference: float) -> float:
+    """:func:`distortion`, given ``reference``, the drift ``R(w₀)`` of ``steps``."""
     ratio, spread = _noise_statistic(window, len(steps))
-    excess = _drift(steps, window) - ratio * _drift(steps, REFERENCE_WINDOW)
-    scale = spread * float(np.sqrt(np.sum(sigma_q**4)))
-    return excess - DISTORTION_SIGNIFICANCE * scale
+    excess = _drift(steps, window) - ratio * reference
+    return excess - DISTORTION_SIGNIFICANCE * spread * float(np.sqrt(np.sum(sigma_q**4)))
 
 
 def _drift(steps: np.ndarray, window: int) -> float:
@@ -212,12 +220,13 @@ def _drift(steps: np.ndarray, window: int) -> float:
 def _noise_statistic(window: int, samples: int) -> tuple[float, float]:
     """``(r, s)`` for a record of ``samples`` at ``window``: ``r`` the ratio of the mean drifts
     ``R(window) / R(w₀)`` of unit white noise, ``s`` the standard deviation of
-    ``R(window) - r R(w₀)`` for one coordinate of unit noise (:func:`distortion`)."""
+    ``R(window) - r R(w₀)`` for one coordinate of unit noise (:func:`distortion`), over
+    :data:`CALIBRATION_DRAWS` seeded records."""
     rng = np.random.default_rng(samples * 1000 + window)
     noise = rng.standard_normal((samples, CALIBRATION_DRAWS))
-    v = np.vstack([np.diff(noise, axis=0), np.zeros((1, CALIBRATION_DRAWS))])
-    v[-1] = v[-2]
-    long, short = _drifts(v, window), _drifts(v, REFERENCE_WINDOW)
+    steps = np.vstack([np.diff(noise, axis=0), np.zeros((1, CALIBRATION_DRAWS))])
+    steps[-1] = steps[-2]
+    long, short = _drifts(steps, window), _drifts(steps, SHORTEST_WINDOW)
     ratio = float(np.mean(long) / np.mean(short))
     return ratio, float(np.std(long - ratio * short))
 
@@ -243,7 +252,7 @@ def _choose_window(sigma_q: np.ndarray, energy: float, dt: float, samples: int) 
         noise = noise_power * _velocity_noise_gain(window, dt) ** 2
         if noise <= NOISE_ENERGY_SHARE * own:
             return window
-        window = window + 2 if window > 1 else SMOOTHING_ORDER + 3
+        window = window + 2 if window > 1 else SHORTEST_WINDOW
     return largest if largest % 2 else largest - 1
 
 
