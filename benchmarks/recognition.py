@@ -143,6 +143,13 @@ def task_key(
     return key
 
 
+def pose_parts(frames: Sequence[str]) -> list[str]:
+    """The keys of a frame's world position on all axes and of its orientation: the two tasks
+    a pose is made of, in the conventions that split it (placo's frame task, TSID's decoupled
+    pose)."""
+    return [task_key("position", frames, [], None), task_key("orientation", frames, [], None)]
+
+
 def entry_key(entry: dict[str, Any]) -> str:
     """The key of a stack-file entry."""
     return task_key(
@@ -162,9 +169,7 @@ def hold_found(key: str, entry: dict[str, Any], recognized_holds: set[str]) -> b
         return True
     if entry["kind"] != "pose":
         return False
-    frames = entry["frames"]
-    parts = {task_key("position", frames, [], None), task_key("orientation", frames, [], None)}
-    return parts <= recognized_holds
+    return set(pose_parts(entry["frames"])) <= recognized_holds
 
 
 #: Kinds whose hold keeps a frame's whole placement (or, for position and orientation, part of
@@ -181,7 +186,7 @@ def placement_held(entry: dict[str, Any], recognized_holds: set[str]) -> bool:
     if len(frames) != 1 or entry["kind"] not in (*_PLACEMENT_KINDS, "position", "orientation"):
         return False
     pose = task_key("pose", frames, [], None)
-    parts = {task_key("position", frames, [], None), task_key("orientation", frames, [], None)}
+    parts = set(pose_parts(frames))
     if entry["kind"] in ("position", "orientation"):
         return pose in recognized_holds
     return pose in recognized_holds or parts <= recognized_holds
@@ -669,12 +674,11 @@ def decoupled_as_truth(
                 del out[key]
                 out.update(parts)
     for key in [k for k in true_keys if k.startswith("pose_decoupled:") and k not in found]:
-        frame = key.split(":", 1)[1]
-        position = out.get(f"position:{frame}[012]")
-        orientation = out.get(f"orientation:{frame}")
+        position_key, orientation_key = pose_parts([key.split(":", 1)[1]])
+        position, orientation = out.get(position_key), out.get(orientation_key)
         if position is None or orientation is None or not _one_rate(position, orientation):
             continue
-        del out[f"position:{frame}[012]"], out[f"orientation:{frame}"]
+        del out[position_key], out[orientation_key]
         target = {"translation": position.target, "rotation": orientation.target}
         out[key] = replace(position, name=key, kind="pose_decoupled", dims=[], target=target)
     return out
@@ -734,8 +738,7 @@ def _alternative_keys(alternative: str | None, true_moving: set[str]) -> list[st
         return [alternative]
     if alternative is None or not alternative.startswith("pose_decoupled:"):
         return []
-    frames = [alternative.split(":", 1)[1]]
-    parts = [task_key("position", frames, [], None), task_key("orientation", frames, [], None)]
+    parts = pose_parts([alternative.split(":", 1)[1]])
     return parts if all(part in true_moving for part in parts) else []
 
 
@@ -1218,9 +1221,7 @@ def hints(trial: Trial) -> list[str]:
         out.append(f"controller damps {damped}")
     for key in sorted(missing):
         if key.startswith("pose:"):
-            frame = key.split(":")[1]
-            parts = {task_key("position", [frame], [], None), f"orientation:{frame}"}
-            if parts <= extra:
+            if set(pose_parts([key.split(":")[1]])) <= extra:
                 out.append(f"{key} split into position + orientation")
     if "gaze:head" in missing and "orientation:head" in extra:
         out.append("gaze:head recognized as orientation:head")
