@@ -93,23 +93,25 @@ def _fast_start(sigma: float, seed: int) -> tuple[np.ndarray, np.ndarray, np.nda
     return v, differences_noise(t, v), exact, dt
 
 
+def _error(v: np.ndarray, exact: np.ndarray, window: int) -> float:
+    """Squared error of ``v`` smoothed with ``window`` against the exact velocities."""
+    from scipy.signal import savgol_filter
+
+    smoothed = savgol_filter(v, window, 2, axis=0, mode="interp")
+    return float(np.sum((smoothed[:-1] - exact[:-1]) ** 2))
+
+
 def test_a_window_that_bends_a_fast_start_is_shortened() -> None:
     """At σ = 1e-3 the noise alone asks for a second-long window; a quadratic over it misses
     the first fifth of a second, where the motion is fastest. The window is shortened, and the
     velocities come closer to the exact ones."""
-    from scipy.signal import savgol_filter
-
     from taskrec.velocity import noise_window, smoothing_window
 
     v, sigma_q, exact, dt = _fast_start(1e-3, seed=4)
     long, chosen = noise_window(v, sigma_q, dt), smoothing_window(v, sigma_q, dt)
     assert long >= 151 and chosen < 0.8 * long
 
-    def error(window: int) -> float:
-        smoothed = savgol_filter(v, window, 2, axis=0, mode="interp")
-        return float(np.sum((smoothed[:-1] - exact[:-1]) ** 2))
-
-    assert error(chosen) < 0.75 * error(long)
+    assert _error(v, exact, chosen) < 0.75 * _error(v, exact, long)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -128,3 +130,16 @@ def test_a_window_that_only_removes_noise_is_kept(seed: int) -> None:
     sigma_q = differences_noise(t, v)
     assert noise_window(v, sigma_q, dt) > 5
     assert smoothing_window(v, sigma_q, dt) == noise_window(v, sigma_q, dt)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_shortened_window_never_brings_the_velocities_further(seed: int) -> None:
+    """Over draws of the fast start (not one picked): the window is never lengthened, and when
+    it is shortened the velocities come closer to the exact ones."""
+    from taskrec.velocity import noise_window, smoothing_window
+
+    v, sigma_q, exact, dt = _fast_start(1e-3, seed=seed)
+    long, chosen = noise_window(v, sigma_q, dt), smoothing_window(v, sigma_q, dt)
+    assert chosen <= long
+
+    assert chosen == long or _error(v, exact, chosen) < _error(v, exact, long)
