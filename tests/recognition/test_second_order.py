@@ -65,3 +65,28 @@ def test_a_first_order_task_stays_first_order() -> None:
     result = taskrec.recognize(robot, Motion(t, q, robot.name, robot.joint_names))
     task = next(t for t in result.tasks if t.moving)
     assert task.estimate == "fit" and task.stiffness is None
+
+
+def _noisy(motion: Motion, sigma: float, seed: int) -> Motion:
+    return taskrec.add_encoder_noise(
+        _talos(), motion, taskrec.EncoderNoise(joints=sigma, seed=seed)
+    )
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_a_critically_damped_task_under_noise_is_fitted_with_one_gain(seed: int) -> None:
+    # Kd = 2√Kp: the PD law with ζ = 1 imposed fits as well as the free one, with one parameter
+    # less, so BIC keeps it, and Kd follows Kp instead of being fitted to the noise.
+    result = taskrec.recognize(_talos(), _noisy(_neck_motion(25.0, 10.0), 1e-3, seed))
+    task = next(t for t in result.tasks if t.moving)
+    assert task.estimate == "pd"
+    assert task.damping_ratio == 1.0
+    assert task.rate == pytest.approx(5.0, rel=0.02)
+
+
+def test_an_underdamped_task_under_noise_keeps_its_own_damping() -> None:
+    # ζ = 0.5: imposing ζ = 1 leaves far more than the noise, and the free law is kept.
+    result = taskrec.recognize(_talos(), _noisy(_neck_motion(16.0, 4.0), 1e-3, 1))
+    task = next(t for t in result.tasks if t.moving)
+    assert task.estimate == "pd"
+    assert task.damping_ratio == pytest.approx(0.5, rel=0.05)

@@ -3,10 +3,16 @@ inverse-dynamics controller such as TSID) rather than ``ė = -λ e``.
 
 When the first-order stack does not hold (below), each moving candidate that its exponential
 (step 2 of :mod:`taskrec.recognition.pipeline`) does not explain down to the noise is fitted
-by the PD model (:class:`taskrec.models.pd.PDModel`), and that fit is kept aside where its
-evidence prefers it: the smaller BIC (:func:`taskrec.models.evidence.compare_evidence`), which
-charges the PD model for its extra parameters. A candidate the exponential explains down to
-the noise shows no sign of a second order, so it is not fitted again.
+by the PD model (:class:`taskrec.models.pd.PDModel`) twice, with ``Kp`` and ``Kd`` free and
+critically damped (``ζ = 1`` imposed, ``Kd = 2√Kp``: one gain, the usual tuning of a task that
+should not overshoot), and the fit of the three with the smallest BIC
+(:func:`taskrec.models.evidence.compare_evidence`, which charges each parameter) is kept aside
+when it is a PD one. Under noise a free ``Kd`` is fitted to the noise as much as to the law
+(σ = 1e-3 rad left the TSID dev draws' gains 3 % off at the median, the worse of ``Kp`` and
+``Kd``): where imposing ``ζ = 1`` costs less than the parameter it saves, the data give no
+evidence of another damping, and ``Kd`` follows ``Kp``; a task that overshoots or creeps keeps
+its own. A candidate the exponential explains down to the noise shows no sign of a second
+order, so it is not fitted again.
 
 Which order the motion has is decided for the whole stack, not per candidate: a lower task of a
 first-order stack is no exponential either (the tasks above block it), and a PD response, two
@@ -74,20 +80,21 @@ def is_second_order(cand: CandidateState) -> bool:
 
 
 def refit_second_order(pool: list[CandidateState], t: np.ndarray, period: float) -> None:
-    """Fit the PD model to every moving candidate of ``pool`` its exponential does not explain
-    down to the noise, and keep the PD fit aside (``second_order``) where BIC prefers it
-    (module doc; in place). ``t`` are the decision times [s] from 0 and ``period`` the
+    """Fit the PD model, free and critically damped, to every moving candidate of ``pool`` its
+    exponential does not explain down to the noise, and keep the PD fit of smaller BIC aside
+    (``second_order``) where BIC prefers it to the exponential (module doc; in place). ``t`` are the decision times [s] from 0 and ``period`` the
     sampling period [s]."""
-    model = PDModel()
+    models = (PDModel(), PDModel(critically_damped=True))
     for cand in pool:
         if not cand.moving or cand.fit is None or fit_full(cand):
             continue
         try:
-            second = model.fit(t, cand.series.values, period=period)
+            fits = [model.fit(t, cand.series.values, period=period) for model in models]
         except TaskrecError:
             continue
-        if compare_evidence([cand.fit, second]).best == 1:
-            cand.second_order = second
+        best = compare_evidence([cand.fit, *fits]).best
+        if best > 0:
+            cand.second_order = fits[best - 1]
 
 
 def has_second_order(pool: list[CandidateState]) -> bool:
