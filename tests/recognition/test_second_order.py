@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 import taskrec
+from taskrec.apps.commands.recognize import print_result
+from taskrec.apps.report import build_report
 from taskrec.models.pd import pd_response
 from taskrec.motion import Motion
 from taskrec.robot import Robot
@@ -90,3 +92,16 @@ def test_an_underdamped_task_under_noise_keeps_its_own_damping() -> None:
     task = next(t for t in result.tasks if t.moving)
     assert task.estimate == "pd"
     assert task.damping_ratio == pytest.approx(0.5, rel=0.05)
+
+
+def test_the_table_and_the_report_show_a_pd_task_s_gains(capsys: pytest.CaptureFixture) -> None:
+    motion = _neck_motion(16.0, 4.0)
+    result = taskrec.recognize(_talos(), motion)
+    task = next(t for t in result.tasks if t.moving)
+    assert task.stiffness is not None and task.damping is not None
+    law = f"Kp {task.stiffness:.4g} Kd {task.damping:.4g} ζ 0.50"
+    assert task.pd_text() == law
+    print_result(result)
+    row = next(line for line in capsys.readouterr().out.splitlines() if "posture:neck" in line)
+    assert row.endswith(f"({law})")
+    assert f"pd ({law})" in build_report(_talos(), result, motion)

@@ -3,8 +3,9 @@
 Sections, in order:
 
 1. **Recognized stack**: a table of the contacts and tasks in priority order (kind, gain [1/s],
-   ``1 - R²`` score, moving or hold, target, how the gain was estimated, share of the motion
-   each task explained when it was selected).
+   ``1 - R²`` score, moving or hold, target, how the gain was estimated (with a second-order
+   task's ``Kp``, ``Kd`` and ``ζ``), share of the motion each task explained when it was
+   selected).
 2. **Task trajectories**: for each recognized task, its error along the observed motion (the
    task built with the recognized target, in the task's units) against the recognized model,
    the discrete controller's decay ``e_k = e_0 (1 - λ Δt)^k`` with the recognized gain ``λ``
@@ -203,10 +204,17 @@ def _stack_table(result: RecognitionResult) -> str:
             f'<tr><td class="num">{task.priority}</td><td>{_e(name)}</td>'
             f'<td>{_e(task.kind)}</td><td class="num">{gain}</td><td class="num">{score}</td>'
             f"<td>{'moving' if task.moving else 'hold'}</td><td>{_e(_target_text(task))}</td>"
-            f'<td>{_e(task.estimate)}</td><td class="num">{task.explained:.2%}</td>'
+            f"<td>{_e(_estimate_text(task))}</td>"
+            f'<td class="num">{task.explained:.2%}</td>'
             f'<td>{_e(task.evidence or "-")}</td><td class="num">{confidence}</td></tr>'
         )
     return f'<table id="stack-table">{head}{"".join(rows)}</table>'
+
+
+def _estimate_text(task: RecognizedTask) -> str:
+    """How the task's gain was estimated, with a second-order task's ``Kp``, ``Kd`` and ``ζ``."""
+    law = task.pd_text()
+    return f"{task.estimate} ({law})" if law else task.estimate
 
 
 def _replay_table(replayed: ReplayReport) -> str:

@@ -197,6 +197,14 @@ class RecognizedTask:
             entry["target"] = self.target
         return entry
 
+    def pd_text(self) -> str:
+        """A second-order task's law for tables: ``Kp [1/s²] Kd [1/s]`` at the control period
+        and the continuous law's ``ζ`` (1 for a critically damped fit); "" for other tasks."""
+        if self.stiffness is None or self.damping is None:
+            return ""
+        ratio = "" if self.damping_ratio is None else f" ζ {self.damping_ratio:.2f}"
+        return f"Kp {self.stiffness:.4g} Kd {self.damping:.4g}{ratio}"
+
 
 @dataclass
 class RecognitionResult:

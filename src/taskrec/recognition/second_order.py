@@ -82,8 +82,8 @@ def is_second_order(cand: CandidateState) -> bool:
 def refit_second_order(pool: list[CandidateState], t: np.ndarray, period: float) -> None:
     """Fit the PD model, free and critically damped, to every moving candidate of ``pool`` its
     exponential does not explain down to the noise, and keep the PD fit of smaller BIC aside
-    (``second_order``) where BIC prefers it to the exponential (module doc; in place). ``t`` are the decision times [s] from 0 and ``period`` the
-    sampling period [s]."""
+    (``second_order``) where BIC prefers it to the exponential (module doc; in place). ``t``
+    are the decision times [s] from 0 and ``period`` the sampling period [s]."""
     models = (PDModel(), PDModel(critically_damped=True))
     for cand in pool:
         if not cand.moving or cand.fit is None or fit_full(cand):
