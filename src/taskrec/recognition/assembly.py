@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from taskrec.models.base import Fit
 from taskrec.models.exponential import ExponentialParams, gain_at_period
 from taskrec.models.pd import PDParams, discrete_gains
 from taskrec.recognition import projection as proj
@@ -25,12 +26,17 @@ _DIMS_KINDS = ("position", "com", "relative_position", "relative_position_in_a",
 
 
 def recognized_task(
-    cand: CandidateState, estimate: Estimate, periods: tuple[float, float] | None = None
+    cand: CandidateState,
+    estimate: Estimate,
+    periods: tuple[float, float] | None = None,
+    fit: Fit | None = None,
 ) -> RecognizedTask:
     """The result entry of a task: its candidate, its estimate, its fit and bookkeeping; a
     task is moving unless its estimate is a hold (:mod:`taskrec.recognition.holds`).
     ``periods`` = (sampling period, control period) [s]: the estimate's discrete gain, at the
-    sampling period, is reported at the control period (the same continuous rate)."""
+    sampling period, is reported at the control period (the same continuous rate). ``fit``,
+    when given, is the task's fit at every sample (:mod:`taskrec.recognition.full_rate`),
+    whose law the entry reports; its score stays the candidate's own."""
     series, candidate = cand.series, cand.series.candidate
     kind = series.kind
     if estimate.final is None:
@@ -41,7 +47,8 @@ def recognized_task(
     dims: list[int] = []
     if kind in _DIMS_KINDS:
         dims = list(candidate.dims) if candidate.dims is not None else [0, 1, 2]
-    params = cand.fit.params if cand.fit is not None else None
+    fitted = fit if fit is not None else cand.fit
+    params = fitted.params if fitted is not None else None
     rate = params.rate if isinstance(params, ExponentialParams) else None
     stiffness, damping, ratio = None, None, None
     if isinstance(params, PDParams) and estimate.source == "pd":  # gains from the PD fit
@@ -77,11 +84,14 @@ def rated_tasks(
     evidence: dict[str, str],
     shares: list[float],
     periods: tuple[float, float],
+    fits: dict[str, Fit] | None = None,
 ) -> list[RecognizedTask]:
-    """The result entries of the stack ``ordered`` (:func:`recognized_task`) with their
-    evidence, support and confidence (:mod:`taskrec.recognition.confidence`), and as
-    ``explained`` the drop of the remaining-motion curve ``shares`` at each."""
-    tasks = [recognized_task(c, estimates[c.name], periods) for c in ordered]
+    """The result entries of the stack ``ordered`` (:func:`recognized_task`, with the tasks'
+    fits at every sample, ``fits``) with their evidence, support and confidence
+    (:mod:`taskrec.recognition.confidence`), and as ``explained`` the drop of the
+    remaining-motion curve ``shares`` at each."""
+    fits = fits or {}
+    tasks = [recognized_task(c, estimates[c.name], periods, fits.get(c.name)) for c in ordered]
     for k, (task, cand) in enumerate(zip(tasks, ordered, strict=True)):
         kind = HOLD_EVIDENCE if not task.moving else evidence[task.name]
         _rate(task, kind, cand, support(problem, ordered, cand))

@@ -179,6 +179,28 @@ def collect(
     return prepared.series(robot, lambda candidate: True), paths
 
 
+#: Samples per chunk of :func:`feature_values` (the chunk's kinematics are dropped after it).
+VALUES_CHUNK = 4096
+
+
+def feature_values(robot: Robot, motion: Motion, candidates: list[Candidate]) -> list[np.ndarray]:
+    """The features of non-gaze, non-frame ``candidates`` at every sample of ``motion``, target
+    at the first sample (module doc), shapes ``(T, m)``; computed in chunks of
+    :data:`VALUES_CHUNK` samples whose Jacobians are dropped, so that memory stays bounded."""
+    data = robot.model.createData()
+    robot.compute_kinematics(motion.q[0], data)
+    tasks = [build_task(robot, _task_entry(candidate), data) for candidate in candidates]
+    needed = {fid for task in tasks for fid in task.frame_ids}
+    com = any(task.reads_com for task in tasks)
+    out = [np.empty((len(motion), task.dim)) for task in tasks]
+    for start in range(0, len(motion), VALUES_CHUNK):
+        chunk = slice(start, start + VALUES_CHUNK)
+        kinematics = along_motion(robot, motion.q[chunk], needed, com)
+        for task, values in zip(tasks, out, strict=True):
+            values[chunk] = task.along(robot, kinematics)[0]
+    return out
+
+
 def feature_noise(jacobians: np.ndarray, sigma_q: np.ndarray) -> np.ndarray:
     """Predicted noise σ of each feature component, shape ``(m,)``, from the Jacobians
     ``(T, m, nv)`` and the encoder noise per velocity coordinate ``(nv,)`` (time average)."""

@@ -62,6 +62,9 @@ projector onto the null space of what has been explained so far
    than the share of the motion the settings accept unexplained, else ``partial`` (with how
    much is left, and when) or ``unexplained``; each task gets a confidence, and the result
    warnings on what no robot could have run.
+7. **Gains from every sample** (:mod:`~taskrec.recognition.full_rate`). Steps 2 to 6 work on
+   the decision grid; each task whose gain and target come from its temporal model is fitted
+   again at every sample, and reports that fit's gain, target and law.
 
 Significance, derived from the data: with ``N`` the energy that the estimated velocity noise
 alone would give to the same quantity, a remaining motion is insignificant when
@@ -103,6 +106,7 @@ from taskrec.recognition.damping import (
 )
 from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.fits import fit_pool, gaze_variants
+from taskrec.recognition.full_rate import full_rate_fits, with_full_rate
 from taskrec.recognition.holds import with_holds
 from taskrec.recognition.observation import Observation, observe
 from taskrec.recognition.plausibility import plausibility_warnings
@@ -173,7 +177,9 @@ def recognize(
     info = _info(observed, prior, contacts is not None, len(pool), model)
     info["damping_law"] = _law_info(problem, law)
     gain_periods = (observed.full_rate.period, settings.control_period or observed.full_rate.period)
-    tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods)
+    fits = full_rate_fits(robot, motion, ordered, estimates, model, observed.full_rate.period)
+    estimates = with_full_rate(estimates, fits)  # 7. gains and targets from every sample
+    tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods, fits)
     left_out = unsupported_tasks(problem, ordered, dropped, gain_periods)
     warnings = plausibility_warnings(robot, motion, [*tasks, *left_out], gain_periods[1])
     info["seconds"] = time.perf_counter() - started

@@ -177,9 +177,14 @@ def _fit_estimate(cand: CandidateState, priority: int = 1) -> Estimate:
     from the model (source ``fit``, or the model's name), or a hold when it does not move."""
     if not cand.moving or cand.fit is None:
         return Estimate(priority, None, None, HOLD)
-    if cand.fit.model != "exponential":
-        return Estimate(priority, _model_gain(cand.fit), _model_final(cand.fit), cand.fit.model)
-    return Estimate(priority, _model_gain(cand.fit), _model_final(cand.fit), "fit")
+    return estimate_from_fit(cand.fit, priority)
+
+
+def estimate_from_fit(fit: Fit, priority: int) -> Estimate:
+    """Estimate at ``priority`` from a temporal fit: its gain [1/s] and final value (source
+    ``fit`` for the exponential, else the model's name)."""
+    source = "fit" if fit.model == "exponential" else fit.model
+    return Estimate(priority, _model_gain(fit), _model_final(fit), source)
 
 
 def _model_gain(fit: Fit) -> float | None:
