@@ -64,6 +64,20 @@ def full_rate_fits(
     return fits
 
 
+def at_full_rate(
+    robot: Robot,
+    motion: Motion,
+    ordered: list[CandidateState],
+    estimates: dict[str, Estimate],
+    model: TemporalModel,
+    period: float,
+) -> tuple[dict[str, Estimate], dict[str, Fit]]:
+    """``estimates`` with the gains and final values of the fits at every sample
+    (:func:`full_rate_fits`, :func:`with_full_rate`), and those fits by task name."""
+    fits = full_rate_fits(robot, motion, ordered, estimates, model, period)
+    return with_full_rate(estimates, fits), fits
+
+
 def with_full_rate(estimates: dict[str, Estimate], fits: dict[str, Fit]) -> dict[str, Estimate]:
     """``estimates`` with the gain and final value of each task of ``fits`` from its fit there
     (same priority)."""

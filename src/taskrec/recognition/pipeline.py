@@ -106,7 +106,7 @@ from taskrec.recognition.damping import (
 )
 from taskrec.recognition.evidence import CandidateState, fit_full
 from taskrec.recognition.fits import fit_pool, gaze_variants
-from taskrec.recognition.full_rate import full_rate_fits, with_full_rate
+from taskrec.recognition.full_rate import at_full_rate
 from taskrec.recognition.holds import with_holds
 from taskrec.recognition.observation import Observation, observe
 from taskrec.recognition.plausibility import plausibility_warnings
@@ -176,9 +176,8 @@ def recognize(
     verdict = judge(problem, ordered, evidence, observed.t, [cand.name for cand, _ in dropped])
     info = _info(observed, prior, contacts is not None, len(pool), model)
     info["damping_law"] = _law_info(problem, law)
-    gain_periods = (observed.full_rate.period, settings.control_period or observed.full_rate.period)
-    fits = full_rate_fits(robot, motion, ordered, estimates, model, observed.full_rate.period)
-    estimates = with_full_rate(estimates, fits)  # 7. gains and targets from every sample
+    gain_periods = (period := observed.full_rate.period, settings.control_period or period)
+    estimates, fits = at_full_rate(robot, motion, ordered, estimates, model, period)  # 7.
     tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods, fits)
     left_out = unsupported_tasks(problem, ordered, dropped, gain_periods)
     warnings = plausibility_warnings(robot, motion, [*tasks, *left_out], gain_periods[1])
