@@ -32,17 +32,18 @@ MODEL_SOURCES = ("fit", "pd")
 FITTED_FEATURES = ("gaze", "frame")
 
 
-def full_rate_fits(
+def at_full_rate(
     robot: Robot,
     motion: Motion,
     ordered: list[CandidateState],
     estimates: dict[str, Estimate],
     model: TemporalModel,
     period: float,
-) -> dict[str, Fit]:
-    """By task name, the fit at every sample of ``motion`` of each task of ``ordered`` whose
-    estimate comes from its temporal model (module doc): by ``model``, the recognition's, or
-    by the PD model as the task's grid fit was; ``period`` is the sampling period [s]."""
+) -> tuple[dict[str, Estimate], dict[str, Fit]]:
+    """``estimates`` with the gain and final value (same priority) of each task of ``ordered``
+    whose estimate comes from its temporal model, from its fit at every sample of ``motion``
+    (module doc), and those fits by task name: by ``model``, the recognition's, or by the PD
+    model as the task's grid fit was; ``period`` is the sampling period [s]."""
     refit = [
         cand
         for cand in ordered
@@ -52,7 +53,7 @@ def full_rate_fits(
         and cand.series.kind not in FITTED_FEATURES
     ]
     if not refit or len(motion) <= len(ordered[0].series.values):
-        return {}
+        return estimates, {}
     values = feature_values(robot, motion, [cand.series.candidate for cand in refit])
     t = motion.t - motion.t[0]
     fits: dict[str, Fit] = {}
@@ -61,30 +62,8 @@ def full_rate_fits(
             fits[cand.name] = _same_model(cand, model).fit(t, series, period=period)
         except TaskrecError:
             continue  # the grid's fit stands
-    return fits
-
-
-def at_full_rate(
-    robot: Robot,
-    motion: Motion,
-    ordered: list[CandidateState],
-    estimates: dict[str, Estimate],
-    model: TemporalModel,
-    period: float,
-) -> tuple[dict[str, Estimate], dict[str, Fit]]:
-    """``estimates`` with the gains and final values of the fits at every sample
-    (:func:`full_rate_fits`, :func:`with_full_rate`), and those fits by task name."""
-    fits = full_rate_fits(robot, motion, ordered, estimates, model, period)
-    return with_full_rate(estimates, fits), fits
-
-
-def with_full_rate(estimates: dict[str, Estimate], fits: dict[str, Fit]) -> dict[str, Estimate]:
-    """``estimates`` with the gain and final value of each task of ``fits`` from its fit there
-    (same priority)."""
-    out = dict(estimates)
-    for name, fit in fits.items():
-        out[name] = estimate_from_fit(fit, estimates[name].priority)
-    return out
+    refined = {name: estimate_from_fit(fit, estimates[name].priority) for name, fit in fits.items()}
+    return estimates | refined, fits
 
 
 def _same_model(cand: CandidateState, model: TemporalModel) -> TemporalModel:
