@@ -125,6 +125,41 @@ def along_motion(
     return MotionKinematics(np.asarray(q, dtype=float), paths, com, com_jacobian)
 
 
+def placements_along(
+    robot: Robot, q: np.ndarray, frame_ids: Iterable[int], with_com: bool
+) -> MotionKinematics:
+    """:func:`along_motion` without the Jacobians: the placements of ``frame_ids`` (and the
+    CoM when ``with_com``) at every configuration of ``q`` ``(T, nq)``, for the values of
+    features. The Jacobians have no columns (shapes ``(T, 6, 0)`` and ``(T, 3, 0)``), so that
+    a task's :meth:`~taskrec.tasks.base.Task.along` still runs on them; forward kinematics
+    costs a fraction of the joint Jacobians."""
+    model = robot.model
+    data = model.createData()
+    ids = sorted(set(frame_ids))
+    n = len(q)
+    placements = {fid: np.empty((n, 4, 4)) for fid in ids}
+    com = np.empty((n, 3)) if with_com else None
+    forward, frame_placement, placed = pin.forwardKinematics, pin.updateFramePlacement, data.oMf
+    frames = [(fid, placements[fid]) for fid in ids]
+    for k in range(n):
+        forward(model, data, q[k])
+        for fid, placement in frames:
+            frame_placement(model, data, fid)
+            placement[k] = placed[fid].homogeneous
+        if com is not None:
+            com[k] = pin.centerOfMass(model, data, False)
+    paths = {
+        fid: FramePath(
+            np.ascontiguousarray(placements[fid][:, :3, :3]),
+            np.ascontiguousarray(placements[fid][:, :3, 3]),
+            np.empty((n, 6, 0)),
+        )
+        for fid in ids
+    }
+    com_jacobian = None if com is None else np.empty((n, 3, 0))
+    return MotionKinematics(np.asarray(q, dtype=float), paths, com, com_jacobian)
+
+
 def frame_positions(robot: Robot, q: np.ndarray, frame_ids: Sequence[int]) -> np.ndarray:
     """World positions [m] of the frames ``frame_ids`` at every configuration of ``q``
     ``(T, nq)``: shape ``(T, len(frame_ids), 3)`` (placements only, no Jacobians)."""

@@ -12,7 +12,7 @@ import pytest
 from _configurations import random_configuration
 
 from taskrec.errors import TaskSpecError
-from taskrec.kinematics import along_motion
+from taskrec.kinematics import along_motion, placements_along
 from taskrec.robot import Robot
 from taskrec.robots import load_robot
 from taskrec.tasks import (
@@ -135,6 +135,32 @@ def test_errors_along_a_motion_equal_the_per_sample_ones(robot_name: str) -> Non
     np.testing.assert_allclose(kinematics.com[2], data.com[0], atol=1e-14)
     with pytest.raises(TaskSpecError, match="not computed"):
         along_motion(robot, samples, [head], with_com=False).centre_of_mass()
+
+
+@pytest.mark.parametrize("robot_name", ["talos", "g1"])
+def test_values_from_placements_alone_are_the_errors_along_a_motion(robot_name: str) -> None:
+    """Each task kind's error from placements alone (no Jacobians, as the full-rate refit
+    reads features) equals the error its ``along`` gives with the Jacobians, sample by
+    sample, and the placements and CoM are those of the Jacobian pass."""
+    robot = load_robot(robot_name)
+    rng = np.random.default_rng(7)
+    q0 = robot.posture()
+    tasks = make_tasks(robot, q0, rng)
+    steps = rng.normal(scale=0.2, size=(5, robot.nv))
+    samples = np.array([pin.integrate(robot.model, q0, dv) for dv in steps])
+    frames = {fid for task in tasks for fid in task.frame_ids}
+    full = along_motion(robot, samples, frames, with_com=True)
+    bare = placements_along(robot, samples, frames, with_com=True)
+    assert bare.com is not None and full.com is not None
+    np.testing.assert_allclose(bare.com, full.com, atol=1e-14)
+    for fid in frames:
+        np.testing.assert_allclose(bare.frame(fid).rotations, full.frame(fid).rotations, atol=0)
+        np.testing.assert_allclose(bare.frame(fid).translations, full.frame(fid).translations)
+    for task in tasks:
+        expected = task.along(robot, full)[0]
+        values = task.values_along(robot, bare)
+        assert values.shape == (5, task.dim), task.name
+        np.testing.assert_allclose(values, expected, atol=1e-12, err_msg=task.name)
 
 
 def test_gaze_series_is_the_gaze_task_along_a_motion() -> None:

@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from taskrec.errors import TaskSpecError
-from taskrec.kinematics import FramePath, MotionKinematics, along_motion
+from taskrec.kinematics import FramePath, MotionKinematics, along_motion, placements_along
 from taskrec.motion import Motion
 from taskrec.recognition.candidates import Candidate
 from taskrec.recognition.projection import TIME_BLOCK
@@ -179,14 +179,15 @@ def collect(
     return prepared.series(robot, lambda candidate: True), paths
 
 
-#: Samples per chunk of :func:`feature_values` (the chunk's kinematics are dropped after it).
+#: Samples per chunk of :func:`feature_values` (the chunk's placements are dropped after it).
 VALUES_CHUNK = 4096
 
 
 def feature_values(robot: Robot, motion: Motion, candidates: list[Candidate]) -> list[np.ndarray]:
     """The features of non-gaze, non-frame ``candidates`` at every sample of ``motion``, target
-    at the first sample (module doc), shapes ``(T, m)``; computed in chunks of
-    :data:`VALUES_CHUNK` samples whose Jacobians are dropped, so that memory stays bounded."""
+    at the first sample (module doc), shapes ``(T, m)``; from placements alone
+    (:func:`taskrec.kinematics.placements_along`, no Jacobians), in chunks of
+    :data:`VALUES_CHUNK` samples, so that memory stays bounded."""
     data = robot.model.createData()
     robot.compute_kinematics(motion.q[0], data)
     tasks = [build_task(robot, _task_entry(candidate), data) for candidate in candidates]
@@ -195,9 +196,9 @@ def feature_values(robot: Robot, motion: Motion, candidates: list[Candidate]) ->
     out = [np.empty((len(motion), task.dim)) for task in tasks]
     for start in range(0, len(motion), VALUES_CHUNK):
         chunk = slice(start, start + VALUES_CHUNK)
-        kinematics = along_motion(robot, motion.q[chunk], needed, com)
+        kinematics = placements_along(robot, motion.q[chunk], needed, com)
         for task, values in zip(tasks, out, strict=True):
-            values[chunk] = task.along(robot, kinematics)[0]
+            values[chunk] = task.values_along(robot, kinematics)
     return out
 
 

@@ -84,6 +84,12 @@ class Task(ABC):
             jacobians[k] = self.jacobian(robot, data)
         return errors, jacobians
 
+    def values_along(self, robot: Robot, kinematics: MotionKinematics) -> np.ndarray:
+        """The error at every sample of a motion, shape ``(T, dim)``, from kinematics computed
+        once, with or without Jacobians (:func:`taskrec.kinematics.placements_along`). Kinds
+        whose Jacobian costs more than their error override it with the error alone."""
+        return self.along(robot, kinematics)[0]
+
     @abstractmethod
     def set_target_from_value(self, value: Any) -> None:
         """Make the target equal to a value of the feature (as returned by :meth:`value`)."""

@@ -92,6 +92,10 @@ class FrameTask(Task):
         errors, jlog = relative_log(path.rotations, path.translations, self.target, self.dims)
         return errors, jlog @ path.jacobians
 
+    def values_along(self, robot: Robot, kinematics: MotionKinematics) -> np.ndarray:
+        path = kinematics.frame(self.frame_id)
+        return relative_errors(path.rotations, path.translations, self.target, self.dims)[0]
+
     def set_target_from_value(self, value: Any) -> None:
         self.target = pin.SE3(value)
 

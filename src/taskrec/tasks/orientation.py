@@ -63,6 +63,10 @@ class OrientationTask(Task):
         jlog = np.array([pin.Jlog3(r) for r in relative])
         return errors, jlog @ path.jacobians[:, 3:]
 
+    def values_along(self, robot: Robot, kinematics: MotionKinematics) -> np.ndarray:
+        relative = self.target.T @ kinematics.frame(self.frame_id).rotations
+        return np.array([pin.log3(r) for r in relative]).reshape(len(relative), 3)
+
     def set_target_from_value(self, value: Any) -> None:
         self.target = as_rotation(value, f"task '{self.name}' target")
 

@@ -26,12 +26,21 @@ def decoupled_log(
         translations: ``p_k`` [m], ``(T, 3)``.
         target: ``M* = (R*, p*)`` (world ← target).
     """
-    relative = target.rotation.T @ rotations
-    angular = np.array([pin.log3(r) for r in relative]).reshape(len(relative), 3)
+    errors, relative = decoupled_errors(rotations, translations, target)
     factor = np.zeros((len(relative), 6, 6))
     factor[:, :3, :3] = rotations
     factor[:, 3:, 3:] = np.array([pin.Jlog3(r) for r in relative]).reshape(len(relative), 3, 3)
-    return np.hstack([translations - target.translation, angular]), factor
+    return errors, factor
+
+
+def decoupled_errors(
+    rotations: np.ndarray, translations: np.ndarray, target: pin.SE3
+) -> tuple[np.ndarray, np.ndarray]:
+    """The decoupled error ``e`` of :func:`decoupled_log`, shape ``(T, 6)``, and the relative
+    rotations ``R*ᵀ R_k``, shape ``(T, 3, 3)``."""
+    relative = target.rotation.T @ rotations
+    angular = np.array([pin.log3(r) for r in relative]).reshape(len(relative), 3)
+    return np.hstack([translations - target.translation, angular]), relative
 
 
 class DecoupledPoseTask(PoseTask):
@@ -71,3 +80,7 @@ class DecoupledPoseTask(PoseTask):
         path = kinematics.frame(self.frame_id)
         errors, factor = decoupled_log(path.rotations, path.translations, self.target)
         return errors, factor @ path.jacobians
+
+    def values_along(self, robot: Robot, kinematics: MotionKinematics) -> np.ndarray:
+        path = kinematics.frame(self.frame_id)
+        return decoupled_errors(path.rotations, path.translations, self.target)[0]

@@ -72,6 +72,9 @@ class PostureTask(Task):
         errors = kinematics.q[:, self.idx_q] - self.target
         return errors, np.repeat(self._selection[None], kinematics.samples, axis=0)
 
+    def values_along(self, robot: Robot, kinematics: MotionKinematics) -> np.ndarray:
+        return kinematics.q[:, self.idx_q] - self.target
+
     def set_target_from_value(self, value: Any) -> None:
         self.target = as_vector(value, self.dim, f"task '{self.name}' target")
 
