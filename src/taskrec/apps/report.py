@@ -212,8 +212,9 @@ def _stack_table(result: RecognitionResult) -> str:
 
 
 def _estimate_text(task: RecognizedTask) -> str:
-    """How the task's gain was estimated, with a second-order task's ``Kp``, ``Kd`` and ``ζ``."""
-    law = task.pd_text()
+    """How the task's gain was estimated, with a second-order task's ``Kp``, ``Kd`` and ``ζ``, or
+    a weighted level's weight."""
+    law = task.law_text()
     return f"{task.estimate} ({law})" if law else task.estimate
 
 

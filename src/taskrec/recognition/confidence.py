@@ -47,6 +47,12 @@ WEIGHTS: dict[str, float] = {
 }
 
 
+#: Evidence classes weighted as another: the tasks of a weighted level
+#: (:mod:`taskrec.recognition.weighted_levels`) follow a controller's law, like ``law`` tasks,
+#: and too few of them are recognized on the dev split to fit an intercept of their own.
+CLASS_OF = {"weighted": "law"}
+
+
 @dataclass(frozen=True)
 class EvidenceNumbers:
     """The evidence of one recognized task (module doc).
@@ -85,7 +91,7 @@ def decades(value: float | None) -> float:
 def confidence(evidence: EvidenceNumbers, weights: dict[str, float] | None = None) -> float:
     """The probability that the task is true (module doc), in [0, 1]."""
     weights = WEIGHTS if weights is None else weights
-    z = weights[evidence.evidence]
+    z = weights[CLASS_OF.get(evidence.evidence, evidence.evidence)]
     z += weights["fit"] * decades(evidence.fit) + weights["signal"] * decades(evidence.signal)
     z += weights["support"] * decades(evidence.support)
     return 1.0 / (1.0 + math.exp(-z))

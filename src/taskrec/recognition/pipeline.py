@@ -58,10 +58,12 @@ projector onto the null space of what has been explained so far
    :mod:`~taskrec.recognition.plausibility`). Each task's evidence: a hold, its model explains
    it down to the noise, or it follows the law; tasks without (pushed by the paper's last
    resort) are left out of the stack and listed as ``unsupported``, and the stack is ordered
-   again without them. The verdict is ``explained`` when the tasks with evidence leave no more
-   than the share of the motion the settings accept unexplained, else ``partial`` (with how
-   much is left, and when) or ``unexplained``; each task gets a confidence, and the result
-   warnings on what no robot could have run.
+   again without them. When motion is left, a task and a candidate may share one level of a
+   weighted QP, neither met (:mod:`~taskrec.recognition.weighted_levels`): a pair the motion
+   supports joins the stack as one level with its weights. The verdict is ``explained`` when
+   the tasks with evidence leave no more than the share of the motion the settings accept
+   unexplained, else ``partial`` (with how much is left, and when) or ``unexplained``; each
+   task gets a confidence, and the result warnings on what no robot could have run.
 7. **Gains from every sample** (:mod:`~taskrec.recognition.full_rate`). Steps 2 to 6 work on
    the decision grid; each task whose gain and target come from its temporal model is fitted
    again at every sample, and reports that fit's gain, target and law.
@@ -129,6 +131,7 @@ from taskrec.recognition.settings import (
 )
 from taskrec.recognition.simplify import Variants, simplify
 from taskrec.recognition.verdict import HOLD, NONE, evidence_of, judge, support
+from taskrec.recognition.weighted_levels import find_weighted_level, with_weighted_level
 from taskrec.robot import Robot
 
 #: Fewest samples a motion needs for recognition.
@@ -171,6 +174,11 @@ def recognize(
     second = observed if isinstance(model, ExponentialModel) else None
     law, stack = _first_or_second_order(problem, pool, variants, second)  # 3.-5.
     selection, ordered, estimates, evidence, dropped = _with_evidence(problem, stack, second)
+    weights: dict[str, float] = {}
+    if second is not None and (level := find_weighted_level(problem, pool, ordered, evidence)):
+        ordered, estimates, evidence, weights = with_weighted_level(  # 6. weighted levels
+            level, ordered, estimates, evidence
+        )
     shares = remaining_history(problem, ordered)
     stop = _stop(problem, selection, ordered, shares[-1])
     verdict = judge(problem, ordered, evidence, observed.t, [cand.name for cand, _ in dropped])
@@ -179,6 +187,8 @@ def recognize(
     gain_periods = (period := observed.full_rate.period, settings.control_period or period)
     estimates, fits = at_full_rate(robot, motion, ordered, estimates, model, period)  # 7.
     tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods, fits)
+    for task in tasks:
+        task.weight = weights.get(task.name)
     left_out = unsupported_tasks(problem, ordered, dropped, gain_periods)
     warnings = plausibility_warnings(robot, motion, [*tasks, *left_out], gain_periods[1])
     info["seconds"] = time.perf_counter() - started

@@ -31,6 +31,11 @@ comes from, ``noise_score`` (the ``1 - R²`` noise alone leaves) and ``support``
 ``alternatives``, the candidates that explain the same motion as well (names; the data cannot
 tell which of them the controller ran, :func:`taskrec.recognition.selection.alternatives`).
 
+Two tasks that share one level of a weighted QP, neither met exactly
+(:mod:`taskrec.recognition.weighted_levels`), have the same ``priority``, the estimate and
+evidence ``weighted``, and ``weight``: each one's weight relative to the level's first task
+(1 for that one; null for every other task). Their gains and targets are the level's law's.
+
 A task its evidence says is second order (:class:`taskrec.models.pd.PDModel`, estimate ``pd``)
 also has ``stiffness`` ``Kp`` [1/s²] and ``damping`` ``Kd`` [1/s] of ``ë = -Kp e - Kd ė``, at
 the control period like ``gain`` (null for first-order tasks); its ``rate`` is then the
@@ -175,6 +180,7 @@ class RecognizedTask:
     noise_score: float | None = None
     support: float | None = None
     alternatives: list[str] = field(default_factory=list)
+    weight: float | None = None
 
     def candidate_entry(self) -> dict[str, Any]:
         """The task as a candidate entry: name, kind, frames or joints, dims."""
@@ -204,6 +210,14 @@ class RecognizedTask:
             return ""
         ratio = "" if self.damping_ratio is None else f" ζ {self.damping_ratio:.2f}"
         return f"Kp {self.stiffness:.4g} Kd {self.damping:.4g}{ratio}"
+
+    def law_text(self) -> str:
+        """The task's law for tables beyond its gain: a second-order task's :meth:`pd_text`, or
+        a task sharing a weighted level its ``weight`` relative to the level's first task;
+        "" for other tasks."""
+        if self.weight is not None:
+            return f"weight {self.weight:.3g} in a weighted level"
+        return self.pd_text()
 
 
 @dataclass
@@ -318,6 +332,7 @@ _TASK_NUMBERS = (
     "stiffness",
     "damping",
     "damping_ratio",
+    "weight",
     "confidence",
     "noise_score",
     "support",

@@ -28,9 +28,14 @@ through the map from ``q̇`` to the residual, less what the fitted parameters ab
 of the features and of the displacement, smaller by the sample spacing, is left out).
 :func:`supports_pair` accepts a pair with the recognizer's own ``significance`` ``κ_s`` and
 ``floor`` ``ε``: ``A`` alone leaves more than ``κ_s N_A + ε E``, the pair leaves no more than
-``κ_s N_AB + ε E`` and removes more than that from ``A`` alone's, ``B`` explains a significant
-part of the motion once ``A`` is in place (:meth:`~taskrec.recognition.problem.Problem.explains`),
-and the weight ratio is inside its search range (at a bound the pair is ``A`` or ``B`` alone).
+``κ_s N_AB + ε E``, and leaves significantly less than ``A`` alone and than each strict
+priority order of the two (the weight ratio at either bound of its range: a level of two tasks
+that do not conflict, whose rows ``M`` does not couple, fits at any ratio, as well as their
+stack of tasks would), a difference ``ΔE`` being significant as a task's support is
+(:func:`~taskrec.recognition.verdict.support`): ``ΔE > κ_s |ΔN| + ε E``; ``B`` explains a
+significant part of the motion once ``A`` is in place
+(:meth:`~taskrec.recognition.problem.Problem.explains`); and the weight ratio is inside its
+search range.
 
 The velocity damping ``μ`` acts on every coordinate, the free flyer's too: placo regularizes
 the whole velocity and pink damps it (and its posture task, which the pull ``κ`` models, sees
@@ -50,7 +55,7 @@ motions.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -86,6 +91,9 @@ class PairFit:
         residual: ``Σ_t w_t ‖u - u*‖²`` [rad²/s].
         noise: What velocity noise alone leaves of it [rad²/s].
         total: ``Σ_t w_t ‖u‖²``, the motion in ``Z`` [rad²/s].
+        strict: ``(residual, noise)`` at the bounds of the weight ratio (``A`` above ``B``,
+            then ``B`` above ``A``: the two strict priority orders), at the same ``μ``; empty
+            for one task.
     """
 
     names: tuple[str, ...]
@@ -97,6 +105,7 @@ class PairFit:
     residual: float
     noise: float
     total: float
+    strict: tuple[tuple[float, float], ...] = ()
 
 
 @dataclass
@@ -267,7 +276,12 @@ def fit_weighted_pair(
         return float(found.fun), float(found.x)
 
     log_mu = _best_log_mu(lambda lm: best_ratio(lm)[0])
-    return _reading(problem, space, tasks, best_ratio(log_mu)[1], log_mu)
+    reading = _reading(problem, space, tasks, best_ratio(log_mu)[1], log_mu)
+    strict = tuple(
+        _solve(problem, space, tasks, [1.0, 10.0**bound], 10.0**log_mu, True)[::2]
+        for bound in LOG_RATIO_RANGE
+    )
+    return replace(reading, strict=strict)
 
 
 def supports_pair(
@@ -279,21 +293,24 @@ def supports_pair(
     first: CandidateState,
 ) -> bool:
     """True when the motion supports ``pair`` (``first`` and ``second`` at one weighted
-    level) over ``first`` ``alone``, by the tests of the module doc, with the settings'
-    ``significance`` and ``floor``."""
+    level) over ``first`` ``alone`` and over both strict orders, by the tests of the module
+    doc, with the settings' ``significance`` and ``floor``."""
     settings = problem.settings
     floor = settings.floor * pair.total
 
-    def allowed(noise: float) -> float:
-        return settings.significance * noise + floor
+    def beaten(residual: float, noise: float) -> bool:
+        # The significance of a difference of two readings, as the verdict's support: κ times
+        # what noise alone gives the difference, plus the floor.
+        gained = residual - pair.residual
+        return gained > settings.significance * abs(noise - pair.noise) + floor
 
     log_ratio = np.log10(pair.weight_ratio)
     inside = LOG_RATIO_RANGE[0] + AT_BOUND < log_ratio < LOG_RATIO_RANGE[1] - AT_BOUND
-    if not inside or alone.residual <= allowed(alone.noise):
+    if not inside or alone.residual <= settings.significance * alone.noise + floor:
         return False
-    if pair.residual > allowed(pair.noise):
+    if pair.residual > settings.significance * pair.noise + floor:
         return False
-    if alone.residual - pair.residual <= allowed(pair.noise):
+    if not all(beaten(*reading) for reading in (*pair.strict, (alone.residual, alone.noise))):
         return False
     below_first = problem.remaining([*others, first])[2]
     return problem.explains(second, below_first)

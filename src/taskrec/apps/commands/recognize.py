@@ -89,7 +89,7 @@ def print_result(result: RecognitionResult) -> None:
         state = "moving" if task.moving else "hold"
         confidence = f"{task.confidence:.2f}" if task.confidence is not None else "-"
         name = " | ".join([task.name, *task.alternatives])
-        law = f"  ({pd})" if (pd := task.pd_text()) else ""
+        law = f"  ({pd})" if (pd := task.law_text()) else ""
         print(
             f"{task.priority:>4} {name:<40} {task.kind:<18} {gain:>7} {score:>9} "
             f"{state:<7} {task.evidence or '-':<8} {confidence:>5} {_format_target(task)}{law}"
