@@ -85,17 +85,20 @@ def rated_tasks(
     shares: list[float],
     periods: tuple[float, float],
     fits: dict[str, Fit] | None = None,
+    weights: dict[str, float] | None = None,
 ) -> list[RecognizedTask]:
     """The result entries of the stack ``ordered`` (:func:`recognized_task`, with the tasks'
     fits at every sample, ``fits``) with their evidence, support and confidence
-    (:mod:`taskrec.recognition.confidence`), and as ``explained`` the drop of the
-    remaining-motion curve ``shares`` at each."""
-    fits = fits or {}
+    (:mod:`taskrec.recognition.confidence`), as ``explained`` the drop of the
+    remaining-motion curve ``shares`` at each, and the ``weights`` of the tasks of a weighted
+    level (:mod:`taskrec.recognition.weighted_levels`), by name."""
+    fits, weights = fits or {}, weights or {}
     tasks = [recognized_task(c, estimates[c.name], periods, fits.get(c.name)) for c in ordered]
     for k, (task, cand) in enumerate(zip(tasks, ordered, strict=True)):
         kind = HOLD_EVIDENCE if not task.moving else evidence[task.name]
         _rate(task, kind, cand, support(problem, ordered, cand))
         task.explained = shares[k] - shares[k + 1]
+        task.weight = weights.get(task.name)
     return tasks
 
 

@@ -174,37 +174,44 @@ def recognize(
     second = observed if isinstance(model, ExponentialModel) else None
     law, stack = _first_or_second_order(problem, pool, variants, second)  # 3.-5.
     selection, ordered, estimates, evidence, dropped = _with_evidence(problem, stack, second)
-    weights: dict[str, float] = {}
-    if second is not None and (level := find_weighted_level(problem, pool, ordered, evidence)):
-        ordered, estimates, evidence, weights = with_weighted_level(  # 6. weighted levels
-            level, ordered, estimates, evidence
-        )
+    ordered, estimates, evidence, weights = _weighted(
+        problem, pool, ordered, estimates, evidence, second
+    )
     shares = remaining_history(problem, ordered)
     stop = _stop(problem, selection, ordered, shares[-1])
     verdict = judge(problem, ordered, evidence, observed.t, [cand.name for cand, _ in dropped])
     info = _info(observed, prior, contacts is not None, len(pool), model)
-    info["damping_law"] = _law_info(problem, law)
+    info |= {"damping_law": _law_info(problem, law)}
     gain_periods = (period := observed.full_rate.period, settings.control_period or period)
     estimates, fits = at_full_rate(robot, motion, ordered, estimates, model, period)  # 7.
-    tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods, fits)
-    for task in tasks:
-        task.weight = weights.get(task.name)
+    tasks = rated_tasks(problem, ordered, estimates, evidence, shares, gain_periods, fits, weights)
     left_out = unsupported_tasks(problem, ordered, dropped, gain_periods)
     warnings = plausibility_warnings(robot, motion, [*tasks, *left_out], gain_periods[1])
     info["seconds"] = time.perf_counter() - started
+    # fmt: off
     return RecognitionResult(
-        robot.name,
-        list(prior.contacts),
-        tasks,
-        shares,
-        stop,
-        verdict.state == EXPLAINED,
-        info,
-        settings=settings,
-        verdict=verdict,
-        warnings=warnings,
-        unsupported=left_out,
+        robot.name, list(prior.contacts), tasks, shares, stop, verdict.state == EXPLAINED, info,
+        settings=settings, verdict=verdict, warnings=warnings, unsupported=left_out,
     )
+    # fmt: on
+
+
+def _weighted(
+    problem: Problem,
+    pool: list[CandidateState],
+    ordered: list[CandidateState],
+    estimates: dict[str, Estimate],
+    evidence: dict[str, str],
+    controller: Observation | None,
+) -> tuple[list[CandidateState], dict[str, Estimate], dict[str, str], dict[str, float]]:
+    """The stack with a weighted level when one is found (step 6,
+    :mod:`~taskrec.recognition.weighted_levels`), and the weights of its tasks by name; only
+    with ``controller``, the observation of a motion recognized with the exponential model (a
+    controller's, whose tasks follow a controller's law: :func:`_with_evidence`)."""
+    level = None if controller is None else find_weighted_level(problem, pool, ordered, evidence)
+    if level is None:
+        return ordered, estimates, evidence, {}
+    return with_weighted_level(level, ordered, estimates, evidence)
 
 
 def _library(robot: Robot, candidates: Sequence[CandidateLike] | None) -> list[Candidate]:
