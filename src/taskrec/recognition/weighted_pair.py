@@ -92,8 +92,8 @@ class PairFit:
         noise: What velocity noise alone leaves of it [rad²/s].
         total: ``Σ_t w_t ‖u‖²``, the motion in ``Z`` [rad²/s].
         strict: ``(residual, noise)`` at the bounds of the weight ratio (``A`` above ``B``,
-            then ``B`` above ``A``: the two strict priority orders), at the same ``μ``; empty
-            for one task.
+            then ``B`` above ``A``: the two strict priority orders), each at its own best
+            ``μ``; empty for one task.
     """
 
     names: tuple[str, ...]
@@ -277,11 +277,25 @@ def fit_weighted_pair(
 
     log_mu = _best_log_mu(lambda lm: best_ratio(lm)[0])
     reading = _reading(problem, space, tasks, best_ratio(log_mu)[1], log_mu)
-    strict = tuple(
-        _solve(problem, space, tasks, [1.0, 10.0**bound], 10.0**log_mu, True)[::2]
-        for bound in LOG_RATIO_RANGE
+    return replace(
+        reading, strict=tuple(_strict(problem, space, tasks, b) for b in LOG_RATIO_RANGE)
     )
-    return replace(reading, strict=strict)
+
+
+def _strict(
+    problem: Problem, space: _Space, tasks: list[CandidateState], log_ratio: float
+) -> tuple[float, float]:
+    """``(residual, noise)`` of the pair at the bound ``log_ratio`` of the weight ratio (a
+    strict order), with its own best regularizer weight: as free as the pair's reading, so that
+    a damped least squares (a strict order whose damping the regularizer's stands in for) is
+    not taken for a weighted level."""
+
+    def score(log_mu: float) -> float:
+        return _solve(problem, space, tasks, [1.0, 10.0**log_ratio], 10.0**log_mu)[0]
+
+    log_mu = _best_log_mu(score)
+    residual, _, noise = _solve(problem, space, tasks, [1.0, 10.0**log_ratio], 10.0**log_mu, True)
+    return residual, noise
 
 
 def supports_pair(
