@@ -99,18 +99,28 @@ def judge(
     )
     left = max(0.0, energy - noise_energy) / problem.total
     names = [c.name for c in ordered if evidence[c.name] == NONE] + list(left_out or [])
-    kappa = problem.settings.significance
     second = any(is_second_order(c) for c in supported)
-    regularized = regularizer_test(problem, problem.regularizer, basis, second)
-    if energy - kappa * noise_energy <= accepted * problem.total or (
-        regularized is not None and regularized.follows
-    ):
+    if left_explained(problem, energy, noise_energy, basis, second):
         return Verdict(EXPLAINED, left, accepted, [], names)
-    excess = power - kappa * noise
+    excess = power - problem.settings.significance * noise
     mean_power = problem.total / float(np.sum(problem.weights))
     spans = _runs(excess > accepted * mean_power, times)
     moving = any(evidence[c.name] in (MODEL, LAW) for c in ordered)
     return Verdict(PARTIAL if moving else UNEXPLAINED, left, accepted, spans, names)
+
+
+def left_explained(
+    problem: Problem, energy: float, noise: float, basis: proj.NullSpace, second: bool
+) -> bool:
+    """The verdict's test (module doc) on the motion left below ``basis``, of energy
+    ``energy`` of which noise alone gives ``noise`` [rad²/s]: within the share accepted
+    unexplained, or following a posture regularizer (its PD law below a ``second``-order
+    stack)."""
+    accepted = problem.settings.unexplained * problem.total
+    if energy - problem.settings.significance * noise <= accepted:
+        return True
+    regularized = regularizer_test(problem, problem.regularizer, basis, second)
+    return regularized is not None and regularized.follows
 
 
 def _runs(flags: np.ndarray, times: np.ndarray) -> list[list[float]]:

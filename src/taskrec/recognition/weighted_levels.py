@@ -30,10 +30,9 @@ from taskrec.recognition import projection as proj
 from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.priority import Estimate
 from taskrec.recognition.problem import Problem
-from taskrec.recognition.regularizer import regularizer_test
 from taskrec.recognition.second_order import is_second_order
 from taskrec.recognition.simplify import anchors
-from taskrec.recognition.verdict import LAW, MODEL
+from taskrec.recognition.verdict import LAW, MODEL, left_explained
 from taskrec.recognition.weighted_pair import (
     PairFit,
     fit_alone,
@@ -127,11 +126,7 @@ def _explained(problem: Problem, tasks: list[CandidateState]) -> bool:
     ``tasks``: within the share accepted unexplained, or a weighted QP's regularizer's."""
     energy, _, basis = problem.remaining(tasks)
     noise = proj.noise_energy(problem.weights, basis, problem.sigma_v)
-    accepted = problem.settings.unexplained * problem.total
-    if energy - problem.settings.significance * noise <= accepted:
-        return True
-    regularized = regularizer_test(problem, problem.regularizer, basis)
-    return regularized is not None and regularized.follows
+    return left_explained(problem, energy, noise, basis, second=False)
 
 
 def with_weighted_level(

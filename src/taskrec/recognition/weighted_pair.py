@@ -55,7 +55,7 @@ motions.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -118,6 +118,22 @@ class _Space:
     regularized: np.ndarray  # Zᵀ Sᵀ S Z, (T, r, r)
     displacement: np.ndarray  # Zᵀ D, (T, r)
     seen: np.ndarray  # 1 on the coordinates the regularizer sees, (nv,)
+    regularized_normal: np.ndarray  # Zᵀ Sᵀ S v⊥, (T, r)
+    terms: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+    def of(self, problem: Problem, cand: CandidateState) -> tuple[np.ndarray, ...]:
+        """``(A = J Z, f, J v⊥)`` of a task, computed once per space: the searches over
+        ``ρ`` and ``μ`` solve the same readings hundreds of times."""
+        found = self.terms.get(id(cand))
+        if found is None:
+            jac = cand.series.jacobians
+            found = (
+                jac @ self.z,
+                problem.smoothed(cand.series.values),
+                jac @ self.normal[:, :, None],
+            )
+            self.terms[id(cand)] = found
+        return found
 
 
 def _space(problem: Problem, others: Sequence[CandidateState]) -> _Space:
@@ -132,7 +148,8 @@ def _space(problem: Problem, others: Sequence[CandidateState]) -> _Space:
     if regularizer is not None:
         displacement = np.einsum("tvr,tv->tr", z, regularizer.displacement)
     regularized = np.einsum("tvr,v,tvs->trs", z, seen, z)
-    return _Space(z, u, normal, regularized, displacement, seen)
+    regularized_normal = np.einsum("tvr,v,tv->tr", z, seen, normal)
+    return _Space(z, u, normal, regularized, displacement, seen, regularized_normal)
 
 
 def _solve(
@@ -145,24 +162,20 @@ def _solve(
 ) -> tuple[float, np.ndarray, float]:
     """``(residual, θ, noise)`` of the reading of ``tasks`` with weights ``ratios`` and
     regularizer weight ``mu`` (module doc); the noise only ``with_noise`` (else 0)."""
-    z, u = space.z, space.u
+    u = space.u
     system = mu * space.regularized
-    projected = []
-    for cand, ratio in zip(tasks, ratios, strict=True):
-        a = cand.series.jacobians @ z  # (T, m, r)
-        projected.append(a)
+    terms = [space.of(problem, cand) for cand in tasks]
+    for (a, _, _), ratio in zip(terms, ratios, strict=True):
         system = system + ratio * a.transpose(0, 2, 1) @ a
     inverse = np.linalg.pinv(system, rcond=1e-12, hermitian=True)
-    regularized_normal = np.einsum("tvr,v,tv->tr", z, space.seen, space.normal)
-    offset = -mu * (inverse @ regularized_normal[:, :, None])[:, :, 0]
+    offset = -mu * (inverse @ space.regularized_normal[:, :, None])[:, :, 0]
     columns, maps = [], []
-    for cand, ratio, a in zip(tasks, ratios, projected, strict=True):
-        jac = cand.series.jacobians
+    for cand, ratio, (a, f, normal) in zip(tasks, ratios, terms, strict=True):
         gain = ratio * inverse @ a.transpose(0, 2, 1)  # (T, r, m)
-        f = problem.smoothed(cand.series.values)
         columns += [-(gain @ f[:, :, None]), gain]
-        offset -= (gain @ (jac @ space.normal[:, :, None]))[:, :, 0]
-        maps.append(gain @ jac)
+        offset -= (gain @ normal)[:, :, 0]
+        if with_noise:
+            maps.append(gain @ cand.series.jacobians)
     if problem.regularizer is not None:
         columns.append(-(inverse @ space.displacement[:, :, None]))
     design = np.concatenate(columns, axis=2) * np.sqrt(problem.weights)[:, None, None]
