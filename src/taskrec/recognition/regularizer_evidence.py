@@ -19,6 +19,19 @@ residual is the smallest share of its allowance. Not when a kinematic QP's invar
 it: a first-order regularizer leaves the free joints still, so its motion follows any PD law
 towards ``q_0`` as well (on pink's dev draws at σ = 0, a hand's decoupled pose was pushed so in
 place of its orientation).
+
+When no single candidate restores the law, two or more tasks may be missing at once: each one's
+motion breaks the law in its own directions, so none of them alone mends it (on TSID's dev draw
+21 noise-free, the torso's position, the left elbow and the held right hand: the law holds
+below the three, with the regularizer's gains 1.007 and 1.97 s⁻² and s⁻¹ against TSID's 1 and
+2, and below no one or two of them). The group is searched as a stepwise regression
+(:func:`_completing_group`): forward, the candidate below which the law's residual is smallest
+is added, until the law holds or :data:`GROUP_SIZE` are in; then backward, each one the law
+holds without is taken out again (the forward steps follow the residual, which a wrong task can
+lower on the way: TSID's draw 21 took the torso's orientation first). The group must hold the
+law as a single candidate must (damping needed, no kinematic invariant), and its first member
+in the order above is pushed; the next step of the selection finds the rest, alone or as a
+group again.
 """
 
 from __future__ import annotations
@@ -30,6 +43,10 @@ from taskrec.recognition.evidence import CandidateState
 from taskrec.recognition.problem import Problem
 from taskrec.recognition.regularizer import regularizer_test
 from taskrec.recognition.second_order import is_second_order
+
+#: Most candidates a group may hold (:func:`_completing_group`): each forward step tests every
+#: candidate, so the search costs this many times one of the single search.
+GROUP_SIZE = 4
 
 
 def completing_candidate(
@@ -50,7 +67,9 @@ def completing_candidate(
     would push next, with ``c`` pushed, are in (a hold the task's motion makes eligible: it
     blocks directions the regularizer would have moved). Among several, holds first (no
     parameters), then the simplest by ``rank`` (Occam, as the selection), with the fewest
-    components, and the one whose residual is the smallest share of its allowance."""
+    components, and the one whose residual is the smallest share of its allowance. When no
+    single one restores the law, the first by that order of a group that does
+    (:func:`_completing_group`)."""
     if problem.regularizer is None:
         return None
     now = regularizer_test(problem, problem.regularizer, basis, second_order=True)
@@ -64,7 +83,13 @@ def completing_candidate(
         if ratio is not None:
             found.append((cand.moving, rank(cand), cand.series.dim, ratio, index))
     if not found:
-        return None
+        group = _completing_group(problem, basis, [cand for cand, _ in tried])
+        if group is None:
+            return None
+        members = [i for i, (cand, _) in enumerate(tried) if any(cand is c for c in group)]
+        found = [
+            (tried[i][0].moving, rank(tried[i][0]), tried[i][0].series.dim, 0.0, i) for i in members
+        ]
     best = tried[min(found)[-1]]
     best[0].law_at_selection = best[0].moving
     return best
@@ -88,3 +113,52 @@ def _pd_law_ratio(
     if second is None or second.gains is None or not second.follows:
         return None
     return second.residual / max(second.allowance, 1e-300)
+
+
+def _law_residual(problem: Problem, basis: proj.NullSpace) -> float:
+    """Residual over allowance of the regularizer's PD law below ``basis`` (inf without one)."""
+    test = regularizer_test(problem, problem.regularizer, basis, second_order=True)
+    if test is None or test.gains is None:
+        return float("inf")
+    return test.residual / max(test.allowance, 1e-300)
+
+
+def _below(basis: proj.NullSpace, members: list[CandidateState]) -> proj.NullSpace:
+    """``basis`` with the row spaces of ``members`` added, in their order."""
+    for cand in members:
+        basis = proj.reduce(basis, proj.row_space(cand.series.jacobians, basis))
+    return basis
+
+
+def _holds_law(problem: Problem, basis: proj.NullSpace) -> bool:
+    """True when below ``basis`` the regularizer's PD law holds, with a damping needed, and a
+    kinematic QP's invariant does not (the acceptance of :func:`_pd_law_ratio`)."""
+    first = regularizer_test(problem, problem.regularizer, basis)
+    if first is None or first.follows:
+        return False
+    second = regularizer_test(problem, problem.regularizer, basis, second_order=True)
+    return second is not None and second.gains is not None and second.follows
+
+
+def _completing_group(
+    problem: Problem, basis: proj.NullSpace, tried: list[CandidateState]
+) -> list[CandidateState] | None:
+    """The group of ``tried`` found by stepwise regression (module doc) below which, with the
+    tasks of ``basis``, the regularizer's PD law holds; None when there is none."""
+    group: list[CandidateState] = []
+    for _ in range(GROUP_SIZE):
+        left = [cand for cand in tried if not any(cand is c for c in group)]
+        if not left:
+            return None
+        below = _below(basis, group)
+        scored = [(_law_residual(problem, _below(below, [cand])), i) for i, cand in enumerate(left)]
+        group.append(left[min(scored)[1]])
+        if _holds_law(problem, _below(basis, group)):
+            break
+    else:
+        return None
+    for cand in reversed(list(group)):
+        rest = [other for other in group if other is not cand]
+        if rest and _holds_law(problem, _below(basis, rest)):
+            group = rest
+    return group
