@@ -71,3 +71,17 @@ def test_a_pd_fit_the_law_supports_merges_a_frames_position_and_orientation(talo
     alternatives = set(moving["pose:right_hand"].alternatives)
     assert "pose_decoupled:right_hand" in alternatives
     assert result.verdict is not None and result.verdict.state == EXPLAINED
+
+
+def test_tasks_missing_together_are_found_as_a_group(talos: Robot) -> None:
+    """Dev draw 21 noise-free: the torso's position, the left elbow and the held right hand are
+    all missing below the torso's posture, and no one of them alone restores the law. The group
+    is found, and the torso's orientation, which the forward steps take first, is not kept. The
+    verdict was partial, with nine tenths of the motion left."""
+    result = _recognized(talos, 21)
+    moving = {task.name: task for task in result.moving}
+    assert {"position:torso", "position:left_elbow", "posture:torso"} <= set(moving)
+    assert moving["position:torso"].evidence == "law"
+    assert moving["position:left_elbow"].evidence == "law"
+    assert "orientation:torso" not in moving
+    assert result.verdict is not None and result.verdict.state == EXPLAINED
