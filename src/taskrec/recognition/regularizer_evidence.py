@@ -103,16 +103,9 @@ def _pd_law_ratio(
 ) -> float | None:
     """Residual over allowance of the regularizer's PD law once ``cand`` is added to the tasks
     of ``basis``, and those with evidence the selection would push after it (``then``), when
-    that law holds there and a kinematic QP's invariant does not (that one would make the stack
-    a first-order one, :mod:`taskrec.recognition.regularizer`); None otherwise."""
-    below = then(proj.reduce(basis, proj.row_space(cand.series.jacobians, basis)), cand)
-    first = regularizer_test(problem, problem.regularizer, below)
-    if first is None or first.follows:
-        return None
-    second = regularizer_test(problem, problem.regularizer, below, second_order=True)
-    if second is None or second.gains is None or not second.follows:
-        return None
-    return second.residual / max(second.allowance, 1e-300)
+    that law holds there (:func:`_holds_law`); None otherwise."""
+    below = then(_below(basis, [cand]), cand)
+    return _law_residual(problem, below) if _holds_law(problem, below) else None
 
 
 def _law_residual(problem: Problem, basis: proj.NullSpace) -> float:
@@ -132,7 +125,8 @@ def _below(basis: proj.NullSpace, members: list[CandidateState]) -> proj.NullSpa
 
 def _holds_law(problem: Problem, basis: proj.NullSpace) -> bool:
     """True when below ``basis`` the regularizer's PD law holds, with a damping needed, and a
-    kinematic QP's invariant does not (the acceptance of :func:`_pd_law_ratio`)."""
+    kinematic QP's invariant does not (that one would make the stack a first-order one,
+    :mod:`taskrec.recognition.regularizer`)."""
     first = regularizer_test(problem, problem.regularizer, basis)
     if first is None or first.follows:
         return False
