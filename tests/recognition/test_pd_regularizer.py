@@ -13,6 +13,7 @@ from scipy.integrate import solve_ivp
 import taskrec
 from taskrec.experiments.scenarios import random_scenario, scenario_rng
 from taskrec.experiments.third_party.tsid_controller import generate_tsid, tsid_environment_ready
+from taskrec.recognition.candidates import Candidate, default_candidates
 from taskrec.recognition.pd_regularizer import bumps, clear_starts, pd_law_test
 from taskrec.recognition.result import EXPLAINED, PARTIAL
 from taskrec.robot import Robot
@@ -186,18 +187,32 @@ def test_a_motion_too_short_for_two_bumps_is_not_tested() -> None:
     assert pd_law_test(t, np.ones(len(t)), displacement, np.ones(3), projectors, (1, 0)) is None
 
 
-#: Dev draw 4 of the benchmark at σ = 0 (a neck posture, the right elbow's position and the right
-#: hand's orientation, all PD, under TSID's regularizer) is recognized right, and its motion
-#: left is the regularizer's; draw 5 misses tasks, and its motion left is not.
-EXPLAINED_DRAW, PARTIAL_DRAW = 4, 5
+#: Dev draws 4 and 5 of the benchmark at σ = 0 (draw 4: a neck posture, the right elbow's
+#: position and the right hand's orientation, all PD, under TSID's regularizer; draw 5: the left
+#: hand's orientation, the right elbow and the right hand's decoupled pose, the last two found
+#: together by the regularizer's law) are recognized right, and their motion left is the
+#: regularizer's. Draw 5 without the right arm's candidates misses tasks, and its motion left
+#: is not.
+EXPLAINED_DRAWS, PARTIAL_DRAW = (4, 5), 5
 
 
-@pytest.mark.parametrize("draw, state", [(EXPLAINED_DRAW, EXPLAINED), (PARTIAL_DRAW, PARTIAL)])
+def _without_right_arm(talos: Robot) -> list[Candidate]:
+    return [
+        cand
+        for cand in default_candidates(talos)
+        if "right_elbow" not in cand.name and "right_hand" not in cand.name
+    ]
+
+
+@pytest.mark.parametrize(
+    "draw, state", [*((d, EXPLAINED) for d in EXPLAINED_DRAWS), (PARTIAL_DRAW, PARTIAL)]
+)
 def test_tsid_verdict_rests_on_its_regularizer(talos: Robot, draw: int, state: str) -> None:
     if not tsid_environment_ready():
         pytest.skip("TSID's environment is not made")
     motion = generate_tsid(talos, random_scenario(talos, scenario_rng(0, draw))).motion
-    result = taskrec.recognize(talos, motion)
+    candidates = None if state == EXPLAINED else _without_right_arm(talos)
+    result = taskrec.recognize(talos, motion, candidates=candidates)
     assert result.verdict is not None and result.verdict.state == state
     regularizer = result.stop.get("regularizer")
     if state == EXPLAINED:
@@ -247,3 +262,37 @@ def test_a_pd_fit_below_a_kinematic_regularizer_keeps_the_first_order_invariant(
     assert result.verdict is not None and result.verdict.state == EXPLAINED
     regularizer = result.stop.get("regularizer")
     assert regularizer is not None and "kp" not in regularizer
+
+
+class _Basis:
+    """A null-space basis given by its matrices ``(T, n, r)``."""
+
+    def __init__(self, matrices: np.ndarray) -> None:
+        self.matrices = matrices
+
+    def matrix(self) -> np.ndarray:
+        return self.matrices
+
+
+def test_a_sample_whose_batched_svd_fails_gets_its_projector_all_the_same(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """NumPy's batched SVD can return NaN singular vectors, without an error, at a sample where
+    it does not converge; that sample's projector is computed again, not left NaN."""
+    from taskrec.recognition import pd_regularizer
+
+    rng = np.random.default_rng(3)
+    basis = _Basis(np.linalg.qr(rng.standard_normal((4, 6, 3)))[0])
+    unseen = np.array([0])
+    expected = pd_regularizer.free_projector(basis, unseen)
+    svd = np.linalg.svd
+
+    def failing(a: np.ndarray, full_matrices: bool = True) -> tuple[np.ndarray, ...]:
+        left, values, right = svd(a, full_matrices=full_matrices)
+        left[2] = np.nan
+        return left, values, right
+
+    monkeypatch.setattr(np.linalg, "svd", failing)
+    projector = pd_regularizer.free_projector(basis, unseen)
+    assert np.all(np.isfinite(projector))
+    np.testing.assert_allclose(projector, expected, atol=1e-12)

@@ -122,7 +122,7 @@ def free_projector(basis: proj.NullSpace, unseen: np.ndarray) -> np.ndarray:
     ``unseen`` tangent coordinates)."""
     free = basis.matrix().copy()
     free[:, unseen, :] = 0.0
-    left, values, _ = np.linalg.svd(free, full_matrices=False)
+    left, values, _ = proj.stacked_svd(free)
     left = left * (values > proj.RANK_TOLERANCE)[:, None, :]
     return left @ left.transpose(0, 2, 1)
 

@@ -153,7 +153,7 @@ def row_space_of(product: np.ndarray) -> RowSpace:
     left = u * keep[:, None, :]
     poor = np.any(keep & (s < WELL_CONDITIONED * scale), axis=1)
     if np.any(poor):
-        uu, ss, vt = np.linalg.svd(product[poor], full_matrices=False)
+        uu, ss, vt = stacked_svd(product[poor])
         exact = (ss > RANK_TOLERANCE * np.maximum(1.0, ss[:, :1]))[:, :, None]
         m = product.shape[1]
         rows[poor], s[poor] = 0.0, 0.0
@@ -162,6 +162,22 @@ def row_space_of(product: np.ndarray) -> RowSpace:
         left[poor, :, : uu.shape[2]] = uu * exact.transpose(0, 2, 1)
         s[poor, : min(m, ss.shape[1])] = ss
     return RowSpace(rows, left, s)
+
+
+def stacked_svd(matrices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(U, s, Vᵀ)``, the thin SVD of each matrix of ``matrices`` ``(T, m, n)``. NumPy's
+    batched ``gesdd`` returns NaN vectors without an error where it does not converge (one
+    sample of a 38 × 38 null-space basis of a random joint spline on Talos, entries down to
+    1e-32): those samples are computed again by LAPACK's ``gesvd``, slower, which converges."""
+    u, s, vt = np.linalg.svd(matrices, full_matrices=False)
+    finite = np.isfinite(u).all(axis=(1, 2)) & np.isfinite(s).all(axis=1)
+    for k in np.flatnonzero(~(finite & np.isfinite(vt).all(axis=(1, 2)))):
+        import scipy.linalg
+
+        u[k], s[k], vt[k] = scipy.linalg.svd(
+            matrices[k], full_matrices=False, lapack_driver="gesvd"
+        )
+    return u, s, vt
 
 
 def reduce(basis: NullSpace, space: RowSpace) -> NullSpace:
