@@ -171,12 +171,14 @@ def stacked_svd(matrices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     1e-32): those samples are computed again by LAPACK's ``gesvd``, slower, which converges."""
     u, s, vt = np.linalg.svd(matrices, full_matrices=False)
     finite = np.isfinite(u).all(axis=(1, 2)) & np.isfinite(s).all(axis=1)
-    for k in np.flatnonzero(~(finite & np.isfinite(vt).all(axis=(1, 2)))):
+    failed = np.flatnonzero(~(finite & np.isfinite(vt).all(axis=(1, 2))))
+    if len(failed):
         import scipy.linalg
 
-        u[k], s[k], vt[k] = scipy.linalg.svd(
-            matrices[k], full_matrices=False, lapack_driver="gesvd"
-        )
+        for k in failed:
+            u[k], s[k], vt[k] = scipy.linalg.svd(
+                matrices[k], full_matrices=False, lapack_driver="gesvd"
+            )
     return u, s, vt
 
 

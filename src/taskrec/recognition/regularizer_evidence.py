@@ -140,14 +140,16 @@ def _completing_group(
     """The group of ``tried`` found by stepwise regression (module doc) below which, with the
     tasks of ``basis``, the regularizer's PD law holds; None when there is none."""
     group: list[CandidateState] = []
+    below = basis
     for _ in range(GROUP_SIZE):
         left = [cand for cand in tried if not any(cand is c for c in group)]
         if not left:
             return None
-        below = _below(basis, group)
-        scored = [(_law_residual(problem, _below(below, [cand])), i) for i, cand in enumerate(left)]
-        group.append(left[min(scored)[1]])
-        if _holds_law(problem, _below(basis, group)):
+        spaces = [_below(below, [cand]) for cand in left]
+        best = min(range(len(left)), key=lambda i: _law_residual(problem, spaces[i]))
+        group.append(left[best])
+        below = spaces[best]  # the same object: its law test is kept on ``problem``
+        if _holds_law(problem, below):
             break
     else:
         return None
